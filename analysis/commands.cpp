@@ -1,0 +1,204 @@
+#include "analysis/commands.hpp"
+
+#include "analysis/analyze.hpp"
+#include "analysis/export_xyz.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+extern char** environ;
+
+namespace av::analysis {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Window window_from(const std::vector<double>& v, Window fallback, const char* what) {
+  if (v.empty())
+    return fallback;
+  if (v.size() != 2 || !(v[0] > 0) || !(v[1] > v[0]))
+    throw std::runtime_error(std::string(what) + " needs two values 0 < lo < hi");
+  return {v[0], v[1]};
+}
+
+struct AnalyzeArgs {
+  std::vector<std::string> runs;
+  std::string out, json;
+  std::vector<double> s_window, t_window, scaling_window, spectrum_window;
+  std::size_t bootstrap = 1000;
+  std::uint64_t seed = 20240601;
+  bool no_scan = false, quiet = false;
+  int pdf_bins = 10, avg_bins = 5;
+  double steady_from = -1;
+};
+
+struct FiguresArgs {
+  std::vector<std::string> stats;
+  std::string out_dir;
+  int dpi = 150;
+};
+
+struct ExportArgs {
+  std::string run, format = "xyz", out;
+  std::vector<std::size_t> indices;
+  std::vector<std::string> species{"H", "He"};
+};
+
+[[noreturn]] void fail(const std::string& cmd, const std::exception& e) {
+  std::cerr << "avalanche " << cmd << ": error: " << e.what() << "\n";
+  throw CLI::RuntimeError(1);
+}
+
+void do_analyze(const AnalyzeArgs& a) {
+  AnalyzeOptions o;
+  o.s = window_from(a.s_window, o.s, "--s-window");
+  o.t = window_from(a.t_window, o.t, "--t-window");
+  o.scaling = window_from(a.scaling_window, o.scaling, "--scaling-window");
+  o.spectrum = window_from(a.spectrum_window, o.spectrum, "--spectrum-window");
+  o.mle.bootstrap = a.bootstrap;
+  o.mle.seed = a.seed;
+  o.mle.scan_xlo = !a.no_scan;
+  o.pdf_bins_per_decade = a.pdf_bins;
+  o.avg_bins_per_decade = a.avg_bins;
+  if (a.steady_from >= 0)
+    o.steady_from = a.steady_from;
+  const AnalysisResult r = analyze_runs(a.runs, o);
+  write_stats(r, a.out);
+  if (!a.json.empty()) {
+    std::ofstream js(a.json);
+    if (!js)
+      throw std::runtime_error("cannot write '" + a.json + "'");
+    js << summary_json(r).dump(2) << "\n";
+  }
+  if (!a.quiet)
+    print_summary(r, std::cout);
+}
+
+fs::path exe_dir() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : p.parent_path();
+}
+
+} // namespace
+
+std::string figures_script_path() {
+  if (const char* env = std::getenv("AVALANCHE_FIGURES_SCRIPT"); env && *env)
+    return fs::exists(env) ? std::string(env) : std::string();
+#ifdef AVALANCHE_ANALYSIS_SOURCE_DIR
+  if (const fs::path p = fs::path(AVALANCHE_ANALYSIS_SOURCE_DIR) / "figures.py"; fs::exists(p))
+    return p.string();
+#endif
+  if (const fs::path p = exe_dir() / ".." / "share" / "avalanche" / "figures.py"; fs::exists(p))
+    return p.string();
+  return {};
+}
+
+int run_figures(const std::vector<std::string>& stats, const std::string& out_dir, int dpi) {
+  const std::string script = figures_script_path();
+  if (script.empty())
+    throw std::runtime_error("figures.py not found (set AVALANCHE_FIGURES_SCRIPT)");
+  const char* py_env = std::getenv("AVALANCHE_PYTHON");
+  // Debian's interpreter has matplotlib/h5py/numpy; the python3 on PATH may not.
+  const std::string python = py_env && *py_env ? py_env : "/usr/bin/python3";
+  std::vector<std::string> args{python, script, "-o", out_dir, "--dpi", std::to_string(dpi)};
+  args.insert(args.end(), stats.begin(), stats.end());
+  std::vector<char*> argv;
+  for (auto& s : args)
+    argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+    throw std::runtime_error("cannot start " + python);
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0)
+    throw std::runtime_error("waitpid failed");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+void register_commands(CLI::App& app) {
+  // The argument structs outlive parsing: the callbacks run after app.parse().
+  auto aa = std::make_shared<AnalyzeArgs>();
+  CLI::App* an = app.add_subcommand("analyze", "Statistics of one or many runs into STATS.h5");
+  an->add_option("runs", aa->runs, "run files (HDF5)")->required()->check(CLI::ExistingFile);
+  an->add_option("-o,--output", aa->out, "output STATS.h5")->required();
+  an->add_option("--json", aa->json, "also write a JSON summary here");
+  an->add_option("--s-window", aa->s_window, "fit window for S, S_n, S_t (default 1e-4 1)")
+      ->expected(2);
+  an->add_option("--t-window", aa->t_window, "fit window for T (default 1e-6 1e-4)")->expected(2);
+  an->add_option("--scaling-window", aa->scaling_window,
+                 "window of T ~ S^x, M ~ S^x (default 1e-2 1e2)")
+      ->expected(2);
+  an->add_option("--spectrum-window", aa->spectrum_window,
+                 "omega window of the spectrum slope (default 0.1 1)")
+      ->expected(2);
+  an->add_option("--bootstrap", aa->bootstrap, "bootstrap resamples of the MLE (default 1000)");
+  an->add_option("--seed", aa->seed, "bootstrap seed (default 20240601)");
+  an->add_flag("--no-xlo-scan", aa->no_scan, "skip the Clauset x_lo scan");
+  an->add_option("--pdf-bins", aa->pdf_bins, "PDF bins per decade (default 10)")
+      ->check(CLI::Range(1, 100));
+  an->add_option("--avg-bins", aa->avg_bins, "binned-average bins per decade (default 5)")
+      ->check(CLI::Range(1, 100));
+  an->add_option("--steady-from", aa->steady_from,
+                 "only events starting after this strain (default: the run's steady_from)");
+  an->add_flag("-q,--quiet", aa->quiet, "no summary table on stdout");
+  an->callback([aa] {
+    try {
+      do_analyze(*aa);
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("analyze", e);
+    }
+  });
+
+  auto fa = std::make_shared<FiguresArgs>();
+  CLI::App* fi = app.add_subcommand("figures", "PNG figures 1-7 and a snapshot from STATS.h5");
+  fi->add_option("stats", fa->stats, "STATS.h5 files")->required()->check(CLI::ExistingFile);
+  fi->add_option("-o,--output", fa->out_dir, "output directory")->required();
+  fi->add_option("--dpi", fa->dpi, "resolution (default 150)")->check(CLI::Range(30, 1200));
+  fi->callback([fa] {
+    try {
+      fs::create_directories(fa->out_dir);
+      const int rc = run_figures(fa->stats, fa->out_dir, fa->dpi);
+      if (rc != 0)
+        throw std::runtime_error("figures.py exited with status " + std::to_string(rc));
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("figures", e);
+    }
+  });
+
+  auto ea = std::make_shared<ExportArgs>();
+  CLI::App* ex = app.add_subcommand("export", "Write run snapshots in another format");
+  ex->add_option("run", ea->run, "run file")->required()->check(CLI::ExistingFile);
+  ex->add_option("--format", ea->format, "output format")->check(CLI::IsMember({"xyz"}));
+  ex->add_option("-o,--output", ea->out, "output file (default RUN with .xyz)");
+  ex->add_option("--snapshot", ea->indices, "snapshot indices to export (default all)");
+  ex->add_option("--species-names", ea->species,
+                 "species column for species 0,1 (default H He, symbols ASE accepts)")
+      ->expected(2);
+  ex->callback([ea] {
+    try {
+      const std::string out =
+          ea->out.empty() ? fs::path(ea->run).replace_extension(".xyz").string() : ea->out;
+      const std::size_t n = export_xyz(ea->run, out, ea->indices, ea->species);
+      std::cout << "wrote " << n << " frame(s) to " << out << "\n";
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("export", e);
+    }
+  });
+}
+
+} // namespace av::analysis

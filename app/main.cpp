@@ -1,0 +1,63 @@
+// avalanche: the command-line entry point.
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "analysis/commands.hpp"
+#include "app/run_command.hpp"
+#include "engine/scene.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"avalanche: sheared frictional disks and their avalanches"};
+  app.require_subcommand(1);
+
+  av::app::RunOptions ro;
+  auto* run = app.add_subcommand("run", "pack, shear and record a scene into an HDF5 run file");
+  run->add_option("scene", ro.scene_path, "scene TOML file")->required()->check(CLI::ExistingFile);
+  run->add_option("-o,--output", ro.output, "run file (overrides output.path)");
+  run->add_option("--set", ro.overrides, "override a scene key: section.key=value")
+      ->take_all();
+  run->add_option("--threads", ro.threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  run->add_flag("--overwrite", ro.overwrite, "replace an existing run file");
+  run->add_flag("--quiet", ro.quiet, "no summary lines");
+  run->callback([&] {
+    av::app::run(ro);
+  });
+
+  std::string plan_scene;
+  std::vector<std::string> plan_overrides;
+  auto* plan = app.add_subcommand("plan", "print the systems a scene schedules, in order");
+  plan->add_option("scene", plan_scene, "scene TOML file")->required()->check(CLI::ExistingFile);
+  plan->add_option("--set", plan_overrides, "override a scene key: section.key=value")
+      ->take_all();
+  plan->callback([&] {
+    const av::SceneConfig s = av::load_scene(plan_scene, plan_overrides);
+    std::cout << av::app::plan_text(s);
+  });
+
+  auto* keys = app.add_subcommand("keys", "list every scene key with units and default");
+  keys->callback([] {
+    for (const auto& [k, v] : av::scene_values(av::SceneConfig{})) {
+      std::cout << k.section << "." << k.key << " = ";
+      std::visit([](const auto& x) { std::cout << x; }, v);
+      std::cout << "  (" << k.units << ")  " << k.doc << "\n";
+    }
+  });
+
+  av::analysis::register_commands(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const av::SceneError& e) {
+    std::fprintf(stderr, "avalanche: scene error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "avalanche: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

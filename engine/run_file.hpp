@@ -1,0 +1,69 @@
+#pragma once
+/// \file
+/// The run file (docs/HDF5_LAYOUT.md). Everything is buffered in memory and written in short
+/// bursts that end with H5Fflush, so no HDF5 call touches the file between flushes: a run that
+/// is killed leaves the file as it was at the last flush, with `complete = 0`.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/scene.hpp"
+#include "engine/world.hpp"
+
+namespace av {
+
+/// One avalanche (SPEC "Avalanches").
+struct AvalancheRecord {
+  double start_strain;  ///< strain where the drop began
+  double size;          ///< S = L^2 Delta sigma
+  double duration;      ///< T in strain
+  double max_drop_rate; ///< M = max(-d sigma/dt) (m/t0^3)
+  double interval;      ///< loading strain right before the drop (NaN if none)
+};
+
+/// The three tracked observables, in /avalanches/{total,normal,tangential}.
+enum class Observable { total = 0, normal = 1, tangential = 2 };
+inline constexpr std::array<const char*, 3> observable_groups = {"total", "normal", "tangential"};
+
+class RunFile {
+public:
+  /// Creates `path`; refuses an existing file unless `overwrite`. Throws std::runtime_error
+  /// naming the path.
+  RunFile(const std::string& path, bool overwrite);
+  ~RunFile();
+  RunFile(const RunFile&) = delete;
+  RunFile& operator=(const RunFile&) = delete;
+
+  const std::string& path() const { return path_; }
+
+  /// Root attributes: format, version, every scene key, derived constants; `complete = 0`.
+  void write_header(const SceneConfig& scene, const Derived& derived);
+  /// Buffers one /series row from the box clock and the observables.
+  void append_series(const Box& box, const Observables& obs);
+  /// Buffers avalanche events of one observable.
+  void append_avalanches(Observable which, std::span<const AvalancheRecord> events);
+  /// Group attributes of /avalanches/<which> (steady_strain updates each flush).
+  void set_avalanche_info(double steady_from, double strain_step, double dt, double box_length);
+  /// Writes /snapshots/<index> now and flushes.
+  void write_snapshot(const World& w);
+  /// Writes /spectrum (replacing an earlier one).
+  void write_spectrum(std::span<const double> omega, std::span<const double> power,
+                      std::int64_t segments, std::int64_t segment_length, double sample_dt);
+  /// Writes buffered rows and events, updates counters, H5Fflush.
+  void flush(double strain_now);
+  /// Flushes and sets `complete = 1`.
+  void mark_complete(double strain_now);
+
+  std::int64_t snapshots_written() const { return snapshot_count_; }
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string path_;
+  std::int64_t snapshot_count_ = 0;
+};
+
+} // namespace av

@@ -1,0 +1,108 @@
+#pragma once
+/// \file
+/// A scene: every parameter of a run, as plain data any front end can fill.
+/// `load_scene` reads TOML (toml++) with `section.key=value` overrides and validates it;
+/// `scene_keys()` is the single table of keys, units, defaults and bounds that parsing,
+/// validation, the run file's attributes and `avalanche keys` all use.
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace av {
+
+struct SceneConfig {
+  struct Particles {
+    std::int64_t n = 1024;       ///< number of disks
+    double phi = 0.9;            ///< area fraction
+    double diameter_ratio = 1.4; ///< d_large / d_small, 50:50 mixture, mean diameter 1
+    std::int64_t seed = 1;       ///< RNG seed of the packing generator
+  } particles;
+  struct Contact {
+    double restitution = 0.7; ///< normal restitution e; sets k_n = eta_n (t0 = eta_n/k_n = 1)
+    double k_n = 0;           ///< normal stiffness (m/t0^2); 0 = derive from restitution
+    double eta_n = 0;         ///< normal damping (m/t0); 0 = derive from restitution
+    double mu = 0.1;          ///< Coulomb friction coefficient
+    double kt_over_kn = 1.0;  ///< k_t / k_n
+    double etat_over_etan = 1.0;   ///< eta_t / eta_n
+    bool clamp_attractive = false; ///< clamp f_n >= 0 (the paper's e and t_c assume no clamp)
+  } contact;
+  struct Packing {
+    double phi_start = 0.4;        ///< area fraction of the dilute random start
+    std::int64_t grow_steps = 20000; ///< steps over which diameters grow to their final size
+    std::int64_t relax_steps = 20000; ///< maximum steps of damped relaxation at final phi
+    double damping = 0.1;          ///< background viscous damping rate during packing (1/t0)
+    double dt = 0.1;               ///< time step during packing (t0)
+  } packing;
+  struct Shear {
+    double dt = 0.1;            ///< time step (t0)
+    double strain_step = 1e-7;  ///< strain increment per step; shear rate = strain_step/dt
+    double strain_end = 2.0;    ///< total strain of the run
+    double steady_from = 1.0;   ///< avalanches count only when they start at strain > this
+    std::int64_t steps = 0;     ///< steps to run; 0 = strain_end / strain_step
+  } shear;
+  struct Neighbor {
+    double skin = 0.3; ///< Verlet skin (d0); rebuild when a pair may have moved skin closer
+  } neighbor;
+  struct Output {
+    std::string path = "run.h5";  ///< run file (HDF5)
+    std::int64_t series_every = 1000; ///< steps between /series samples (0 = no series)
+    double snapshot_every = 0.0;  ///< strain between snapshots (0 = only the final one)
+    double flush_seconds = 30.0;  ///< wall seconds between flushes to disk
+  } output;
+  struct Analysis {
+    bool avalanches = true;          ///< track avalanches online (every step)
+    bool spectrum = false;           ///< accumulate the drop-rate power spectrum online
+    std::int64_t spectrum_segment = 65536; ///< Welch segment length (steps)
+  } analysis;
+  struct Effects {
+    bool force_all = false; ///< schedule every system even where the scene does not need it
+  } effects;
+};
+
+/// Contact constants and geometry derived from a scene.
+struct Derived {
+  double k_n, eta_n, k_t, eta_t; ///< (m/t0^2, m/t0)
+  double d_small, d_large;       ///< (d0)
+  double box_length;             ///< L (d0)
+  double collision_time;         ///< binary collision time t_c (t0), undamped if eta_n = 0
+};
+Derived derive(const SceneConfig& scene);
+/// Steps a run takes: shear.steps, or strain_end / strain_step rounded.
+std::int64_t total_steps(const SceneConfig& scene);
+
+/// A scene problem: `key` names the offending `section.key` (or the file), `what()` the problem.
+class SceneError : public std::runtime_error {
+public:
+  SceneError(std::string key, const std::string& problem)
+      : std::runtime_error(key + ": " + problem), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+private:
+  std::string key_;
+};
+
+/// Reads a TOML scene file, applies `section.key=value` overrides, validates. Throws SceneError.
+SceneConfig load_scene(const std::string& path, std::span<const std::string> overrides = {});
+/// Same, from TOML text (`source` names it in messages).
+SceneConfig parse_scene(const std::string& toml_text, std::span<const std::string> overrides = {},
+                        const std::string& source = "scene");
+/// Checks bounds and combinations; throws SceneError naming the key.
+void validate(const SceneConfig& scene);
+/// The resolved scene as TOML text (every key, defaults included).
+std::string to_toml(const SceneConfig& scene);
+
+/// One documented key of the scene table.
+using SceneValue = std::variant<double, std::int64_t, bool, std::string>;
+struct SceneKey {
+  const char* section;
+  const char* key;
+  const char* units;
+  const char* doc;
+};
+/// Every key, in file order, with its value in `scene`.
+std::vector<std::pair<SceneKey, SceneValue>> scene_values(const SceneConfig& scene);
+
+} // namespace av

@@ -1,0 +1,67 @@
+#pragma once
+/// \file
+/// Structure-of-arrays stores: particles and contacts as plain columns.
+/// Units: mass m, length d0 (mean diameter), time t0 = eta_n / k_n.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <xsimd/memory/xsimd_aligned_allocator.hpp>
+
+namespace av {
+
+/// Column type: contiguous, 64-byte aligned so SIMD kernels can use aligned loads.
+template <class T> using Column = std::vector<T, xsimd::aligned_allocator<T, 64>>;
+
+/// Disks. Positions are absolute (unwrapped between neighbor rebuilds, wrapped into
+/// [-L/2, L/2)^2 at rebuilds); velocities are peculiar (the streaming part gamma_dot * y is
+/// not included).
+struct ParticleStore {
+  Column<double> x, y;           ///< position (d0)
+  Column<double> vx, vy;         ///< peculiar velocity (d0/t0)
+  Column<double> omega;          ///< spin about z (1/t0)
+  Column<double> fx, fy;         ///< total contact force (m d0/t0^2)
+  Column<double> torque;         ///< total contact torque (m d0^2/t0^2)
+  Column<double> radius;         ///< (d0)
+  Column<double> inv_mass;       ///< 1/m (1/m)
+  Column<double> inv_inertia;    ///< 1/I with I = m d^2/8 (1/(m d0^2))
+  Column<std::uint8_t> species;  ///< 0 small, 1 large
+  Column<std::uint32_t> tag;     ///< stable identity, survives re-sorting
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+};
+
+/// Candidate pairs within interaction range plus skin; a slot is a contact when overlap > 0.
+/// The pair list is rebuilt rarely; per-slot geometry is refreshed every step.
+struct ContactStore {
+  // ---- identity (written by neighbor rebuild) ----
+  Column<std::uint32_t> i, j;  ///< particle indices, i < j
+  // r_ij = r_i - r_j + (shift_x + shift_y * offset, shift_y * L): the image of j nearest to i
+  // at the last rebuild, with offset the current Lees-Edwards offset.
+  Column<double> shift_x; ///< periodic x shift, a multiple of L (d0)
+  Column<double> shift_y; ///< -1, 0 or +1: which y image of j (stored as double for SIMD)
+  // ---- geometry (written by contact update) ----
+  Column<double> nx, ny;  ///< unit normal from j to i
+  Column<double> overlap; ///< (d_i + d_j)/2 - |r_ij| (d0); > 0 means touching
+  Column<double> dist;    ///< |r_ij| (d0), used for stress
+  Column<double> vn;      ///< relative normal velocity (v_i - v_j).n, > 0 separating (d0/t0)
+  Column<double> vt;      ///< relative tangential velocity of the contact points along t (d0/t0)
+  // ---- history and forces ----
+  Column<double> xi_t;            ///< tangential spring history along t = (-n_y, n_x) (d0)
+  Column<double> fn;              ///< normal force on i, along n (m d0/t0^2)
+  Column<double> ft;              ///< tangential force on i, along t (m d0/t0^2)
+  Column<std::uint8_t> sliding;   ///< 1 when the Coulomb cap is active
+
+  // ---- per-particle incidence (CSR), rebuilt with the pair list ----
+  // For particle p, entries [first[p], first[p+1]) of `incident` are slot indices; the slot
+  // index is stored as 2*k for "p is i" and 2*k+1 for "p is j", so forces can be gathered per
+  // particle in a fixed order without atomics.
+  Column<std::uint32_t> first;
+  Column<std::uint32_t> incident;
+
+  std::size_t size() const { return i.size(); }
+  void resize(std::size_t n);
+};
+
+} // namespace av

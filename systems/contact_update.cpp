@@ -1,0 +1,45 @@
+#include "systems/contact_update.hpp"
+
+#include "engine/parallel.hpp"
+#include "kernels/contact_law.hpp"
+
+namespace av::sys {
+
+void contact_update(const ContactUpdateParams& prm, World& w) {
+  const ParticleStore& p = w.particles;
+  ContactStore& c = w.contacts;
+  const double off = w.box.offset, L = w.box.length, rate = w.box.shear_rate;
+  const double h = 0.5 * w.dt, dt = w.dt;
+  parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const std::uint32_t i = c.i[k], j = c.j[k];
+      const double dx = p.x[i] - p.x[j] + c.shift_x[k] + c.shift_y[k] * off;
+      const double dy = p.y[i] - p.y[j] + c.shift_y[k] * L;
+      const double dvx = (p.vx[i] + h * p.fx[i] * p.inv_mass[i]) -
+                         (p.vx[j] + h * p.fx[j] * p.inv_mass[j]);
+      const double dvy = (p.vy[i] + h * p.fy[i] * p.inv_mass[i]) -
+                         (p.vy[j] + h * p.fy[j] * p.inv_mass[j]);
+      double wi = 0, wj = 0;
+      if (prm.frictional) {
+        wi = p.omega[i] + h * p.torque[i] * p.inv_inertia[i];
+        wj = p.omega[j] + h * p.torque[j] * p.inv_inertia[j];
+      }
+      const auto g =
+          kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], dvx, dvy, wi, wj, rate);
+      c.nx[k] = g.nx;
+      c.ny[k] = g.ny;
+      c.dist[k] = g.dist;
+      c.overlap[k] = g.overlap;
+      c.vn[k] = g.vn;
+      if (prm.frictional) {
+        c.vt[k] = g.vt;
+        const double advanced = prm.advance_history ? c.xi_t[k] + g.vt * dt : c.xi_t[k];
+        c.xi_t[k] = g.overlap > 0.0 ? advanced : 0.0;
+      } else {
+        c.vt[k] = 0.0;
+      }
+    }
+  });
+}
+
+} // namespace av::sys

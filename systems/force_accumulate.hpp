@@ -1,0 +1,19 @@
+#pragma once
+/// \file
+/// Force accumulation: per particle, the sum of its contact forces and torques, gathered over
+/// its incidence list in slot order (no atomics; identical for any thread count).
+#include "engine/world.hpp"
+
+namespace av::sys {
+
+struct ForceAccumulateParams {
+  bool frictional = true; ///< include tangential forces and torques
+};
+
+/// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;
+/// torque_i = -R_i f_t for both particles of a pair (the tangential force on i is +f_t t at
+/// lever -R_i n, on j it is -f_t t at lever +R_j n; n x t = 1).
+/// Reads geometry, normal_force, tangential_force, pairs, static props. Writes forces, torques.
+void force_accumulate(const ForceAccumulateParams& prm, World& w);
+
+} // namespace av::sys

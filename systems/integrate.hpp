@@ -1,0 +1,26 @@
+#pragma once
+/// \file
+/// Integration of translation and rotation by velocity Verlet (kick-drift-kick).
+/// Why: second order, time reversible and symplectic for the conservative part, one force
+/// evaluation per step; with the dashpots fed the predicted end-of-step velocity (see
+/// contact_update) the damping is second order too. The paper's affine step is applied
+/// separately (affine_shear); velocities are peculiar and, as in the paper's protocol, carry no
+/// SLLOD-like -gamma_dot v_y term.
+#include "engine/world.hpp"
+
+namespace av::sys {
+
+struct IntegrateParams {
+  bool rotation = true; ///< integrate spins (mu = 0 needs none)
+};
+
+/// First half: v += (dt/2) F/m, x += dt v; and w += (dt/2) T/I.
+/// Reads forces, torques, static props. Writes velocities, spins, positions.
+void integrate_first_half(const IntegrateParams& prm, World& w);
+/// Second half: v += (dt/2) F/m; w += (dt/2) T/I. Reads forces, torques. Writes velocities, spins.
+void integrate_second_half(const IntegrateParams& prm, World& w);
+
+/// Background viscous damping v *= exp(-rate dt) (packing only; not part of the paper's model).
+void viscous_damping(double rate, World& w);
+
+} // namespace av::sys

@@ -1,0 +1,29 @@
+#pragma once
+/// \file
+/// Neighbor rebuild: cell grid + Verlet pair list with a skin, Lees-Edwards aware. Contact
+/// histories are carried over to the new list, so a contact survives rebuilds and wraps.
+#include "engine/world.hpp"
+
+namespace av::sys {
+
+/// True when some pair may have come `skin` closer since the last rebuild. The bound is exact
+/// for sheared boxes: with the co-moving displacement d_i = Dr_i - Dgamma y_i x^, a pair's
+/// separation changes by at most |d_i| + |d_j| + |Dgamma| * range (range = largest contact
+/// distance), because the affine and Lees-Edwards drift of a pair is Dgamma times its y
+/// separation. Reads positions, box, pairs. Safe to call any number of times.
+bool neighbor_needs_rebuild(const World& w);
+
+/// Rebuilds the pair list: reduces the Lees-Edwards offset modulo L, wraps positions into the
+/// primary box, bins particles in cells of side >= range + skin, lists every pair closer than
+/// r_i + r_j + skin (i < j) with its image shift, carries the history of touching pairs, and
+/// rebuilds the per-particle incidence lists. Falls back to an O(N^2) search when the grid has
+/// fewer than 3 cells a side. Writes positions (wrapping), box (offset), pairs, history.
+void neighbor_rebuild(World& w);
+
+/// Rebuild only if neighbor_needs_rebuild (or the list is invalid). Returns whether it did.
+bool neighbor_update(World& w);
+
+/// Sets the neighbor range from the largest radius and the skin (call after radii change).
+void neighbor_configure(World& w, double skin);
+
+} // namespace av::sys

@@ -1,0 +1,178 @@
+#include "systems/plan.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "systems/affine_shear.hpp"
+#include "systems/contact_update.hpp"
+#include "systems/force_accumulate.hpp"
+#include "systems/friction_projection.hpp"
+#include "systems/integrate.hpp"
+#include "systems/neighbor_rebuild.hpp"
+#include "systems/normal_force.hpp"
+#include "systems/stress.hpp"
+
+namespace av::sys {
+
+Effects effects_of(const SceneConfig& s) {
+  Effects e;
+  const bool all = s.effects.force_all;
+  e.friction = all || s.contact.mu > 0.0;
+  e.rotation = e.friction;
+  e.shear = all || s.shear.strain_step > 0.0;
+  e.avalanches = s.analysis.avalanches && e.shear;
+  e.spectrum = s.analysis.spectrum && e.shear;
+  e.series = s.output.series_every > 0;
+  e.snapshots = true; // at least the final one
+  e.stress_every_step = all || e.avalanches || e.spectrum;
+  return e;
+}
+
+namespace {
+using D = Data;
+constexpr std::uint32_t bits(D d) { return static_cast<std::uint32_t>(d); }
+} // namespace
+
+Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
+  Plan plan;
+  plan.effects = effects_of(scene);
+  const Effects& e = plan.effects;
+  plan.state = std::make_shared<PlanState>();
+  PlanState* st = plan.state.get();
+  auto& v = plan.systems;
+
+  const IntegrateParams ip{.rotation = e.rotation};
+  const ContactUpdateParams cu{.frictional = e.friction, .advance_history = true};
+  const NormalForceParams nf{.k_n = d.k_n, .eta_n = d.eta_n,
+                             .clamp_attractive = scene.contact.clamp_attractive};
+  const FrictionParams fp{.k_t = d.k_t, .eta_t = d.eta_t, .mu = scene.contact.mu};
+  const ForceAccumulateParams fa{.frictional = e.friction};
+  const StressParams sp{.frictional = e.friction};
+
+  const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
+  v.push_back({"integrate_first_half", D::forces | D::static_props | spin_rw,
+               D::velocities | D::positions | spin_rw,
+               [ip](World& w) { integrate_first_half(ip, w); }, {},
+               "velocity Verlet: half kick + drift"});
+  if (e.shear)
+    v.push_back({"affine_shear", bits(D::positions), D::positions | D::box,
+                 [](World& w) { affine_shear(w); }, {}, "x += dgamma y, LE offset += dgamma L"});
+  v.push_back({"neighbor_rebuild", D::positions | D::box | D::static_props,
+               D::pairs | D::positions | D::box | D::history,
+               [](World& w) { neighbor_update(w); }, {},
+               "when a pair may have closed the skin"});
+  v.push_back({"contact_update",
+               D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
+                   spin_rw,
+               bits(D::geometry) | (e.friction ? bits(D::history) : 0u),
+               [cu](World& w) { contact_update(cu, w); }, {},
+               e.friction ? "geometry + history" : "geometry only"});
+  v.push_back({"normal_force", bits(D::geometry), bits(D::normal_force),
+               [nf](World& w) { normal_force(nf, w); }, {}, "spring-dashpot"});
+  if (e.friction)
+    v.push_back({"friction_projection", D::geometry | D::normal_force,
+                 D::tangential_force | D::history,
+                 [fp](World& w) { friction_projection(fp, w); }, {}, "Coulomb cap"});
+  v.push_back({"force_accumulate",
+               D::geometry | D::normal_force | D::pairs | D::static_props |
+                   (e.friction ? bits(D::tangential_force) : 0u),
+               bits(D::forces) | (e.rotation ? bits(D::torques) : 0u),
+               [fa](World& w) { force_accumulate(fa, w); }, {}, "per-particle gather"});
+  v.push_back({"integrate_second_half", D::forces | D::static_props | spin_rw,
+               D::velocities | spin_rw, [ip](World& w) { integrate_second_half(ip, w); }, {},
+               "half kick"});
+  v.push_back({"advance_clock", bits(D::box), bits(D::box),
+               [](World& w) {
+                 ++w.box.step;
+                 w.box.time += w.dt;
+               },
+               {}, "step, time"});
+
+  const std::int64_t every = scene.output.series_every;
+  const double snap_every = scene.output.snapshot_every;
+  st->next_snapshot_strain = snap_every > 0 ? snap_every : std::numeric_limits<double>::infinity();
+  auto output_step = [every](const World& w) { return every > 0 && w.box.step % every == 0; };
+  auto snapshot_step = [st](const World& w) { return w.box.strain >= st->next_snapshot_strain; };
+  std::function<bool(const World&)> stress_when;
+  if (!e.stress_every_step)
+    stress_when = [output_step, snapshot_step](const World& w) {
+      return output_step(w) || snapshot_step(w);
+    };
+  v.push_back({"stress",
+               D::geometry | D::normal_force | D::velocities | D::static_props | D::box |
+                   (e.friction ? D::tangential_force | D::spins : 0u),
+               bits(D::observables), [sp](World& w) { stress(sp, w); }, stress_when,
+               e.stress_every_step ? "every step" : "at output steps"});
+  if (e.avalanches) {
+    st->trackers = std::make_unique<AvalancheTrackers>(
+        d.box_length * d.box_length, scene.shear.strain_step, scene.shear.dt,
+        scene.shear.steady_from);
+    v.push_back({"avalanche_tracker", D::observables | D::box, bits(D::avalanches),
+                 [st](World& w) { track_avalanches(*st->trackers, w); }, {},
+                 "sigma, sigma_n, sigma_t every step"});
+  }
+  if (out) {
+    if (e.series)
+      v.push_back({"series_output", D::observables | D::box, bits(D::run_file),
+                   [out](World& w) { out->append_series(w.box, w.obs); }, output_step,
+                   "every " + std::to_string(every) + " steps"});
+    if (e.avalanches) {
+      out->set_avalanche_info(scene.shear.steady_from, scene.shear.strain_step, scene.shear.dt,
+                              d.box_length);
+      v.push_back({"avalanche_output", bits(D::avalanches), bits(D::run_file),
+                   [st, out](World&) { flush_events(*st, *out); },
+                   [st](const World&) { return !st->trackers->total.pending().empty() ||
+                                               !st->trackers->normal.pending().empty() ||
+                                               !st->trackers->tangential.pending().empty(); },
+                   "when events complete"});
+    }
+    if (snap_every > 0)
+      v.push_back({"snapshot_output",
+                   D::positions | D::velocities | D::spins | D::static_props | D::box |
+                       D::pairs | D::geometry | D::normal_force | D::tangential_force,
+                   bits(D::run_file),
+                   [st, out, snap_every](World& w) {
+                     out->write_snapshot(w);
+                     while (st->next_snapshot_strain <= w.box.strain)
+                       st->next_snapshot_strain += snap_every;
+                   },
+                   snapshot_step, "every " + std::to_string(snap_every) + " strain"});
+  }
+  return plan;
+}
+
+std::string describe_plan(const Plan& plan) {
+  std::ostringstream os;
+  const Effects& e = plan.effects;
+  os << "effects: friction=" << e.friction << " rotation=" << e.rotation << " shear=" << e.shear
+     << " avalanches=" << e.avalanches << " spectrum=" << e.spectrum << " series=" << e.series
+     << "\n";
+  int k = 1;
+  for (const SystemEntry& s : plan.systems) {
+    os << k++ << ". " << s.name << "  [" << s.note << "]\n"
+       << "     reads:  " << describe(s.reads) << "\n"
+       << "     writes: " << describe(s.writes) << "\n";
+  }
+  return os.str();
+}
+
+void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
+  const Effects e = effects_of(scene);
+  neighbor_update(w);
+  contact_update({.frictional = e.friction, .advance_history = false}, w);
+  normal_force({.k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = scene.contact.clamp_attractive},
+               w);
+  if (e.friction)
+    friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = scene.contact.mu}, w);
+  force_accumulate({.frictional = e.friction}, w);
+}
+
+void flush_events(PlanState& st, RunFile& out) {
+  if (!st.trackers)
+    return;
+  out.append_avalanches(Observable::total, st.trackers->total.take());
+  out.append_avalanches(Observable::normal, st.trackers->normal.take());
+  out.append_avalanches(Observable::tangential, st.trackers->tangential.take());
+}
+
+} // namespace av::sys

@@ -1,0 +1,55 @@
+#pragma once
+/// \file
+/// Scene -> plan: the systems a scene needs, in order, with their parameters and declared data
+/// access. Only effects the scene calls for are scheduled: mu = 0 drops the friction projection
+/// and rotation, no shear drops the affine step and the trackers, no output drops the writers.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/run_file.hpp"
+#include "engine/scene.hpp"
+#include "engine/schedule.hpp"
+#include "systems/avalanche_tracker.hpp"
+
+namespace av::sys {
+
+/// What the scene asks for, decided once.
+struct Effects {
+  bool friction = false; ///< tangential history, friction projection
+  bool rotation = false; ///< spin integration and torques
+  bool shear = false;    ///< affine step, Lees-Edwards drift
+  bool avalanches = false;
+  bool spectrum = false;
+  bool series = false;
+  bool snapshots = false;
+  bool stress_every_step = false; ///< needed by trackers or the spectrum
+};
+Effects effects_of(const SceneConfig& scene);
+
+/// Online state owned by the plan (trackers), shared with the run loop for flushing.
+struct PlanState {
+  std::unique_ptr<AvalancheTrackers> trackers;
+  double next_snapshot_strain = 0;
+};
+
+struct Plan {
+  Effects effects;
+  std::vector<SystemEntry> systems;
+  std::shared_ptr<PlanState> state;
+};
+
+/// Builds the plan. `out` may be null (no output systems, e.g. in tests or `avalanche plan`
+/// dry runs it is still listed when the scene asks for output, with `out` then required to run).
+Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out);
+
+/// Human-readable plan: one line per system with its reads, writes and cadence.
+std::string describe_plan(const Plan& plan);
+
+/// A force evaluation without advancing the history: call once before the first step.
+void initial_forces(const SceneConfig& scene, const Derived& d, World& w);
+
+/// Moves the trackers' completed events into the run file.
+void flush_events(PlanState& st, RunFile& out);
+
+} // namespace av::sys

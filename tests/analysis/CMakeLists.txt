@@ -1,0 +1,15 @@
+# Analysis test suite (issue 3). Registered as analysis.<name>.
+find_package(doctest REQUIRED)
+
+add_library(avalanche_analysis_testsupport STATIC synthetic_run.cpp)
+target_include_directories(avalanche_analysis_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(avalanche_analysis_testsupport
+  PUBLIC avalanche_analysis avalanche_spectrum PRIVATE avalanche_warnings)
+
+foreach(name power_law spectrum scaling end_to_end)
+  add_executable(test_analysis_${name} main.cpp test_${name}.cpp)
+  target_link_libraries(test_analysis_${name}
+    PRIVATE avalanche_analysis_testsupport doctest::doctest avalanche_warnings)
+  add_test(NAME analysis.${name} COMMAND test_analysis_${name})
+endforeach()
+set_tests_properties(analysis.end_to_end PROPERTIES TIMEOUT 120)
