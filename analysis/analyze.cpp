@@ -178,6 +178,8 @@ GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptio
   g.mu = r0.mu;
   g.n = r0.n;
   g.box_length = r0.box_length;
+  g.dt = r0.total.dt;
+  g.strain_step = r0.total.strain_step;
   Pooled tot, nor, tan;
   for (const Run* r : runs) {
     g.runs.push_back(r->path);
@@ -311,7 +313,7 @@ AnalysisResult analyze_runs(const std::vector<std::string>& paths, const Analyze
   for (std::size_t i = 0; i < groups.size(); ++i) {
     GroupStats g = analyze_group(groups[i].second, opt);
     g.key = groups[i].first;
-    char id[16];
+    char id[32];
     std::snprintf(id, sizeof id, "g%03zu", i);
     g.id = id;
     res.groups.push_back(std::move(g));

@@ -71,6 +71,7 @@ struct GroupStats {
   double mu = 0;
   std::int64_t n = 0;
   double box_length = 0;
+  double dt = 0, strain_step = 0; ///< from the catalogue (t0, strain per step)
   double steady_strain = 0;
   bool all_complete = true;
   std::vector<std::string> runs;

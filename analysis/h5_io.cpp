@@ -1,6 +1,5 @@
 #include "analysis/h5_io.hpp"
 
-#include <sstream>
 #include <stdexcept>
 
 namespace av::analysis {
@@ -84,6 +83,7 @@ std::optional<std::string> read_string_attr(hid_t attr) {
   H5Id mem(H5Tcopy(H5T_C_S1));
   H5Tset_size(mem.get(), sz);
   H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);
+  H5Tset_cset(mem.get(), H5Tget_cset(type.get())); // no ASCII<->UTF-8 conversion exists
   if (H5Aread(attr, mem.get(), s.data()) < 0)
     return std::nullopt;
   s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
@@ -150,21 +150,21 @@ H5Id create_file(const std::string& path) {
 }
 
 bool h5_exists(hid_t loc, const std::string& path) {
-  std::string prefix;
-  std::stringstream ss(path);
-  std::string part;
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) {
-      if (prefix.empty())
-        prefix = path.starts_with('/') ? "/" : "";
-      continue;
+  // H5Lexists needs every intermediate link checked, from the top.
+  std::size_t pos = path.starts_with('/') ? 1 : 0;
+  while (pos <= path.size()) {
+    std::size_t end = path.find('/', pos);
+    if (end == std::string::npos)
+      end = path.size();
+    if (end > pos) {
+      const std::string prefix = path.substr(0, end);
+      htri_t ok = 0;
+      H5E_BEGIN_TRY { ok = H5Lexists(loc, prefix.c_str(), H5P_DEFAULT); }
+      H5E_END_TRY;
+      if (ok <= 0)
+        return false;
     }
-    prefix += (prefix.empty() || prefix.back() == '/') ? part : "/" + part;
-    htri_t ok = 0;
-    H5E_BEGIN_TRY { ok = H5Lexists(loc, prefix.c_str(), H5P_DEFAULT); }
-    H5E_END_TRY;
-    if (ok <= 0)
-      return false;
+    pos = end + 1;
   }
   return true;
 }

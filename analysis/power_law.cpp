@@ -28,22 +28,81 @@ double expm1_over(double c, double u) {
   return std::abs(c * u) < 1e-12 ? u : std::expm1(c * u) / c;
 }
 
-double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
-
-/// ln(Phi(b) - Phi(a)) for a < b, using the upper tail when both are positive.
-double log_normal_mass(double a, double b) {
-  double m = 0;
-  if (a > 0)
-    m = normal_cdf(-a) - normal_cdf(-b);
-  else
-    m = normal_cdf(b) - normal_cdf(a);
-  return m > 0 ? std::log(m) : -std::numeric_limits<double>::infinity();
-}
-
 template <class F> std::pair<double, double> brent_max(F f, double lo, double hi) {
   auto r = boost::math::tools::brent_find_minima([&](double t) { return -f(t); }, lo, hi,
                                                  kBrentBits);
   return {r.first, -r.second};
+}
+
+
+struct LognormalFit {
+  double m = 0, s = 0;  ///< of ln x
+  double log_norm = 0;  ///< ln of int_lo^hi exp(-(ln x - m)^2 / 2 s^2) dx / x
+  bool finite_sigma = false;
+};
+
+/// Moments E[u^k], k = 0..4 of exp(t1 u + t2 u^2) on [-1, 1] (trapezoid, log-sum-exp shift).
+struct FamilyMoments {
+  double log_z = 0, e1 = 0, e2 = 0, e3 = 0, e4 = 0;
+};
+
+FamilyMoments family_moments(double t1, double t2) {
+  constexpr int kGrid = 4096;
+  const double h = 2.0 / kGrid;
+  double shift = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= kGrid; ++i) {
+    const double u = -1.0 + h * i;
+    shift = std::max(shift, t1 * u + t2 * u * u);
+  }
+  double z = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0;
+  for (int i = 0; i <= kGrid; ++i) {
+    const double u = -1.0 + h * i;
+    const double w = (i == 0 || i == kGrid ? 0.5 : 1.0) * std::exp(t1 * u + t2 * u * u - shift);
+    z += w;
+    s1 += w * u;
+    s2 += w * u * u;
+    s3 += w * u * u * u;
+    s4 += w * u * u * u * u;
+  }
+  return {std::log(z * h) + shift, s1 / z, s2 / z, s3 / z, s4 / z};
+}
+
+LognormalFit fit_truncated_lognormal(double mean_l, double mean_l2, double lo, double hi) {
+  const double c = 0.5 * (std::log(lo) + std::log(hi)), half = 0.5 * std::log(hi / lo);
+  // Sufficient statistics in u.
+  const double mu1 = (mean_l - c) / half;
+  const double mu2 = (mean_l2 - 2 * c * mean_l + c * c) / (half * half);
+  auto ll = [&](double t1, double t2) { return t1 * mu1 + t2 * mu2 - family_moments(t1, t2).log_z; };
+  double t1 = 0, t2 = 0;
+  for (int it = 0; it < 200; ++it) {
+    const FamilyMoments f = family_moments(t1, t2);
+    const double g1 = mu1 - f.e1, g2 = mu2 - f.e2;
+    // Newton: the Hessian is minus the covariance of (u, u^2).
+    const double c11 = f.e2 - f.e1 * f.e1, c12 = f.e3 - f.e1 * f.e2, c22 = f.e4 - f.e2 * f.e2;
+    const double det = c11 * c22 - c12 * c12;
+    if (!(det > 0))
+      break;
+    double d1 = (c22 * g1 - c12 * g2) / det, d2 = (c11 * g2 - c12 * g1) / det;
+    const double base = ll(t1, t2);
+    double step = 1.0;
+    while (step > 1e-6 && !(ll(t1 + step * d1, t2 + step * d2) >= base))
+      step *= 0.5;
+    t1 += step * d1;
+    t2 += step * d2;
+    if (std::abs(step * d1) + std::abs(step * d2) < 1e-10)
+      break;
+  }
+  LognormalFit r;
+  if (!(t2 < 0))
+    return r; // the best "lognormal" is the power law (sigma -> infinity)
+  r.finite_sigma = true;
+  const double su = std::sqrt(-0.5 / t2), um = -t1 / (2 * t2);
+  r.m = c + half * um;
+  r.s = half * su;
+  // ln int exp(-(l - m)^2 / 2 s^2) dl over [ln lo, ln hi] = ln(half) + log_z - t2 um^2 (completing
+  // the square: t1 u + t2 u^2 = t2 (u - um)^2 - t2 um^2).
+  r.log_norm = std::log(half) + family_moments(t1, t2).log_z + t2 * um * um;
+  return r;
 }
 
 } // namespace
@@ -180,27 +239,15 @@ std::vector<VuongTest> vuong_tests(std::span<const double> x, double tau, double
   const double log_h = std::log(w) + log_expm1_over(-q);
   auto ln_exp = [&](double v) { return -lambda * (v - lo) - log_h; };
 
-  // Truncated lognormal in ln x: profile over s (outer) and m (inner), both by Brent.
-  const double la = std::log(lo), lb = std::log(hi), range = lb - la;
-  auto ln_ll = [&](double m, double s) {
-    const double quad = (mean_l2 - 2 * m * mean_l + m * m) / (2 * s * s);
-    return -mean_l - std::log(s) - 0.5 * std::log(2 * std::numbers::pi) - quad -
-           log_normal_mass((la - m) / s, (lb - m) / s);
-  };
-  auto best_m = [&](double s) {
-    return brent_max([&](double m) { return ln_ll(m, s); }, la - 5 * range, lb + 5 * range);
-  };
-  const auto [log_s, ll_s] =
-      brent_max([&](double ls) { return best_m(std::exp(ls)).second; },
-                std::log(range * 1e-3), std::log(range * 1e2));
-  (void)ll_s;
-  const double s = std::exp(log_s);
-  const double m = best_m(s).first;
-  const double log_mass = log_normal_mass((la - m) / s, (lb - m) / s);
+  // Truncated lognormal, fitted as the exponential family exp(t1 u + t2 u^2) in
+  // u = (ln x - centre)/half on [-1, 1]: its log-likelihood is concave, so Newton converges.
+  // t2 <= 0 keeps it a lognormal (t2 = 0 is the power law itself, which then ties).
+  const LognormalFit ln_fit = fit_truncated_lognormal(mean_l, mean_l2, lo, hi);
   auto ln_logn = [&](double v) {
-    const double z = (std::log(v) - m) / s;
-    return -std::log(v) - std::log(s) - 0.5 * std::log(2 * std::numbers::pi) - 0.5 * z * z -
-           log_mass;
+    const double z = (std::log(v) - ln_fit.m) / ln_fit.s;
+    return ln_fit.finite_sigma
+               ? -std::log(v) - 0.5 * z * z - ln_fit.log_norm
+               : ln_pl(v); // the sigma -> infinity limit is the power law
   };
 
   auto vuong = [&](const std::string& name, auto&& ln_alt, std::vector<double> params) {
@@ -222,7 +269,7 @@ std::vector<VuongTest> vuong_tests(std::span<const double> x, double tau, double
     out.push_back(std::move(t));
   };
   vuong("truncated_exponential", ln_exp, {lambda});
-  vuong("truncated_lognormal", ln_logn, {m, s});
+  vuong("truncated_lognormal", ln_logn, {ln_fit.m, ln_fit.s});
   return out;
 }
 

@@ -106,6 +106,8 @@ void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
   write_attr(h.get(), "mu", g.mu);
   write_attr(h.get(), "n", g.n);
   write_attr(h.get(), "box_length", g.box_length);
+  write_attr(h.get(), "dt", g.dt);
+  write_attr(h.get(), "strain_step", g.strain_step);
   write_attr(h.get(), "steady_strain", g.steady_strain);
   write_attr(h.get(), "complete", static_cast<std::int64_t>(g.all_complete));
   write_attr(h.get(), "scene_key", g.key);
@@ -311,6 +313,13 @@ std::string fmt(double v, int prec = 3) {
   return os.str();
 }
 
+/// "[lo, hi]" (built with a stream: GCC 12 warns falsely on "literal" + std::string&&).
+std::string bracket(double lo, double hi) {
+  std::ostringstream os;
+  os << "[" << fmt(lo, 2) << ", " << fmt(hi, 2) << "]";
+  return os.str();
+}
+
 std::string fmt_ci(double v, double lo, double hi, bool ok) {
   if (!ok || !std::isfinite(v))
     return "n/a";
@@ -436,16 +445,16 @@ void print_summary(const AnalysisResult& r, std::ostream& os) {
          << fmt_ci(f.lsq.tau, f.lsq.ci_lo, f.lsq.ci_hi, f.lsq.ok) << std::setw(24)
          << fmt_ci(f.mle.tau, f.mle.ci_lo, f.mle.ci_hi, f.mle.ok) << std::setw(8)
          << (f.mle.ok ? fmt(f.mle.ks, 2) : "n/a") << std::setw(20)
-         << ("[" + fmt(f.window.lo, 2) + ", " + fmt(f.window.hi, 2) + "]") << lr << "\n";
+         << bracket(f.window.lo, f.window.hi) << lr << "\n";
     }
     const SpectrumFit& s = g.spectrum_fit;
     os << std::setw(10) << "spectrum" << std::setw(24)
        << (g.has_spectrum ? fmt_ci(s.beta, s.ci_lo, s.ci_hi, s.ok) : "n/a") << std::setw(24)
        << "-" << std::setw(8) << "-" << std::setw(20)
-       << ("[" + fmt(r.options.spectrum.lo, 2) + ", " + fmt(r.options.spectrum.hi, 2) + "]")
+       << bracket(r.options.spectrum.lo, r.options.spectrum.hi)
        << "corner omega_c = " << (g.has_spectrum && s.corner_ok ? fmt(s.corner) : "n/a") << "\n";
     const Window w = r.options.scaling;
-    const std::string ws = "[" + fmt(w.lo, 2) + ", " + fmt(w.hi, 2) + "]";
+    const std::string ws = bracket(w.lo, w.hi);
     os << std::setw(10) << "T_vs_S" << std::setw(24)
        << fmt_ci(g.t_fit.exponent, g.t_fit.ci_lo, g.t_fit.ci_hi, g.t_fit.ok) << std::setw(24)
        << "-" << std::setw(8) << "-" << std::setw(20) << ws << "\n";

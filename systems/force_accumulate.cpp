@@ -25,7 +25,7 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
           const double ft = c.ft[k];
           fx += sign * (fn * nx - ft * ny);
           fy += sign * (fn * ny + ft * nx);
-          tq -= ft;
+          tq -= ft * (p.radius[q] - 0.5 * c.overlap[k]);
         } else {
           fx += sign * fn * nx;
           fy += sign * fn * ny;
@@ -33,7 +33,7 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
       }
       p.fx[q] = fx;
       p.fy[q] = fy;
-      p.torque[q] = prm.frictional ? tq * p.radius[q] : 0.0;
+      p.torque[q] = tq;
     }
   });
 }

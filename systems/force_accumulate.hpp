@@ -11,8 +11,9 @@ struct ForceAccumulateParams {
 };
 
 /// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;
-/// torque_i = -R_i f_t for both particles of a pair (the tangential force on i is +f_t t at
-/// lever -R_i n, on j it is -f_t t at lever +R_j n; n x t = 1).
+/// torque = -l f_t on both particles of a pair, l = R - xi/2 the lever to the contact point
+/// (the tangential force on i is +f_t t at -l_i n, on j it is -f_t t at +l_j n; n x t = 1).
+/// Since l_i + l_j = |r_ij| the pair exerts no net torque: angular momentum is conserved.
 /// Reads geometry, normal_force, tangential_force, pairs, static props. Writes forces, torques.
 void force_accumulate(const ForceAccumulateParams& prm, World& w);
 

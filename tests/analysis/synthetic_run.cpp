@@ -160,10 +160,17 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
       std::vector<double> x(n), y(n), v(n, 0.001), rad(n);
       std::vector<std::int64_t> sp(n);
       for (std::size_t i = 0; i < n; ++i) {
-        x[i] = u(rng);
-        y[i] = u(rng);
         sp[i] = static_cast<std::int64_t>(i % 2);
         rad[i] = sp[i] ? dl / 2 : ds / 2;
+        if (i % 2 == 0) {
+          x[i] = u(rng);
+          y[i] = u(rng);
+        } else { // touching its partner i-1, overlap 1%, wrapped into the box
+          x[i] = x[i - 1] + 0.99 * (rad[i] + rad[i - 1]);
+          y[i] = y[i - 1];
+          if (x[i] >= box / 2)
+            x[i] -= box;
+        }
       }
       std::vector<std::int64_t> ci, cj, sl;
       std::vector<double> fn, ft;

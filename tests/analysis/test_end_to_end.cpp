@@ -5,6 +5,7 @@
 #include "analysis/export_xyz.hpp"
 #include "synthetic_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -172,4 +173,44 @@ TEST_CASE("a file that is not a run is rejected with a message") {
   CHECK_THROWS_WITH_AS(analyze_runs({p.string()}, {}), doctest::Contains("not an avalanche run"),
                        std::runtime_error);
   CHECK_THROWS_AS(analyze_runs({(dir / "missing.h5").string()}, {}), std::runtime_error);
+}
+
+TEST_CASE("the CLI subcommands analyze and export run through CLI11") {
+  const fs::path dir = scratch("cli");
+  SyntheticRun c;
+  c.events = 3000;
+  c.n = 128;
+  const std::string run = write_synthetic_run((dir / "run.h5").string(), c);
+  const std::string stats = (dir / "stats.h5").string(), js = (dir / "summary.json").string();
+  {
+    CLI::App app("avalanche");
+    register_commands(app);
+    std::vector<std::string> args{"analyze", run,           "-o",          stats, "--json",
+                                  js,        "--bootstrap", "50",          "-q",  "--s-window",
+                                  "1e-4",    "1",           "--no-xlo-scan"};
+    std::reverse(args.begin(), args.end()); // CLI11 parses a reversed vector
+    CHECK_NOTHROW(app.parse(args));
+  }
+  CHECK(fs::exists(stats));
+  std::ifstream in(js);
+  const auto j = nlohmann::json::parse(in);
+  CHECK(j["groups"][0]["fits"]["S"]["window"][0] == doctest::Approx(1e-4));
+  CHECK(j["groups"][0]["fits"]["S"]["exponent_mle"].is_number());
+  {
+    CLI::App app("avalanche");
+    register_commands(app);
+    std::vector<std::string> args{"export", run, "--format", "xyz", "--snapshot", "1", "-o",
+                                  (dir / "one.xyz").string()};
+    std::reverse(args.begin(), args.end());
+    CHECK_NOTHROW(app.parse(args));
+  }
+  CHECK(fs::exists(dir / "one.xyz"));
+  {
+    CLI::App app("avalanche");
+    register_commands(app);
+    std::vector<std::string> args{"export", run, "--snapshot", "7", "-o",
+                                  (dir / "bad.xyz").string()};
+    std::reverse(args.begin(), args.end());
+    CHECK_THROWS_AS(app.parse(args), CLI::RuntimeError); // out of range: message + exit 1
+  }
 }

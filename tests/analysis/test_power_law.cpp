@@ -33,13 +33,15 @@ TEST_CASE("MLE and LSQ recover tau = 1.33 of a truncated power law on [1e-4, 1]"
   CHECK(lsq.bins == 40);
   CHECK(std::abs(lsq.tau - 1.33) < 0.05);
 
-  // Power law against its alternatives on its own data: never favours them.
+  // Power law against its alternatives on its own data: the exponential loses clearly; the
+  // lognormal nests the power law as sigma -> infinity, so at best it ties (Clauset et al.).
   REQUIRE(mle.tests.size() == 2);
-  for (const auto& t : mle.tests) {
+  for (const auto& t : mle.tests)
     MESSAGE(t.alternative << ": R = " << t.log_ratio << " z = " << t.z << " p = " << t.p_value);
-    CHECK(t.log_ratio > 0);
-    CHECK(t.favoured == "power_law");
-  }
+  CHECK(mle.tests[0].log_ratio > 0);
+  CHECK(mle.tests[0].favoured == "power_law");
+  CHECK(mle.tests[1].favoured != "truncated_lognormal");
+  CHECK(std::isfinite(mle.tests[1].log_ratio));
 }
 
 TEST_CASE("the PDF is normalized and its bins are decade aligned") {

@@ -1,0 +1,489 @@
+#!/usr/bin/python3
+"""Figures 1-7 of Saitoh's paper and a contact-network snapshot from STATS.h5 files.
+
+Run by `avalanche figures STATS.h5... -o DIR` with Debian's /usr/bin/python3 (matplotlib, h5py,
+numpy). Every panel the inputs allow is drawn; a panel without data says what it would need.
+The layout of STATS.h5 is documented in docs/ANALYSIS.md.
+"""
+import argparse
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display; PNG only
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+SIZE_UNITS = r"$m d_0^2/t_0^2$"
+RATE_UNITS = r"$m/t_0^3$"
+
+
+def load(paths):
+    """All groups of all files, as dicts of numpy arrays and attributes (read eagerly)."""
+    groups, fss = [], []
+    for path in paths:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("format", b"") not in ("avalanche-stats", b"avalanche-stats"):
+                sys.exit(f"figures.py: {path} is not an avalanche STATS.h5")
+            for gid, g in f.get("groups", {}).items():
+                groups.append(read_group(path, gid, g))
+            if "across/fss" in f:
+                for _, a in f["across/fss"].items():
+                    fss.append({"attrs": dict(a.attrs), **{k: a[k][()] for k in a}})
+    return groups, fss
+
+
+def read_tree(g):
+    out = {"attrs": dict(g.attrs)}
+    for k, v in g.items():
+        if isinstance(v, h5py.Group):
+            out[k] = read_tree(v)
+        elif v.shape == ():  # scalar datasets (means) carry their error as attributes
+            out[k] = {"value": v[()], "attrs": dict(v.attrs)}
+        else:
+            out[k] = v[()]
+    return out
+
+
+def read_group(path, gid, g):
+    d = read_tree(g)
+    d["file"] = path
+    d["id"] = gid
+    d["mu"] = float(g.attrs["mu"])
+    d["n"] = int(g.attrs["n"])
+    return d
+
+
+def label(g):
+    return rf"$\mu$={g['mu']:g}, N={g['n']}"
+
+
+def na(ax, text):
+    ax.text(0.5, 0.5, "n/a: " + text, transform=ax.transAxes, ha="center", va="center",
+            fontsize=9, color="0.4", wrap=True)
+
+
+def attr(d, name, default=float("nan")):
+    v = d.get("attrs", {}).get(name, default)
+    if isinstance(v, bytes):
+        v = v.decode()
+    return v
+
+
+def finite(v):
+    try:
+        return v is not None and math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
+
+
+def reference_n(groups):
+    """The system size most groups share (ties: the largest), the paper's N = 8192 role."""
+    if not groups:
+        return None
+    ns = [g["n"] for g in groups]
+    return max(set(ns), key=lambda n: (ns.count(n), n))
+
+
+def colors(k):
+    return plt.cm.viridis(np.linspace(0.0, 0.85, max(k, 1)))
+
+
+def save(fig, out, name, dpi):
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=dpi)
+    plt.close(fig)
+    print("wrote", os.path.join(out, name))
+
+
+def pdf_panel(ax, groups, key, xlabel, fit_key=None, shift=True):
+    """Log-log PDFs by mu; groups after the first are shifted down by 10^-k (as the paper)."""
+    drawn = 0
+    cs = colors(len(groups))
+    for k, g in enumerate(groups):
+        p = g.get("pdf", {}).get(key)
+        if p is None or len(p["counts"]) == 0:
+            continue
+        m = p["counts"] > 0
+        fac = 10.0 ** (-drawn) if shift else 1.0
+        lab = label(g) + (rf" ($\times 10^{{-{drawn}}}$)" if shift and drawn else "")
+        ax.loglog(p["centers"][m], p["density"][m] * fac, "o-", ms=3, lw=1, color=cs[k], label=lab)
+        fit = g.get("fits", {}).get(fit_key or key)
+        if fit is not None and finite(attr(fit, "tau_mle")):
+            lo, hi = attr(fit, "window")
+            tau = float(attr(fit, "tau_mle"))
+            x = np.geomspace(lo, hi, 20)
+            # anchor the line on the PDF at the window's geometric centre
+            xc = math.sqrt(lo * hi)
+            yc = np.interp(math.log(xc), np.log(p["centers"][m]), np.log(p["density"][m]))
+            ax.loglog(x, np.exp(yc) * (x / xc) ** (-tau) * fac, "k--", lw=1)
+            ax.text(hi, np.exp(yc) * (hi / xc) ** (-tau) * fac, rf" $\tau$={tau:.2f}", fontsize=7)
+        drawn += 1
+    if drawn == 0:
+        na(ax, f"no {key} samples")
+    else:
+        ax.legend(fontsize=7)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"P({key.replace('_', '$_')}{'$' if '_' in key else ''})")
+    return drawn
+
+
+def fig1(groups, out, dpi):
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4), gridspec_kw={"width_ratios": [2, 1, 1]})
+    have = [g for g in groups if "fluctuations" in g and len(g["fluctuations"]["u"])]
+    if not have:
+        for ax in axs:
+            na(ax, "no /series in the runs")
+    else:
+        g = max(have, key=lambda g: (g["mu"], g["n"]))
+        fl = g["fluctuations"]
+        gam = fl["strain"]
+        axs[0].plot(gam, fl["u"], lw=0.8, label="$u$")
+        axs[0].plot(gam, fl["u_n"], lw=0.8, label="$u_n$")
+        if np.isfinite(fl["u_t"]).any():
+            axs[0].plot(gam, fl["u_t"], lw=0.8, label="$u_t$")
+        axs[0].set_xlabel(r"strain $\gamma$")
+        axs[0].set_ylabel("scaled stress fluctuation (1)")
+        axs[0].set_title("(a) " + label(g), fontsize=9)
+        axs[0].legend(fontsize=8)
+        axs[1].plot(fl["u"], fl["u_n"], ".", ms=1)
+        axs[1].set_xlabel("$u$")
+        axs[1].set_ylabel("$u_n$")
+        axs[1].set_title(f"(b) corr = {attr(fl, 'corr_u_un'):.2f}", fontsize=9)
+        if np.isfinite(fl["u_t"]).any():
+            axs[2].plot(fl["u"], fl["u_t"], ".", ms=1)
+            axs[2].set_title(f"(c) corr = {attr(fl, 'corr_u_ut'):.2f}", fontsize=9)
+        else:
+            na(axs[2], r"$\sigma_t$ does not fluctuate ($\mu$ = 0)")
+        axs[2].set_xlabel("$u$")
+        axs[2].set_ylabel("$u_t$")
+    save(fig, out, "fig1_stress.png", dpi)
+
+
+def fig2(groups, out, dpi):
+    n_ref = reference_n(groups)
+    sel = sorted([g for g in groups if g["n"] == n_ref], key=lambda g: g["mu"])
+    fig, axs = plt.subplots(1, 3, figsize=(15, 4.5))
+    pdf_panel(axs[0], sel, "S", f"avalanche size S ({SIZE_UNITS})")
+    axs[0].set_title("(a)")
+    pdf_panel(axs[1], sel, "T", "avalanche duration T (strain, 1)")
+    axs[1].set_title("(b)")
+    ax = axs[2]
+    drawn = 0
+    cs = colors(len(sel))
+    for k, g in enumerate(sel):
+        sp = g.get("spectrum")
+        if sp is None:
+            continue
+        fac = 10.0 ** (-drawn)
+        w, p = sp["omega_binned"], sp["power_binned"]
+        m = p > 0
+        ax.loglog(w[m], p[m] * fac, "-", lw=1, color=cs[k],
+                  label=label(g) + (rf" ($\times 10^{{-{drawn}}}$)" if drawn else ""))
+        if finite(attr(sp, "beta")):
+            lo, hi = attr(sp, "window")
+            x = np.geomspace(lo, hi, 10)
+            yc = np.interp(math.log(math.sqrt(lo * hi)), np.log(w[m]), np.log(p[m]))
+            ax.loglog(x, np.exp(yc) * (x / math.sqrt(lo * hi)) ** -2.0 * fac * 2, "k--", lw=1)
+        if attr(sp, "corner_ok", 0):
+            wc = float(attr(sp, "corner_frequency"))
+            ax.axvline(wc, color=cs[k], ls=":", lw=1)
+        drawn += 1
+    if drawn == 0:
+        na(ax, "no /spectrum (scene without analysis.spectrum)")
+    else:
+        ax.legend(fontsize=7, title="dashed: slope -2; dotted: corner", title_fontsize=7)
+    ax.set_xlabel(r"angular frequency $\omega$ ($1/t_0$)")
+    ax.set_ylabel(r"$F(\omega)$ ($(m/t_0^3)^2 t_0^2$)")
+    ax.set_title("(c)")
+    save(fig, out, "fig2_pdf_spectrum.png", dpi)
+
+
+def binned_line(ax, b, color, lab, fmt="o"):
+    m = (b["count"] >= 1) & np.isfinite(b["mean"])
+    se = np.where(np.isfinite(b["se"]), b["se"], 0.0)
+    ax.errorbar(b["centers"][m], b["mean"][m], yerr=se[m], fmt=fmt, ms=4, color=color,
+                mfc="none", label=lab, lw=1)
+
+
+def fig3(groups, out, dpi):
+    fig, axs = plt.subplots(2, 2, figsize=(10, 8.5))
+    have = [g for g in groups if "scaling" in g and len(g["scaling"]["events"]["S"])]
+    if not have:
+        for ax in axs.flat:
+            na(ax, "no avalanches")
+        save(fig, out, "fig3_scaling.png", dpi)
+        return
+    g = max(have, key=lambda g: (g["mu"], g["n"]))
+    ev = g["scaling"]["events"]
+    for ax, key, ylab, title in ((axs[0, 0], "T", "avalanche duration T (strain, 1)", "(a)"),
+                                 (axs[0, 1], "M", f"max. drop rate M ({RATE_UNITS})", "(b)")):
+        ax.loglog(ev["S"], ev[key], ",", color="0.6", alpha=0.5)
+        b = g["scaling"][f"{key}_vs_S"]
+        binned_line(ax, b, "C3", "bin averages")
+        lo, hi = attr(b, "window")
+        if finite(attr(b, "exponent")):
+            x = np.geomspace(lo, hi, 10)
+            ax.loglog(x, attr(b, "prefactor") * x ** attr(b, "exponent"), "k-", lw=1.5,
+                      label=rf"fit: $S^{{{attr(b, 'exponent'):.2f}}}$")
+            # the paper's S^1/2 through the same point at the window centre
+            xc = math.sqrt(lo * hi)
+            yc = attr(b, "prefactor") * xc ** attr(b, "exponent")
+            ax.loglog(x, yc * (x / xc) ** 0.5, "b:", lw=1.5, label=r"$S^{1/2}$")
+        if key == "M" and attr(g, "dt", 0) > 0 and attr(g, "box_length", 0) > 0:
+            s = np.geomspace(np.min(ev["S"]), np.max(ev["S"]), 10)
+            ax.loglog(s, s / (attr(g, "box_length") ** 2 * attr(g, "dt")), "k--", lw=1,
+                      label=r"$S/(L^2\delta t)$")
+        if key == "T" and attr(g, "strain_step", 0) > 0:
+            ax.axhline(attr(g, "strain_step"), color="k", ls="--", lw=1,
+                       label=r"$\delta\gamma$")
+        ax.set_xlabel(f"avalanche size S ({SIZE_UNITS})")
+        ax.set_ylabel(ylab)
+        ax.set_title(title + " " + label(g), fontsize=9)
+        ax.legend(fontsize=7)
+    n_ref = reference_n(groups)
+    sel = sorted([g for g in groups if g["n"] == n_ref and "scaling" in g], key=lambda g: g["mu"])
+    cs = colors(len(sel))
+    for ax, key, ylab, title in ((axs[1, 0], "T_shape", r"$T/S^{1/2}$", "(c)"),
+                                 (axs[1, 1], "M_shape", r"$M/S^{1/2}$", "(d)")):
+        drawn = 0
+        for k, gg in enumerate(sel):
+            b = dict(gg["scaling"][key])
+            fac = 10.0 ** (-drawn)
+            b["mean"] = b["mean"] * fac
+            b["se"] = b["se"] * fac
+            binned_line(ax, b, cs[k], label(gg) + (rf" ($\times 10^{{-{drawn}}}$)" if drawn else ""),
+                        fmt="o-")
+            drawn += 1
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(f"avalanche size S ({SIZE_UNITS})")
+        unit = "strain (m d0^2/t0^2)^-1/2" if key == "T_shape" else "m/t0^3 (m d0^2/t0^2)^-1/2"
+        ax.set_ylabel(f"{ylab} ({unit})")
+        ax.set_title(title)
+        ax.legend(fontsize=7)
+    save(fig, out, "fig3_scaling.png", dpi)
+
+
+def fig4(fss, out, dpi):
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    if not fss:
+        for ax in axs:
+            na(ax, "needs one mu at two or more system sizes N")
+        save(fig, out, "fig4_fss.png", dpi)
+        return
+    f = min(fss, key=lambda f: f["attrs"]["mu"])  # the paper: frictionless
+    n = f["n"]
+    x = np.geomspace(n.min(), n.max(), 10)
+    ax = axs[0]
+    ax.errorbar(n, f["mean_S"], yerr=f["se_S"], fmt="s", mfc="none", label=r"$\langle S\rangle$")
+    ax.errorbar(n, f["S_c"], yerr=f["se_S_c"], fmt="o", mfc="none", label=r"$S_c$")
+    a = f["attrs"]
+    if finite(a["alpha"]):
+        ax.loglog(x, a["alpha_prefactor"] * x ** a["alpha"], "k-",
+                  label=rf"$N^{{\alpha}}$, $\alpha$={a['alpha']:.2f}")
+    if finite(a["d_f"]):
+        ax.loglog(x, a["S_c_prefactor"] * x ** (a["d_f"] / 2), "k:",
+                  label=rf"$N^{{d_f/d}}$, $d_f$={a['d_f']:.2f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("number of particles N")
+    ax.set_ylabel(f"size ({SIZE_UNITS})")
+    tp = a["tau_pred"]
+    ax.set_title(rf"(a) $\mu$={a['mu']:g}; $\tau$=2-$\alpha d/d_f$={tp:.2f}"
+                 + (rf", fitted {a['tau_fit_mle']:.2f}" if finite(a["tau_fit_mle"]) else ""),
+                 fontsize=9)
+    ax.legend(fontsize=7)
+    ax = axs[1]
+    ax.errorbar(n, f["mean_dgamma"], yerr=f["se_dgamma"], fmt="s", mfc="none",
+                label=r"$\langle\Delta\gamma\rangle$")
+    if finite(a["chi"]):
+        ax.loglog(x, a["chi_prefactor"] * x ** (-a["chi"]), "k-",
+                  label=rf"$N^{{-\chi}}$, $\chi$={a['chi']:.2f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("number of particles N")
+    ax.set_ylabel(r"mean interval $\langle\Delta\gamma\rangle$ (strain, 1)")
+    ax.set_title("(b)")
+    ax.legend(fontsize=7)
+    save(fig, out, "fig4_fss.png", dpi)
+
+
+def fig5(groups, out, dpi):
+    n_ref = reference_n(groups)
+    sel = sorted([g for g in groups if g["n"] == n_ref], key=lambda g: g["mu"])
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, keys, ylab, title in (
+            (axs[0], [("S", r"$\langle S\rangle$"), ("S_n", r"$\langle S_n\rangle$"),
+                      ("S_t", r"$\langle S_t\rangle$")], f"mean size ({SIZE_UNITS})", "(a)"),
+            (axs[1], [("dgamma", r"$\langle\Delta\gamma\rangle$"),
+                      ("dgamma_n", r"$\langle\Delta\gamma_n\rangle$"),
+                      ("dgamma_t", r"$\langle\Delta\gamma_t\rangle$")],
+             "mean interval (strain, 1)", "(b)")):
+        mus = np.array([g["mu"] for g in sel])
+        drawn = 0
+        for (key, lab), mk in zip(keys, "sov"):
+            vals = np.array([g["means"][key]["value"] for g in sel], dtype=float)
+            ses = np.array([g["means"][key]["attrs"]["se"] for g in sel], dtype=float)
+            m = np.isfinite(vals) & (vals > 0)
+            if m.any():
+                ax.errorbar(mus[m], vals[m], yerr=np.nan_to_num(ses[m]), fmt=mk + "-", mfc="none",
+                            label=lab)
+                drawn += 1
+        if drawn == 0 or len(sel) < 2:
+            na(ax, "needs groups at two or more mu (same N)")
+        else:
+            ax.legend(fontsize=8, title=f"N = {n_ref}", title_fontsize=8)
+        ax.set_yscale("log")
+        ax.set_xlabel(r"friction coefficient $\mu$ (1)")
+        ax.set_ylabel(ylab)
+        ax.set_title(title)
+    save(fig, out, "fig5_mean_vs_mu.png", dpi)
+
+
+def fig6(groups, out, dpi):
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    have = [g for g in groups if g.get("pdf", {}).get("S_t") is not None
+            and len(g["pdf"]["S_t"]["counts"])]
+    if not have:
+        na(ax, r"no tangential avalanches (needs $\mu$ > 0)")
+        save(fig, out, "fig6_pdf_parts.png", dpi)
+        return
+    n_ref = reference_n(have)
+    g = max([g for g in have if g["n"] == n_ref], key=lambda g: g["mu"])
+    for k, (key, lab) in enumerate((("S", "P(S)"), ("S_n", r"P($S_n$)"), ("S_t", r"P($S_t$)"))):
+        p = g["pdf"].get(key)
+        if p is None or not len(p["counts"]):
+            continue
+        m = p["counts"] > 0
+        fac = 10.0 ** (-k)
+        ax.loglog(p["centers"][m], p["density"][m] * fac, "o-", ms=3, lw=1,
+                  label=lab + (rf" ($\times 10^{{-{k}}}$)" if k else ""))
+    fit = g["fits"]["S_t"]
+    if finite(attr(fit, "tau_mle")):
+        lo, hi = attr(fit, "window")
+        tau = attr(fit, "tau_mle")
+        p = g["pdf"]["S_t"]
+        m = p["counts"] > 0
+        xc = math.sqrt(lo * hi)
+        yc = np.exp(np.interp(math.log(xc), np.log(p["centers"][m]), np.log(p["density"][m])))
+        x = np.geomspace(lo, hi, 10)
+        ax.loglog(x, yc * (x / xc) ** -tau * 1e-2 * 3, "k-", lw=1,
+                  label=rf"$S^{{-\tau}}$, $\tau$={tau:.2f}")
+    ax.set_xlabel(f"avalanche size ({SIZE_UNITS})")
+    ax.set_ylabel(f"PDF (1/({SIZE_UNITS}))")
+    ax.set_title(label(g), fontsize=9)
+    ax.legend(fontsize=8)
+    save(fig, out, "fig6_pdf_parts.png", dpi)
+
+
+def fig7(groups, out, dpi):
+    fig, axs = plt.subplots(2, 2, figsize=(10, 8))
+    ns = sorted(set(g["n"] for g in groups))
+    cs = colors(len(ns))
+    panels = ((axs[0, 0], "S", f"mean size ({SIZE_UNITS})", "(a)"),
+              (axs[0, 1], "dgamma", "mean interval (strain, 1)", "(b)"),
+              (axs[1, 0], "T", "mean duration (strain, 1)", "(c)"),
+              (axs[1, 1], "M", f"mean max. drop rate ({RATE_UNITS})", "(d)"))
+    for ax, key, ylab, title in panels:
+        drawn = 0
+        for c, n in zip(cs, ns):
+            sel = sorted([g for g in groups if g["n"] == n], key=lambda g: g["mu"])
+            fr = [g for g in sel if g["mu"] > 0]
+            zero = [g for g in sel if g["mu"] == 0]
+            if fr:
+                mu = np.array([g["mu"] for g in fr])
+                v = np.array([g["means"][key]["value"] for g in fr], dtype=float)
+                se = np.array([g["means"][key]["attrs"]["se"] for g in fr], dtype=float)
+                ax.errorbar(mu, v, yerr=np.nan_to_num(se), fmt="o-", mfc="none", color=c,
+                            label=f"N = {n}")
+                drawn += 1
+            for g in zero[:1]:
+                v = float(g["means"][key]["value"])
+                if finite(v):
+                    ax.axhline(v, color=c, ls="--", lw=1, label=rf"N = {n}, $\mu$ = 0")
+        if drawn == 0:
+            na(ax, r"needs runs with $\mu$ > 0")
+        else:
+            mus = [g["mu"] for g in groups if g["mu"] > 0]
+            ax.set_xscale("log")
+            ax.set_xlim(min(min(mus) / 3, 3e-6), max(mus) * 3)
+            ax.axvspan(ax.get_xlim()[0], 1e-5, color="0.9", zorder=0)
+            ax.legend(fontsize=7, title=r"dashed: $\mu$=0; shaded: $\mu<\mu_c\sim10^{-5}$",
+                      title_fontsize=7)
+        ax.set_yscale("log")
+        ax.set_xlabel(r"friction coefficient $\mu$ (1)")
+        ax.set_ylabel(ylab)
+        ax.set_title(title)
+    save(fig, out, "fig7_mean_vs_mu_n.png", dpi)
+
+
+def snapshot(groups, out, dpi):
+    have = [g for g in groups if "snapshot" in g]
+    fig, ax = plt.subplots(figsize=(7, 7))
+    if not have:
+        na(ax, "no /snapshots in the runs")
+        save(fig, out, "snapshot.png", dpi)
+        return
+    g = max(have, key=lambda g: (g["mu"], -g["n"]))
+    s = g["snapshot"]
+    L = float(attr(s, "box_length"))
+    off = float(attr(s, "box_offset"))
+    x, y, r, sp = s["x"], s["y"], s["radius"], s["species"]
+    face = np.where(sp == 1, "#9ecae1", "#fdd0a2")
+    ax.add_collection(PatchCollection([Circle((a, b), c) for a, b, c in zip(x, y, r)],
+                                      facecolors=face, edgecolors="0.5", linewidths=0.2))
+    if attr(s, "has_contacts", 0) and len(s["contact_i"]):
+        i, j = s["contact_i"], s["contact_j"]
+        dx, dy = x[j] - x[i], y[j] - y[i]
+        # Lees-Edwards minimum image: crossing y shifts x by the offset.
+        wrap_y = np.round(dy / L)
+        dy -= wrap_y * L
+        dx -= wrap_y * off
+        dx -= np.round(dx / L) * L
+        seg = np.stack([np.column_stack([x[i], y[i]]), np.column_stack([x[i] + dx, y[i] + dy])],
+                       axis=1)
+        fn = np.abs(s["contact_fn"])
+        w = 3.0 * fn / fn.max() if fn.max() > 0 else np.ones_like(fn)
+        sl = s["contact_sliding"].astype(bool)
+        ax.add_collection(LineCollection(seg[~sl], linewidths=w[~sl], colors="k"))
+        if sl.any():
+            ax.add_collection(LineCollection(seg[sl], linewidths=w[sl], colors="r"))
+        ax.plot([], [], "k-", label=r"contact, width $\propto |f_n|$")
+        ax.plot([], [], "r-", label="sliding contact")
+    else:
+        na(ax, "snapshot has no contacts")
+    ax.plot([], [], "o", color="#fdd0a2", label="small")
+    ax.plot([], [], "o", color="#9ecae1", label="large")
+    ax.set_xlim(-L / 2, L / 2)
+    ax.set_ylim(-L / 2, L / 2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x ($d_0$)")
+    ax.set_ylabel("y ($d_0$)")
+    ax.set_title(label(g) + rf", $\gamma$={attr(s, 'strain'):.3g}", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+    save(fig, out, "snapshot.png", dpi)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("stats", nargs="+")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--dpi", type=int, default=150)
+    a = ap.parse_args(argv)
+    os.makedirs(a.output, exist_ok=True)
+    groups, fss = load(a.stats)
+    if not groups:
+        sys.exit("figures.py: no groups in the inputs")
+    for fig in (fig1, fig2, fig3, fig5, fig6, fig7, snapshot):
+        fig(groups, a.output, a.dpi)
+    fig4(fss, a.output, a.dpi)
+
+
+if __name__ == "__main__":
+    main()

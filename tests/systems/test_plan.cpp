@@ -1,0 +1,153 @@
+// The plan schedules only what a scene needs; forcing everything on changes nothing.
+#include <algorithm>
+#include <string>
+
+#include <doctest/doctest.h>
+
+#include "engine/schedule.hpp"
+#include "systems/packing.hpp"
+#include "systems/neighbor_rebuild.hpp"
+#include "systems/plan.hpp"
+
+using namespace av;
+
+namespace {
+
+SceneConfig small_scene(double mu) {
+  SceneConfig s;
+  s.particles.n = 64;
+  s.contact.mu = mu;
+  s.packing.grow_steps = 1000;
+  s.packing.relax_steps = 500;
+  s.shear.strain_step = 1e-4;
+  s.shear.strain_end = 0.05;
+  s.shear.steady_from = 0.0;
+  validate(s);
+  return s;
+}
+
+bool has(const sys::Plan& p, const std::string& name) {
+  return std::any_of(p.systems.begin(), p.systems.end(),
+                     [&](const SystemEntry& e) { return e.name == name; });
+}
+
+const SystemEntry& get(const sys::Plan& p, const std::string& name) {
+  return *std::find_if(p.systems.begin(), p.systems.end(),
+                       [&](const SystemEntry& e) { return e.name == name; });
+}
+
+World run(const SceneConfig& s, int steps) {
+  const Derived d = derive(s);
+  World w;
+  sys::make_packing(s, d, w);
+  w.dt = s.shear.dt;
+  w.strain_step = s.shear.strain_step;
+  w.box.shear_rate = s.shear.strain_step / s.shear.dt;
+  sys::neighbor_configure(w, s.neighbor.skin);
+  sys::initial_forces(s, d, w);
+  sys::Plan plan = sys::make_plan(s, d, nullptr);
+  Schedule sched(plan.systems);
+  for (int k = 0; k < steps; ++k)
+    sched.run_step(w);
+  return w;
+}
+
+} // namespace
+
+TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
+  const SceneConfig s0 = small_scene(0.0);
+  const sys::Plan p0 = sys::make_plan(s0, derive(s0), nullptr);
+  CHECK_FALSE(has(p0, "friction_projection"));
+  CHECK_FALSE(p0.effects.rotation);
+  CHECK((get(p0, "integrate_first_half").writes & static_cast<std::uint32_t>(Data::spins)) == 0);
+  CHECK((get(p0, "force_accumulate").writes & static_cast<std::uint32_t>(Data::torques)) == 0);
+  CHECK(has(p0, "affine_shear"));
+  CHECK(has(p0, "avalanche_tracker"));
+
+  const SceneConfig s1 = small_scene(0.1);
+  const sys::Plan p1 = sys::make_plan(s1, derive(s1), nullptr);
+  CHECK(has(p1, "friction_projection"));
+  CHECK(p1.effects.rotation);
+
+  SceneConfig still = s0;
+  still.shear.strain_step = 0;
+  still.shear.steps = 10;
+  const sys::Plan ps = sys::make_plan(still, derive(still), nullptr);
+  CHECK_FALSE(has(ps, "affine_shear"));
+  CHECK_FALSE(has(ps, "avalanche_tracker"));
+  SceneConfig quiet = s0;
+  quiet.analysis.avalanches = false;
+  quiet.output.series_every = 0;
+  const sys::Plan pq = sys::make_plan(quiet, derive(quiet), nullptr);
+  CHECK_FALSE(has(pq, "avalanche_tracker"));
+  CHECK(get(pq, "stress").when); // only at output steps
+}
+
+TEST_CASE("a frictionless scene with every system forced on follows the same trajectory") {
+  const SceneConfig lean = small_scene(0.0);
+  SceneConfig full = lean;
+  full.effects.force_all = true;
+  CHECK(has(sys::make_plan(full, derive(full), nullptr), "friction_projection"));
+  const World a = run(lean, 300), b = run(full, 300);
+  REQUIRE(a.particles.size() == b.particles.size());
+  bool same = true;
+  for (std::size_t k = 0; k < a.particles.size(); ++k)
+    same = same && a.particles.x[k] == b.particles.x[k] && a.particles.y[k] == b.particles.y[k] &&
+           a.particles.vx[k] == b.particles.vx[k] && b.particles.omega[k] == 0.0;
+  CHECK(same);
+  CHECK(a.obs.sigma == b.obs.sigma);
+  CHECK(b.obs.sigma_t == 0.0);
+}
+
+TEST_CASE("mu = 0 gives sigma_t == 0 exactly; sigma == sigma_n + sigma_t") {
+  for (double mu : {0.0, 0.5}) {
+    CAPTURE(mu);
+    SceneConfig s = small_scene(mu);
+    const Derived d = derive(s);
+    World w;
+    sys::make_packing(s, d, w);
+    w.dt = s.shear.dt;
+    w.strain_step = s.shear.strain_step;
+    w.box.shear_rate = s.shear.strain_step / s.shear.dt;
+    sys::neighbor_configure(w, s.neighbor.skin);
+    sys::initial_forces(s, d, w);
+    sys::Plan plan = sys::make_plan(s, d, nullptr);
+    Schedule sched(plan.systems);
+    double worst = 0;
+    bool exact_zero = true;
+    for (int k = 0; k < 400; ++k) {
+      sched.run_step(w);
+      worst = std::max(worst, std::abs(w.obs.sigma - (w.obs.sigma_n + w.obs.sigma_t)) /
+                                  std::abs(w.obs.pressure));
+      exact_zero = exact_zero && w.obs.sigma_t == 0.0;
+    }
+    CHECK(worst < 1e-13);
+    CHECK(exact_zero == (mu == 0.0));
+    CHECK(w.obs.pressure > 0);
+  }
+}
+
+TEST_CASE("positive strain rate gives a positive mean shear stress") {
+  SceneConfig s = small_scene(0.1);
+  s.particles.n = 128;
+  s.shear.strain_end = 0.3;
+  const Derived d = derive(s);
+  World w;
+  sys::make_packing(s, d, w);
+  w.dt = s.shear.dt;
+  w.strain_step = s.shear.strain_step;
+  w.box.shear_rate = s.shear.strain_step / s.shear.dt;
+  sys::neighbor_configure(w, s.neighbor.skin);
+  sys::initial_forces(s, d, w);
+  sys::Plan plan = sys::make_plan(s, d, nullptr);
+  Schedule sched(plan.systems);
+  double mean = 0;
+  const std::int64_t steps = total_steps(s);
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sched.run_step_sequential(w);
+    if (k >= steps / 2)
+      mean += w.obs.sigma / static_cast<double>(steps - steps / 2);
+  }
+  CHECK(mean > 0);
+  CHECK(w.obs.pressure > 0);
+}
