@@ -28,7 +28,7 @@ else()
 endif()
 target_link_libraries(avalanche_analysis
   PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Eigen3::Eigen avalanche_spectrum
-  PRIVATE Boost::headers avalanche_warnings)
+  PRIVATE Boost::headers TBB::tbb avalanche_warnings)
 # figures.py is found in the source tree unless AVALANCHE_FIGURES_SCRIPT overrides it.
 target_compile_definitions(avalanche_analysis
   PRIVATE AVALANCHE_ANALYSIS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -36,11 +36,11 @@ struct AnalyzeOptions {
   MleOptions mle;
   /// Root attributes ignored when deciding whether two runs are the same scene; an entry ending
   /// in '.' is a prefix. Everything else (contact.mu, particles.n, ...) must match to pool.
-  std::vector<std::string> ignore_keys{"particles.seed", "output.", "run.", "checkpoint.",
-                                       "derived.", "format", "format_version", "engine_version",
-                                       "complete", "scene_toml"};
-  std::optional<double> steady_from;   ///< overrides the catalogues' steady_from
-  std::size_t max_series_points = 20000; ///< u(gamma) points kept for figure 1
+  std::vector<std::string> ignore_keys{
+      "particles.seed", "output.",        "run.",           "checkpoint.", "derived.",
+      "format",         "format_version", "engine_version", "complete",    "scene_toml"};
+  std::optional<double> steady_from;      ///< overrides the catalogues' steady_from
+  std::size_t max_series_points = 20000;  ///< u(gamma) points kept for figure 1
   std::size_t max_scatter_points = 50000; ///< (S, T, M) events kept for the scatter plots
   double series_window_start = 1.4, series_window_span = 0.1; ///< the paper's 1.4 <= gamma <= 1.5
 };
@@ -116,14 +116,14 @@ struct AnalysisResult {
 };
 
 /// Reads and analyses the runs; throws std::runtime_error on unreadable input.
-AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt);
+AnalysisResult analyze_runs(const std::vector<std::string> &paths, const AnalyzeOptions &opt);
 
 /// Writes STATS.h5 (layout in docs/ANALYSIS.md).
-void write_stats(const AnalysisResult& r, const std::string& path);
+void write_stats(const AnalysisResult &r, const std::string &path);
 /// The JSON summary: per group `fits` and per mu `across`, each fitted quantity with
 /// exponent_lsq, exponent_mle (or null), ci95, window.
-nlohmann::json summary_json(const AnalysisResult& r);
+nlohmann::json summary_json(const AnalysisResult &r);
 /// The readable table printed by `avalanche analyze`.
-void print_summary(const AnalysisResult& r, std::ostream& os);
+void print_summary(const AnalysisResult &r, std::ostream &os);
 
 } // namespace av::analysis

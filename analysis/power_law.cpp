@@ -1,6 +1,7 @@
 #include "analysis/power_law.hpp"
 
 #include <boost/math/tools/minima.hpp>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,15 +30,14 @@ double expm1_over(double c, double u) {
 }
 
 template <class F> std::pair<double, double> brent_max(F f, double lo, double hi) {
-  auto r = boost::math::tools::brent_find_minima([&](double t) { return -f(t); }, lo, hi,
-                                                 kBrentBits);
+  auto r =
+      boost::math::tools::brent_find_minima([&](double t) { return -f(t); }, lo, hi, kBrentBits);
   return {r.first, -r.second};
 }
 
-
 struct LognormalFit {
-  double m = 0, s = 0;  ///< of ln x
-  double log_norm = 0;  ///< ln of int_lo^hi exp(-(ln x - m)^2 / 2 s^2) dx / x
+  double m = 0, s = 0; ///< of ln x
+  double log_norm = 0; ///< ln of int_lo^hi exp(-(ln x - m)^2 / 2 s^2) dx / x
   bool finite_sigma = false;
 };
 
@@ -72,7 +72,9 @@ LognormalFit fit_truncated_lognormal(double mean_l, double mean_l2, double lo, d
   // Sufficient statistics in u.
   const double mu1 = (mean_l - c) / half;
   const double mu2 = (mean_l2 - 2 * c * mean_l + c * c) / (half * half);
-  auto ll = [&](double t1, double t2) { return t1 * mu1 + t2 * mu2 - family_moments(t1, t2).log_z; };
+  auto ll = [&](double t1, double t2) {
+    return t1 * mu1 + t2 * mu2 - family_moments(t1, t2).log_z;
+  };
   double t1 = 0, t2 = 0;
   for (int it = 0; it < 200; ++it) {
     const FamilyMoments f = family_moments(t1, t2);
@@ -148,7 +150,7 @@ LogPdf log_pdf(std::span<const double> samples, int bins_per_decade) {
   return pdf;
 }
 
-LsqExponent fit_pdf_lsq(const LogPdf& pdf, double lo, double hi) {
+LsqExponent fit_pdf_lsq(const LogPdf &pdf, double lo, double hi) {
   LsqExponent e;
   std::vector<double> x, y;
   const double tol = 1e-9; // edges computed by pow() may miss a decade boundary by an ulp
@@ -193,8 +195,8 @@ double truncated_power_law_cdf(double x, double tau, double lo, double hi) {
 
 double truncated_power_law_mle(double mean_log, double lo, double hi) {
   // The log-likelihood is concave in tau; [-10, 10] brackets every exponent of interest.
-  return brent_max([&](double t) { return truncated_power_law_loglik(t, mean_log, lo, hi); },
-                   -10.0, 10.0)
+  return brent_max([&](double t) { return truncated_power_law_loglik(t, mean_log, lo, hi); }, -10.0,
+                   10.0)
       .first;
 }
 
@@ -245,12 +247,11 @@ std::vector<VuongTest> vuong_tests(std::span<const double> x, double tau, double
   const LognormalFit ln_fit = fit_truncated_lognormal(mean_l, mean_l2, lo, hi);
   auto ln_logn = [&](double v) {
     const double z = (std::log(v) - ln_fit.m) / ln_fit.s;
-    return ln_fit.finite_sigma
-               ? -std::log(v) - 0.5 * z * z - ln_fit.log_norm
-               : ln_pl(v); // the sigma -> infinity limit is the power law
+    return ln_fit.finite_sigma ? -std::log(v) - 0.5 * z * z - ln_fit.log_norm
+                               : ln_pl(v); // the sigma -> infinity limit is the power law
   };
 
-  auto vuong = [&](const std::string& name, auto&& ln_alt, std::vector<double> params) {
+  auto vuong = [&](const std::string &name, auto &&ln_alt, std::vector<double> params) {
     VuongTest t;
     t.alternative = name;
     t.alt_params = std::move(params);
@@ -274,7 +275,7 @@ std::vector<VuongTest> vuong_tests(std::span<const double> x, double tau, double
 }
 
 MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double hi,
-                              const MleOptions& opt) {
+                              const MleOptions &opt) {
   MleExponent e;
   std::vector<double> x;
   for (double v : samples)
@@ -294,16 +295,19 @@ MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double
   e.ks = ks_distance(x, e.tau, lo, hi);
 
   // Bootstrap: mean(ln x) is sufficient, so each resample costs n draws and one Brent search.
+  // Replicate r draws from its own engine seeded by (seed, r): reproducible for any thread count.
   if (opt.bootstrap > 0) {
-    std::mt19937_64 rng(opt.seed);
-    std::uniform_int_distribution<std::size_t> pick(0, x.size() - 1);
     std::vector<double> taus(opt.bootstrap);
-    for (auto& t : taus) {
+    tbb::parallel_for(std::size_t{0}, opt.bootstrap, [&](std::size_t r) {
+      std::seed_seq sq{static_cast<std::uint32_t>(opt.seed),
+                       static_cast<std::uint32_t>(opt.seed >> 32), static_cast<std::uint32_t>(r)};
+      std::mt19937_64 rng(sq);
+      std::uniform_int_distribution<std::size_t> pick(0, x.size() - 1);
       double s = 0;
       for (std::size_t i = 0; i < x.size(); ++i)
         s += logs[pick(rng)];
-      t = truncated_power_law_mle(s / nn, lo, hi);
-    }
+      taus[r] = truncated_power_law_mle(s / nn, lo, hi);
+    });
     std::sort(taus.begin(), taus.end());
     auto q = [&](double p) {
       const double pos = p * static_cast<double>(taus.size() - 1);

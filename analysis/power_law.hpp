@@ -36,7 +36,7 @@ struct LsqExponent {
 };
 
 /// Least squares of log10 density on log10 center over bins lying fully in [lo, hi], count > 0.
-LsqExponent fit_pdf_lsq(const LogPdf& pdf, double lo, double hi);
+LsqExponent fit_pdf_lsq(const LogPdf &pdf, double lo, double hi);
 
 /// Log-likelihood per sample of a truncated power law on [lo, hi] given mean(ln x).
 double truncated_power_law_loglik(double tau, double mean_log, double lo, double hi);
@@ -50,19 +50,19 @@ double ks_distance(std::span<const double> sorted, double tau, double lo, double
 /// Vuong normalized log-likelihood ratio power law vs an alternative on the same window.
 struct VuongTest {
   std::string alternative;
-  double log_ratio = 0;   ///< R = sum_i [ln p_pl(x_i) - ln p_alt(x_i)]; > 0 favours the power law
-  double z = 0;           ///< R / (sqrt(n) sd(l_i))
-  double p_value = 1;     ///< two-sided, 2 Phi(-|z|)
+  double log_ratio = 0; ///< R = sum_i [ln p_pl(x_i) - ln p_alt(x_i)]; > 0 favours the power law
+  double z = 0;         ///< R / (sqrt(n) sd(l_i))
+  double p_value = 1;   ///< two-sided, 2 Phi(-|z|)
   std::vector<double> alt_params; ///< exponential: {lambda}; lognormal: {mu, sigma} (of ln x)
-  std::string favoured;   ///< "power_law", the alternative's name, or "inconclusive" (p >= 0.1)
+  std::string favoured; ///< "power_law", the alternative's name, or "inconclusive" (p >= 0.1)
 };
 
 /// Options of the MLE fit.
 struct MleOptions {
   std::size_t bootstrap = 1000;
   std::uint64_t seed = 20240601;
-  bool scan_xlo = true;         ///< Clauset-Shalizi-Newman x_lo by minimum KS
-  std::size_t min_tail = 100;   ///< fewest samples a scanned window may keep
+  bool scan_xlo = true;       ///< Clauset-Shalizi-Newman x_lo by minimum KS
+  std::size_t min_tail = 100; ///< fewest samples a scanned window may keep
   std::size_t max_candidates = 200;
 };
 
@@ -81,7 +81,7 @@ struct MleExponent {
 };
 
 MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double hi,
-                              const MleOptions& opt = {});
+                              const MleOptions &opt = {});
 
 /// Vuong tests against a truncated exponential and a truncated lognormal on [lo, hi].
 std::vector<VuongTest> vuong_tests(std::span<const double> in_window, double tau, double lo,

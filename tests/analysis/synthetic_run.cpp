@@ -15,19 +15,19 @@ std::vector<double> sample_truncated_power_law(std::size_t n, double tau, double
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<double> x(n);
   const double c = 1.0 - tau;
-  for (auto& v : x) {
+  for (auto &v : x) {
     const double r = u(rng);
-    v = std::abs(c) < 1e-12 ? lo * std::pow(hi / lo, r)
-                            : std::pow(std::pow(lo, c) + r * (std::pow(hi, c) - std::pow(lo, c)),
-                                       1.0 / c);
+    v = std::abs(c) < 1e-12
+            ? lo * std::pow(hi / lo, r)
+            : std::pow(std::pow(lo, c) + r * (std::pow(hi, c) - std::pow(lo, c)), 1.0 / c);
   }
   return x;
 }
 
 namespace {
 
-void write_catalog(hid_t file, const std::string& name, const std::string& observable,
-                   const std::vector<double>& s, double box, double c, double mean_interval,
+void write_catalog(hid_t file, const std::string &name, const std::string &observable,
+                   const std::vector<double> &s, double box, double c, double mean_interval,
                    std::uint64_t seed) {
   const double dgamma = 1e-7, dt = 0.1;
   std::mt19937_64 rng(seed);
@@ -36,7 +36,8 @@ void write_catalog(hid_t file, const std::string& name, const std::string& obser
   std::vector<double> start, size, dur, rate, inter;
   double gamma = 1.0;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const double t = std::max(dgamma, std::round(c * std::sqrt(s[i]) * noise(rng) / dgamma) * dgamma);
+    const double t =
+        std::max(dgamma, std::round(c * std::sqrt(s[i]) * noise(rng) / dgamma) * dgamma);
     const double drop_time = t / dgamma * dt;
     const double iv = interval(rng);
     gamma += iv;
@@ -64,7 +65,7 @@ void write_catalog(hid_t file, const std::string& name, const std::string& obser
 
 } // namespace
 
-std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg) {
+std::string write_synthetic_run(const std::string &path, const SyntheticRun &cfg) {
   const double ds = 2.0 / 2.4, dl = 1.4 * ds;
   const double box =
       std::sqrt(static_cast<double>(cfg.n) * std::numbers::pi * (ds * ds + dl * dl) / (8 * 0.9));
@@ -95,7 +96,8 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
   write_catalog(f.get(), "normal", "sigma_n", sn, box, cfg.t_prefactor, 2 * cfg.mean_interval,
                 seed + 2);
   if (cfg.tangential) {
-    st = sample_truncated_power_law(2 * cfg.events, cfg.tau, cfg.s_lo / 10, cfg.s_hi / 10, seed + 3);
+    st =
+        sample_truncated_power_law(2 * cfg.events, cfg.tau, cfg.s_lo / 10, cfg.s_hi / 10, seed + 3);
   }
   write_catalog(f.get(), "tangential", "sigma_t", st, box, cfg.t_prefactor, cfg.mean_interval / 2,
                 seed + 4);

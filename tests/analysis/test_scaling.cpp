@@ -49,8 +49,8 @@ TEST_CASE("finite-size scaling fits recover alpha, chi and d_f from synthetic me
   const PowerFit fa = fit_power_means(n, s, se_s);
   const PowerFit fc = fit_power_means(n, dg, se_dg);
   const PowerFit fd = fit_power_means(n, sc, se_sc);
-  MESSAGE("alpha = " << fa.exponent << " [" << fa.ci_lo << ", " << fa.ci_hi << "]  chi = "
-                     << -fc.exponent << "  d_f = " << 2 * fd.exponent);
+  MESSAGE("alpha = " << fa.exponent << " [" << fa.ci_lo << ", " << fa.ci_hi
+                     << "]  chi = " << -fc.exponent << "  d_f = " << 2 * fd.exponent);
   CHECK(fa.exponent == doctest::Approx(alpha).epsilon(0.03));
   CHECK(-fc.exponent == doctest::Approx(chi).epsilon(0.03));
   CHECK(2 * fd.exponent == doctest::Approx(2 * df_over_d).epsilon(0.03));
@@ -64,14 +64,14 @@ TEST_CASE("S_c and its delta-method error agree with a direct resampling") {
   std::mt19937_64 rng(3);
   std::exponential_distribution<double> e(1.0);
   std::vector<double> s(20000);
-  for (auto& v : s)
+  for (auto &v : s)
     v = e(rng);
   const MeanSe sc = cutoff_size(s);
   CHECK(sc.mean == doctest::Approx(2.0).epsilon(0.05)); // <S^2>/<S> = 2 for Exp(1)
   // Spread of S_c over independent samples of the same size.
   std::vector<double> reps;
   for (int r = 0; r < 200; ++r) {
-    for (auto& v : s)
+    for (auto &v : s)
       v = e(rng);
     reps.push_back(cutoff_size(s).mean);
   }
