@@ -6,6 +6,7 @@
 
 #include "analysis/commands.hpp"
 #include "app/run_command.hpp"
+#include "engine/blow_up.hpp"
 #include "engine/scene.hpp"
 
 int main(int argc, char** argv) {
@@ -55,6 +56,9 @@ int main(int argc, char** argv) {
   } catch (const av::SceneError& e) {
     std::fprintf(stderr, "avalanche: scene error: %s\n", e.what());
     return 2;
+  } catch (const av::BlowUp& e) {
+    std::fprintf(stderr, "avalanche: stopped: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avalanche: error: %s\n", e.what());
     return 1;

@@ -10,9 +10,11 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "engine/blow_up.hpp"
 #include "engine/run_file.hpp"
 #include "engine/schedule.hpp"
 #include "systems/avalanche_tracker.hpp"
+#include "systems/health_check.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/packing.hpp"
 #include "systems/plan.hpp"
@@ -107,12 +109,14 @@ RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
     sys::track_avalanches(*plan.state->trackers, w);
   if (plan.effects.series)
     out.append_series(w.box, w.obs);
+  sys::health_check(sys::HealthParams{}, w, plan.state->last_good); // the start is good
 
   const std::int64_t steps = total_steps(scene);
   const bool use_graph = threads > 1;
   const auto t0 = Clock::now();
   auto last_flush = t0, last_print = t0;
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
+  try {
   for (std::int64_t s = 0; s < steps; ++s) {
     if (use_graph)
       schedule.run_step(w);
@@ -129,6 +133,24 @@ RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
         last_print = now;
       }
     }
+  }
+  } catch (const BlowUp& e) {
+    if (tty)
+      std::fprintf(stderr, "\n");
+    // Keep what is trustworthy: the events so far, and the state at the last passing check.
+    sys::flush_events(*plan.state, out);
+    std::string where = "no good state was recorded";
+    if (plan.state->last_good.valid) {
+      World good;
+      good.particles = plan.state->last_good.particles;
+      good.box = plan.state->last_good.box;
+      out.write_snapshot(good);
+      out.label_last_snapshot("last good state before a blow-up");
+      where = "last good state (step " + std::to_string(good.box.step) + ") written to /snapshots/" +
+              std::to_string(out.snapshots_written() - 1);
+    }
+    out.mark_failed(w.box.strain, e.what());
+    throw BlowUp(e.cause() + "; " + where + " of " + scene.output.path, e.step());
   }
   sum.seconds = seconds_since(t0);
   if (tty)

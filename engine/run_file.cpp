@@ -276,3 +276,21 @@ void RunFile::mark_complete(double strain_now) {
 }
 
 } // namespace av
+
+namespace av {
+
+void RunFile::mark_failed(double strain_now, const std::string& cause) {
+  flush(strain_now);
+  h5::write_attr(impl_->file.get(), "failure", cause);
+  H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
+}
+
+void RunFile::label_last_snapshot(const std::string& label) {
+  if (snapshot_count_ == 0)
+    return;
+  h5::Handle g = h5::open_group(impl_->file.get(), "snapshots/" + std::to_string(snapshot_count_ - 1));
+  h5::write_attr(g.get(), "label", label);
+  H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
+}
+
+} // namespace av

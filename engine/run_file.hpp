@@ -56,6 +56,10 @@ public:
   void flush(double strain_now);
   /// Flushes and sets `complete = 1`.
   void mark_complete(double strain_now);
+  /// Flushes, records why the run stopped (`failure` attribute), leaves `complete = 0`.
+  void mark_failed(double strain_now, const std::string& cause);
+  /// Attribute `label` on the latest snapshot (e.g. "last good state before a blow-up").
+  void label_last_snapshot(const std::string& label);
 
   std::int64_t snapshots_written() const { return snapshot_count_; }
 

@@ -9,7 +9,7 @@ std::string describe(std::uint32_t mask) {
                                 "torques",      "box",              "pairs",       "geometry",
                                 "history",      "normal_force",     "tangential_force",
                                 "observables",  "avalanches",       "spectrum",    "run_file",
-                                "static_props"};
+                                "static_props", "last_good"};
   std::string out;
   for (std::uint32_t b = 0; b < std::size(names); ++b)
     if (mask & (1u << b)) {

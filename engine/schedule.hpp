@@ -31,6 +31,7 @@ enum class Data : std::uint32_t {
   spectrum = 1u << 13,
   run_file = 1u << 14,
   static_props = 1u << 15, ///< radius, inverse mass and inertia
+  last_good = 1u << 16,    ///< the health check's copy of the last good state
 };
 inline constexpr std::uint32_t operator|(Data a, Data b) {
   return static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b);

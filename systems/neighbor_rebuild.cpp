@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/blow_up.hpp"
 #include "engine/parallel.hpp"
 
 namespace av::sys {
@@ -66,6 +67,9 @@ void neighbor_rebuild(World& w) {
     if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
       old.push_back({c.i[k], c.j[k], c.xi_t[k]});
 
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
+      throw BlowUp("particle " + std::to_string(k) + " has a non-finite position", box.step);
   box.offset -= std::floor(box.offset / L) * L;
   for (std::size_t k = 0; k < n; ++k)
     box.wrap(p.x[k], p.y[k]);
@@ -178,7 +182,9 @@ void neighbor_rebuild(World& w) {
                                o.j);
     const std::size_t k = static_cast<std::size_t>(it - c.j.begin());
     if (it == c.j.begin() + (hi - c.i.begin()) || c.j[k] != o.j)
-      throw std::logic_error("neighbor_rebuild: a touching pair is missing from the new list");
+      throw BlowUp("a touching pair moved apart by more than the skin within one step "
+                   "(time step too large, or the state is blowing up)",
+                   box.step);
     c.xi_t[k] = o.xi;
   }
 

@@ -88,6 +88,14 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                },
                {}, "step, time"});
 
+  v.push_back({"health_check",
+               D::positions | D::velocities | D::spins | D::geometry | D::normal_force |
+                   D::tangential_force | D::static_props | D::box,
+               bits(D::last_good),
+               [st](World& w) { health_check(HealthParams{}, w, st->last_good); },
+               [](const World& w) { return w.box.step % health_every == 0; },
+               "every " + std::to_string(health_every) + " steps: blow-up detection"});
+
   const std::int64_t every = scene.output.series_every;
   const double snap_every = scene.output.snapshot_every;
   st->next_snapshot_strain = snap_every > 0 ? snap_every : std::numeric_limits<double>::infinity();

@@ -11,6 +11,7 @@
 #include "engine/scene.hpp"
 #include "engine/schedule.hpp"
 #include "systems/avalanche_tracker.hpp"
+#include "systems/health_check.hpp"
 
 namespace av::sys {
 
@@ -31,6 +32,7 @@ Effects effects_of(const SceneConfig& scene);
 struct PlanState {
   std::unique_ptr<AvalancheTrackers> trackers;
   double next_snapshot_strain = 0;
+  LastGood last_good; ///< written by the health check
 };
 
 struct Plan {
