@@ -261,7 +261,10 @@ GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOpti
     g.spectrum_binned = bin_spectrum(g.omega, g.power, opt.spectrum_bins_per_decade);
     g.spectrum_fit = fit_spectrum(g.spectrum_binned, opt.spectrum.lo, opt.spectrum.hi);
   } else {
-    g.notes.push_back("no /spectrum in these runs (scene without analysis.spectrum)");
+    const bool asked = attr_number(r0, "analysis.spectrum", 0.0) != 0.0;
+    g.notes.push_back(
+        asked ? "no /spectrum in these runs although the scene sets analysis.spectrum"
+              : "no /spectrum in these runs (the scene does not set analysis.spectrum)");
   }
 
   // The last snapshot of the first run that has one, for the force-network figure.

@@ -95,6 +95,10 @@ def colors(k):
 
 
 def save(fig, out, name, dpi):
+    for ax in fig.axes:
+        if not ax.has_data():  # an n/a panel: log axes without positive data cannot be drawn
+            ax.set_xscale("linear")
+            ax.set_yscale("linear")
     fig.tight_layout()
     fig.savefig(os.path.join(out, name), dpi=dpi)
     plt.close(fig)
@@ -400,9 +404,11 @@ def fig7(groups, out, dpi):
                 mu = np.array([g["mu"] for g in fr])
                 v = np.array([g["means"][key]["value"] for g in fr], dtype=float)
                 se = np.array([g["means"][key]["attrs"]["se"] for g in fr], dtype=float)
-                ax.errorbar(mu, v, yerr=np.nan_to_num(se), fmt="o-", mfc="none", color=c,
-                            label=f"N = {n}")
-                drawn += 1
+                m = np.isfinite(v) & (v > 0)
+                if m.any():
+                    ax.errorbar(mu[m], v[m], yerr=np.nan_to_num(se[m]), fmt="o-", mfc="none",
+                                color=c, label=f"N = {n}")
+                    drawn += 1
             for g in zero[:1]:
                 v = float(g["means"][key]["value"])
                 if finite(v):
@@ -411,12 +417,12 @@ def fig7(groups, out, dpi):
             na(ax, r"needs runs with $\mu$ > 0")
         else:
             mus = [g["mu"] for g in groups if g["mu"] > 0]
+            ax.set_yscale("log")
             ax.set_xscale("log")
             ax.set_xlim(min(min(mus) / 3, 3e-6), max(mus) * 3)
             ax.axvspan(ax.get_xlim()[0], 1e-5, color="0.9", zorder=0)
             ax.legend(fontsize=7, title=r"dashed: $\mu$=0; shaded: $\mu<\mu_c\sim10^{-5}$",
                       title_fontsize=7)
-        ax.set_yscale("log")
         ax.set_xlabel(r"friction coefficient $\mu$ (1)")
         ax.set_ylabel(ylab)
         ax.set_title(title)

@@ -103,7 +103,7 @@ std::string write_synthetic_run(const std::string &path, const SyntheticRun &cfg
                 seed + 4);
 
   // Series: sigma_n and sigma_t independent AR(1) around 0.010 and 0.001 (zero at mu = 0).
-  {
+  if (cfg.series) {
     std::mt19937_64 rng(seed + 5);
     std::normal_distribution<double> z(0.0, 1.0);
     const std::size_t m = cfg.series_points;

@@ -22,6 +22,7 @@ struct SyntheticRun {
   bool spectrum = true;         ///< write /spectrum (telegraph noise, rate below)
   double telegraph_rate = 0.05; ///< switches per t0
   bool snapshots = true;
+  bool series = true;               ///< write /series
   std::size_t series_points = 4000; ///< strain 0..2
 };
 

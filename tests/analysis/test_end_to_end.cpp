@@ -213,3 +213,36 @@ TEST_CASE("the CLI subcommands analyze and export run through CLI11") {
     CHECK_THROWS_AS(app.parse(args), CLI::RuntimeError); // out of range: message + exit 1
   }
 }
+
+TEST_CASE("a run with no events, series, spectrum or snapshots is reported as n/a, not a crash") {
+  const fs::path dir = scratch("empty");
+  SyntheticRun c;
+  c.events = 0;
+  c.tangential = false;
+  c.spectrum = false;
+  c.snapshots = false;
+  c.series = false;
+  const std::string run = write_synthetic_run((dir / "empty.h5").string(), c);
+  AnalyzeOptions opt;
+  opt.mle.bootstrap = 10;
+  const AnalysisResult r = analyze_runs({run}, opt);
+  REQUIRE(r.groups.size() == 1);
+  const GroupStats &g = r.groups[0];
+  CHECK(g.events.at("total") == 0);
+  CHECK_FALSE(g.fits.at("S").mle.ok);
+  CHECK_FALSE(g.fits.at("S").lsq.ok);
+  CHECK_FALSE(g.t_fit.ok);
+  CHECK_FALSE(g.fluct.present);
+  CHECK_FALSE(g.has_spectrum);
+  CHECK(r.fss.empty());
+  const fs::path stats = dir / "stats.h5";
+  CHECK_NOTHROW(write_stats(r, stats.string()));
+  std::ostringstream table;
+  print_summary(r, table);
+  CHECK(table.str().find("n/a") != std::string::npos);
+  CHECK(summary_json(r)["groups"][0]["fits"]["S"]["exponent_mle"].is_null());
+  CHECK(run_figures({stats.string()}, (dir / "figs").string(), 40) == 0);
+  CHECK(fs::exists(dir / "figs" / "fig2_pdf_spectrum.png"));
+  CHECK(fs::exists(dir / "figs" / "snapshot.png"));
+  CHECK_THROWS_AS(export_xyz(run, (dir / "x.xyz").string(), {}), std::runtime_error);
+}
