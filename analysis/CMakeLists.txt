@@ -9,6 +9,7 @@ target_link_libraries(avalanche_spectrum PUBLIC PkgConfig::FFTW3 PRIVATE avalanc
 
 add_library(avalanche_analysis STATIC
   analyze.cpp
+  block_average.cpp
   commands.cpp
   export_xyz.cpp
   h5_io.cpp

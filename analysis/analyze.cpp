@@ -71,6 +71,42 @@ double correlation(double sxy, double sxx, double syy) {
   return (sxx > 0 && syy > 0) ? sxy / std::sqrt(sxx * syy) : kNaN;
 }
 
+// Block averages over the steady state of each run, pooled over the runs of a group.
+std::map<std::string, BlockMean> steady_means(const std::vector<const Run *> &runs,
+                                              const AnalyzeOptions &opt) {
+  std::map<std::string, std::vector<double>> blocks;
+  for (const Run *r : runs) {
+    const Series &s = r->series;
+    if (!s.present || s.strain.empty())
+      continue;
+    const double from = opt.steady_from.value_or(r->total.present ? r->total.steady_from : 1.0);
+    const double n = static_cast<double>(r->n);
+    std::map<std::string, std::vector<double>> x;
+    for (std::size_t i = 0; i < s.strain.size(); ++i) {
+      if (!(s.strain[i] > from))
+        continue;
+      x["sigma"].push_back(s.sigma[i]);
+      x["sigma_n"].push_back(s.sigma_n[i]);
+      x["sigma_t"].push_back(s.sigma_t[i]);
+      if (i < s.pressure.size())
+        x["pressure"].push_back(s.pressure[i]);
+      if (i < s.contacts.size() && n > 0)
+        x["coordination"].push_back(2.0 * s.contacts[i] / n);
+      if (i < s.sliding.size() && i < s.contacts.size() && s.contacts[i] > 0)
+        x["sliding_fraction"].push_back(s.sliding[i] / s.contacts[i]);
+    }
+    for (const auto &[k, v] : x) {
+      const auto b = block_means(v, default_blocks);
+      blocks[k].insert(blocks[k].end(), b.begin(), b.end());
+    }
+  }
+  std::map<std::string, BlockMean> out;
+  for (const auto &[k, b] : blocks)
+    if (!b.empty())
+      out[k] = pool_blocks(b);
+  return out;
+}
+
 Fluctuations fluctuations(const std::vector<const Run *> &runs, const AnalyzeOptions &opt) {
   Fluctuations fl;
   double sum_s = 0, sum_sn = 0, sum_st = 0;
@@ -235,6 +271,7 @@ GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOpti
   g.means["S_c"] = cutoff_size(tot.size);
 
   g.fluct = fluctuations(runs, opt);
+  g.steady = steady_means(runs, opt);
   if (!g.fluct.present)
     g.notes.push_back("no usable /series: stress fluctuations n/a");
 

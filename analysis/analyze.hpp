@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/block_average.hpp"
 #include "analysis/power_law.hpp"
 #include "analysis/run_file.hpp"
 #include "analysis/scaling.hpp"
@@ -83,6 +84,9 @@ struct GroupStats {
   std::vector<double> scatter_s, scatter_t, scatter_m;
   std::map<std::string, MeanSe> means; ///< S, S_n, S_t, dgamma, dgamma_n, dgamma_t, T, M, S_c
   Fluctuations fluct;
+  /// Steady-state means with block-average errors: sigma, sigma_n, sigma_t, pressure (m/t0^2),
+  /// coordination (2 contacts / N) and sliding_fraction (sliding / contacts).
+  std::map<std::string, BlockMean> steady;
   bool has_spectrum = false;
   std::vector<double> omega, power;
   double segments = 0;

@@ -70,6 +70,12 @@ Run read_run(const std::string &path) {
     r.series.sigma = read_doubles(f.get(), "/series/sigma");
     r.series.sigma_n = read_doubles(f.get(), "/series/sigma_n");
     r.series.sigma_t = read_doubles(f.get(), "/series/sigma_t");
+    if (h5_exists(f.get(), "/series/pressure"))
+      r.series.pressure = read_doubles(f.get(), "/series/pressure");
+    if (h5_exists(f.get(), "/series/contacts"))
+      r.series.contacts = read_doubles(f.get(), "/series/contacts");
+    if (h5_exists(f.get(), "/series/sliding"))
+      r.series.sliding = read_doubles(f.get(), "/series/sliding");
   }
   r.total = read_catalog(f.get(), "/avalanches/total");
   r.normal = read_catalog(f.get(), "/avalanches/normal");

@@ -24,6 +24,7 @@ struct Catalog {
 struct Series {
   bool present = false;
   std::vector<double> strain, time, sigma, sigma_n, sigma_t;
+  std::vector<double> pressure, contacts, sliding; ///< may be empty in old files
 };
 
 /// The /spectrum group written by the engine's SpectrumAccumulator.

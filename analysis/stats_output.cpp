@@ -153,6 +153,16 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
     write_attr(ds.get(), "count", static_cast<std::int64_t>(m.n));
   }
 
+  if (!g.steady.empty()) {
+    H5Id st = create_group(h.get(), "steady_state");
+    for (const auto &[k, b] : g.steady) {
+      const bool stress = k.rfind("sigma", 0) == 0 || k == "pressure";
+      write_scalar(st.get(), k, b.mean, stress ? "m/t0^2" : "1");
+      H5Id ds(H5Dopen2(st.get(), k.c_str(), H5P_DEFAULT));
+      write_attr(ds.get(), "se", b.se);
+      write_attr(ds.get(), "blocks", static_cast<std::int64_t>(b.blocks));
+    }
+  }
   if (g.fluct.present) {
     const Fluctuations &f = g.fluct;
     H5Id fl = create_group(h.get(), "fluctuations");
@@ -394,6 +404,10 @@ json summary_json(const AnalysisResult &r) {
                                          {"ratio_sigma_t_sigma_n", num(f.ratio_t_n)}}
                                   : json(nullptr);
     j["notes"] = g.notes;
+    json steady = json::object();
+    for (const auto &[k, b] : g.steady)
+      steady[k] = {{"mean", num(b.mean)}, {"se", num(b.se)}, {"blocks", b.blocks}};
+    j["steady_state"] = steady;
     groups.push_back(j);
   }
   out["groups"] = groups;
@@ -481,6 +495,12 @@ void print_summary(const AnalysisResult &r, std::ostream &os) {
          << "  <sigma_t>/<sigma_n> = " << fmt(g.fluct.ratio_t_n) << "\n";
     else
       os << "  fluctuations: n/a\n";
+    if (!g.steady.empty()) {
+      os << "  steady state (block averages):";
+      for (const auto &[k, b] : g.steady)
+        os << " " << k << " = " << fmt(b.mean) << " +- " << fmt(b.se);
+      os << "\n";
+    }
     for (const auto &n : g.notes)
       os << "  note: " << n << "\n";
   }

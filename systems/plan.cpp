@@ -50,8 +50,9 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   const StressParams sp{.frictional = e.friction};
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
+  const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
   v.push_back({"integrate_first_half", D::forces | D::static_props | spin_rw,
-               D::velocities | D::positions | spin_rw,
+               D::velocities | D::positions | spin_w,
                [ip](World& w) { integrate_first_half(ip, w); }, {},
                "velocity Verlet: half kick + drift"});
   if (e.shear)
@@ -79,7 +80,7 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                bits(D::forces) | (e.rotation ? bits(D::torques) : 0u),
                [fa](World& w) { force_accumulate(fa, w); }, {}, "per-particle gather"});
   v.push_back({"integrate_second_half", D::forces | D::static_props | spin_rw,
-               D::velocities | spin_rw, [ip](World& w) { integrate_second_half(ip, w); }, {},
+               D::velocities | spin_w, [ip](World& w) { integrate_second_half(ip, w); }, {},
                "half kick"});
   v.push_back({"advance_clock", bits(D::box), bits(D::box),
                [](World& w) {
@@ -118,6 +119,14 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
     v.push_back({"avalanche_tracker", D::observables | D::box, bits(D::avalanches),
                  [st](World& w) { track_avalanches(*st->trackers, w); }, {},
                  "sigma, sigma_n, sigma_t every step"});
+  }
+  if (e.spectrum) {
+    const auto seg = static_cast<std::size_t>(scene.analysis.spectrum_segment);
+    st->spectrum = std::make_unique<SpectrumState>(seg + seg % 2, scene.shear.dt);
+    const double from = scene.shear.steady_from;
+    v.push_back({"spectrum", D::observables | D::box, bits(D::spectrum),
+                 [st, from](World& w) { accumulate_spectrum(*st->spectrum, from, w); }, {},
+                 "Welch segments of " + std::to_string(seg) + " steps, steady state"});
   }
   if (out) {
     if (e.series)
@@ -176,11 +185,25 @@ void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
 }
 
 void flush_events(PlanState& st, RunFile& out) {
-  if (!st.trackers)
+  if (st.trackers) {
+    out.append_avalanches(Observable::total, st.trackers->total.take());
+    out.append_avalanches(Observable::normal, st.trackers->normal.take());
+    out.append_avalanches(Observable::tangential, st.trackers->tangential.take());
+  }
+  if (st.spectrum && st.spectrum->accumulator.segments() > 0) {
+    const SpectrumAccumulator& a = st.spectrum->accumulator;
+    out.write_spectrum(a.omega(), a.power(), static_cast<std::int64_t>(a.segments()),
+                       static_cast<std::int64_t>(a.segment_length()), a.sample_dt());
+  }
+}
+
+void accumulate_spectrum(SpectrumState& s, double steady_from, const World& w) {
+  if (w.box.strain <= steady_from)
     return;
-  out.append_avalanches(Observable::total, st.trackers->total.take());
-  out.append_avalanches(Observable::normal, st.trackers->normal.take());
-  out.append_avalanches(Observable::tangential, st.trackers->tangential.take());
+  if (s.have_prev)
+    s.accumulator.push(-(w.obs.sigma - s.prev_sigma) / w.dt);
+  s.prev_sigma = w.obs.sigma;
+  s.have_prev = true;
 }
 
 } // namespace av::sys

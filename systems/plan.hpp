@@ -12,6 +12,7 @@
 #include "engine/schedule.hpp"
 #include "systems/avalanche_tracker.hpp"
 #include "systems/health_check.hpp"
+#include "systems/spectrum_accumulator.hpp"
 
 namespace av::sys {
 
@@ -28,8 +29,17 @@ struct Effects {
 };
 Effects effects_of(const SceneConfig& scene);
 
-/// Online state owned by the plan (trackers), shared with the run loop for flushing.
+/// The online spectrum of the drop rate -d sigma/dt over the steady state.
+struct SpectrumState {
+  SpectrumAccumulator accumulator;
+  double prev_sigma = 0; ///< sigma after the previous step
+  bool have_prev = false;
+  SpectrumState(std::size_t segment, double dt) : accumulator(segment, dt) {}
+};
+
+/// Online state owned by the plan (trackers, spectrum), shared with the run loop for flushing.
 struct PlanState {
+  std::unique_ptr<SpectrumState> spectrum;
   std::unique_ptr<AvalancheTrackers> trackers;
   double next_snapshot_strain = 0;
   LastGood last_good; ///< written by the health check
@@ -51,7 +61,11 @@ std::string describe_plan(const Plan& plan);
 /// A force evaluation without advancing the history: call once before the first step.
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w);
 
-/// Moves the trackers' completed events into the run file.
+/// Moves the trackers' completed events into the run file and rewrites /spectrum.
 void flush_events(PlanState& st, RunFile& out);
+
+/// Feeds the spectrum with this step's drop rate once the steady state is reached.
+/// Reads observables and box; writes the spectrum state.
+void accumulate_spectrum(SpectrumState& s, double steady_from, const World& w);
 
 } // namespace av::sys
