@@ -15,16 +15,31 @@ int main(int argc, char** argv) {
 
   av::app::RunOptions ro;
   auto* run = app.add_subcommand("run", "pack, shear and record a scene into an HDF5 run file");
-  run->add_option("scene", ro.scene_path, "scene TOML file")->required()->check(CLI::ExistingFile);
-  run->add_option("-o,--output", ro.output, "run file (overrides output.path)");
+  auto* scene_opt =
+      run->add_option("scene", ro.scene_path, "scene TOML file")->check(CLI::ExistingFile);
+  auto* restart_opt =
+      run->add_option("--restart", ro.restart,
+                      "continue this run file from its checkpoint (--set may change "
+                      "shear.strain_end, shear.steps and output cadences)")
+          ->check(CLI::ExistingFile)
+          ->excludes(scene_opt);
+  auto* output_opt = run->add_option("-o,--output", ro.output, "run file (overrides output.path)");
   run->add_option("--set", ro.overrides, "override a scene key: section.key=value")
       ->take_all();
   run->add_option("--threads", ro.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
-  run->add_flag("--overwrite", ro.overwrite, "replace an existing run file");
+  auto* overwrite_opt = run->add_flag("--overwrite", ro.overwrite, "replace an existing run file");
+  restart_opt->excludes(output_opt)->excludes(overwrite_opt);
   run->add_flag("--quiet", ro.quiet, "no summary lines");
+  int run_status = 0;
   run->callback([&] {
-    av::app::run(ro);
+    if (ro.scene_path.empty() && ro.restart.empty())
+      throw CLI::RequiredError("a scene file or --restart RUN.h5");
+    // SIGINT/SIGTERM: checkpoint and stop cleanly; exit with the shell's 128 + signal.
+    av::app::install_stop_handlers();
+    const av::app::RunSummary sum = av::app::run(ro);
+    if (sum.stopped_by_signal)
+      run_status = 128 + sum.stopped_by_signal;
   });
 
   std::string plan_scene;
@@ -63,5 +78,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "avalanche: error: %s\n", e.what());
     return 1;
   }
-  return 0;
+  return run_status;
 }

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "avalanche/version.hpp"
+#include "engine/checkpoint.hpp"
 #include "engine/h5.hpp"
 
 namespace av {
@@ -60,6 +61,17 @@ RunFile::RunFile(const std::string& path, bool overwrite) : impl_(std::make_uniq
   H5E_BEGIN_TRY {
     impl_->file = h5::Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
                              H5Fclose, "create");
+  }
+  H5E_END_TRY;
+}
+
+RunFile::RunFile(const std::string& path, Reopen)
+    : impl_(std::make_unique<Impl>()), path_(path) {
+  if (!std::filesystem::exists(path))
+    throw std::runtime_error(path + ": no such run file");
+  H5E_BEGIN_TRY {
+    impl_->file = h5::Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose,
+                             "open " + path + " for restart");
   }
   H5E_END_TRY;
 }
@@ -291,6 +303,170 @@ void RunFile::label_last_snapshot(const std::string& label) {
   h5::Handle g = h5::open_group(impl_->file.get(), "snapshots/" + std::to_string(snapshot_count_ - 1));
   h5::write_attr(g.get(), "label", label);
   H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
+}
+
+} // namespace av
+
+namespace av {
+namespace {
+
+constexpr const char* checkpoint_name = "checkpoint";
+constexpr const char* checkpoint_next = "checkpoint_new";
+constexpr const char* series_names[] = {"step",     "strain",   "time",    "sigma",
+                                        "sigma_n",  "sigma_t",  "pressure", "contacts",
+                                        "sliding",  "kinetic_energy"};
+constexpr const char* event_names[] = {"start_strain", "size", "duration", "max_drop_rate",
+                                       "interval"};
+
+std::string read_string_attr(hid_t obj, const std::string& name) {
+  h5::Handle a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute " + name);
+  h5::Handle type(H5Aget_type(a.get()), H5Tclose, "attribute type " + name);
+  if (H5Tis_variable_str(type.get()) > 0) {
+    char* buf = nullptr;
+    if (H5Aread(a.get(), type.get(), &buf) < 0)
+      throw std::runtime_error("HDF5: read attribute " + name + " failed");
+    std::string v = buf ? buf : "";
+    H5free_memory(buf);
+    return v;
+  }
+  std::string v(H5Tget_size(type.get()), '\0');
+  if (H5Aread(a.get(), type.get(), v.data()) < 0)
+    throw std::runtime_error("HDF5: read attribute " + name + " failed");
+  return v.substr(0, v.find('\0'));
+}
+
+std::int64_t read_int_attr(hid_t obj, const std::string& name) {
+  h5::Handle a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute " + name);
+  std::int64_t v = 0;
+  if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0)
+    throw std::runtime_error("HDF5: read attribute " + name + " failed");
+  return v;
+}
+
+// Shrinks a 1-D dataset to `n` rows (data a killed run wrote after its checkpoint).
+void truncate(hid_t parent, const std::string& name, std::int64_t n) {
+  h5::Handle ds(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, "open " + name);
+  h5::Handle space(H5Dget_space(ds.get()), H5Sclose, "space " + name);
+  hsize_t have = 0;
+  H5Sget_simple_extent_dims(space.get(), &have, nullptr);
+  const hsize_t want = static_cast<hsize_t>(n);
+  if (want > have)
+    throw std::runtime_error("run file: " + name + " holds " + std::to_string(have) +
+                             " rows, fewer than its checkpoint recorded (" + std::to_string(n) +
+                             ")");
+  if (want < have && H5Dset_extent(ds.get(), &want) < 0)
+    throw std::runtime_error("HDF5: truncate " + name + " failed");
+}
+
+} // namespace
+
+std::string RunFile::scene_toml() const {
+  return read_string_attr(impl_->file.get(), "scene_toml");
+}
+
+bool RunFile::has_checkpoint() const {
+  const hid_t f = impl_->file.get();
+  return checkpoint_complete(f, checkpoint_name) || checkpoint_complete(f, checkpoint_next);
+}
+
+std::int64_t RunFile::checkpoint_step() const {
+  const hid_t f = impl_->file.get();
+  h5::Handle g = h5::open_group(
+      f, checkpoint_complete(f, checkpoint_name) ? checkpoint_name : checkpoint_next);
+  return read_int_attr(g.get(), "box.step");
+}
+
+void RunFile::write_checkpoint(const World& w, CheckpointExtras& x) {
+  Impl& m = *impl_;
+  flush(w.box.strain);
+  x.counts.series_rows = m.has_series ? static_cast<std::int64_t>(m.series.step.size()) : 0;
+  for (int k = 0; k < 3; ++k)
+    x.counts.avalanches[k] = m.events[k].count;
+  x.counts.snapshots = snapshot_count_;
+  const hid_t f = m.file.get();
+  // New copy first, complete on disk, then the swap: a kill at any point leaves one usable.
+  if (h5::exists(f, checkpoint_next))
+    H5Ldelete(f, checkpoint_next, H5P_DEFAULT);
+  av::write_checkpoint(f, checkpoint_next, w, x);
+  H5Fflush(f, H5F_SCOPE_GLOBAL);
+  if (h5::exists(f, checkpoint_name))
+    H5Ldelete(f, checkpoint_name, H5P_DEFAULT);
+  if (H5Lmove(f, checkpoint_next, f, checkpoint_name, H5P_DEFAULT, H5P_DEFAULT) < 0)
+    throw std::runtime_error("HDF5: renaming the new checkpoint failed");
+  H5Fflush(f, H5F_SCOPE_GLOBAL);
+}
+
+void RunFile::restore_checkpoint(World& w, CheckpointExtras& x) {
+  Impl& m = *impl_;
+  const hid_t f = m.file.get();
+  const bool main_ok = checkpoint_complete(f, checkpoint_name);
+  if (!main_ok && !checkpoint_complete(f, checkpoint_next))
+    throw std::runtime_error(path_ + ": no checkpoint to restart from");
+  read_checkpoint(f, main_ok ? checkpoint_name : checkpoint_next, w, x);
+  if (!main_ok) { // killed between writing the new copy and the swap
+    if (h5::exists(f, checkpoint_name))
+      H5Ldelete(f, checkpoint_name, H5P_DEFAULT);
+    H5Lmove(f, checkpoint_next, f, checkpoint_name, H5P_DEFAULT, H5P_DEFAULT);
+  } else if (h5::exists(f, checkpoint_next)) {
+    H5Ldelete(f, checkpoint_next, H5P_DEFAULT);
+  }
+
+  const FileCounts& c = x.counts;
+  if (h5::exists(f, "series")) {
+    m.series_group = h5::open_group(f, "series");
+    const hid_t g = m.series_group.get();
+    for (const char* name : series_names)
+      truncate(g, name, c.series_rows);
+    m.series.step = h5::Appendable<std::int64_t>::open(g, "step");
+    m.series.strain = h5::Appendable<double>::open(g, "strain");
+    m.series.time = h5::Appendable<double>::open(g, "time");
+    m.series.sigma = h5::Appendable<double>::open(g, "sigma");
+    m.series.sigma_n = h5::Appendable<double>::open(g, "sigma_n");
+    m.series.sigma_t = h5::Appendable<double>::open(g, "sigma_t");
+    m.series.pressure = h5::Appendable<double>::open(g, "pressure");
+    m.series.contacts = h5::Appendable<std::int64_t>::open(g, "contacts");
+    m.series.sliding = h5::Appendable<std::int64_t>::open(g, "sliding");
+    m.series.kinetic_energy = h5::Appendable<double>::open(g, "kinetic_energy");
+    m.has_series = true;
+  } else if (c.series_rows > 0) {
+    throw std::runtime_error(path_ + ": /series is missing but the checkpoint recorded rows");
+  }
+  if (h5::exists(f, "avalanches")) {
+    h5::Handle top = h5::open_group(f, "avalanches");
+    for (int k = 0; k < 3; ++k) {
+      auto& e = m.events[k];
+      e.group = h5::open_group(top.get(), observable_groups[k]);
+      const hid_t g = e.group.get();
+      for (const char* name : event_names)
+        truncate(g, name, c.avalanches[k]);
+      e.start_strain = h5::Appendable<double>::open(g, "start_strain");
+      e.size = h5::Appendable<double>::open(g, "size");
+      e.duration = h5::Appendable<double>::open(g, "duration");
+      e.max_drop_rate = h5::Appendable<double>::open(g, "max_drop_rate");
+      e.interval = h5::Appendable<double>::open(g, "interval");
+      e.count = c.avalanches[k];
+      e.pending.clear();
+      h5::write_attr(g, "count", e.count);
+    }
+    h5::Handle total = h5::open_group(top.get(), observable_groups[0]);
+    h5::Handle a(H5Aopen(total.get(), "steady_from", H5P_DEFAULT), H5Aclose, "steady_from");
+    H5Aread(a.get(), H5T_NATIVE_DOUBLE, &m.steady_from);
+    m.has_events = true;
+  }
+  // Snapshots the run wrote after the checkpoint (or its final one) are written again.
+  if (h5::exists(f, "snapshots")) {
+    h5::Handle top = h5::open_group(f, "snapshots");
+    for (std::int64_t k = c.snapshots; h5::exists(top.get(), std::to_string(k)); ++k)
+      H5Ldelete(top.get(), std::to_string(k).c_str(), H5P_DEFAULT);
+  }
+  snapshot_count_ = c.snapshots;
+
+  h5::write_attr(f, "complete", std::int64_t{0});
+  if (H5Aexists(f, "failure") > 0)
+    H5Adelete(f, "failure");
+  const std::int64_t restarts = H5Aexists(f, "restarts") > 0 ? read_int_attr(f, "restarts") : 0;
+  h5::write_attr(f, "restarts", restarts + 1);
+  H5Fflush(f, H5F_SCOPE_GLOBAL);
 }
 
 } // namespace av

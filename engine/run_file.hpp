@@ -15,6 +15,11 @@
 
 namespace av {
 
+struct CheckpointExtras; // engine/checkpoint.hpp
+
+/// Tag: open an existing run file to continue it (`avalanche run --restart`).
+struct Reopen {};
+
 /// One avalanche (SPEC "Avalanches").
 struct AvalancheRecord {
   double start_strain;  ///< strain where the drop began
@@ -33,6 +38,9 @@ public:
   /// Creates `path`; refuses an existing file unless `overwrite`. Throws std::runtime_error
   /// naming the path.
   RunFile(const std::string& path, bool overwrite);
+  /// Opens an existing run file read-write to continue it; nothing is changed until
+  /// restore_checkpoint. Throws std::runtime_error naming the path.
+  RunFile(const std::string& path, Reopen);
   ~RunFile();
   RunFile(const RunFile&) = delete;
   RunFile& operator=(const RunFile&) = delete;
@@ -62,6 +70,22 @@ public:
   void label_last_snapshot(const std::string& label);
 
   std::int64_t snapshots_written() const { return snapshot_count_; }
+
+  // ---- checkpoint and restart (engine/checkpoint.hpp) ----
+  /// The resolved scene the run was started with (root attribute `scene_toml`).
+  std::string scene_toml() const;
+  /// True if the file holds a complete checkpoint.
+  bool has_checkpoint() const;
+  /// The step of that checkpoint (requires has_checkpoint()).
+  std::int64_t checkpoint_step() const;
+  /// One burst: writes buffered rows and events, then the checkpoint of `w` and `x` (recording
+  /// in `x.counts` how far the file's data reached), replacing the previous one, then H5Fflush.
+  /// The new checkpoint is complete on disk before the old one is unlinked.
+  void write_checkpoint(const World& w, CheckpointExtras& x);
+  /// Reads the checkpoint into `w` and `x` and cuts /series, /avalanches and /snapshots back
+  /// to what they held when it was taken; reopens the datasets for appending. Then the root
+  /// attributes say the run is going again: `complete = 0`, no `failure`, `restarts` + 1.
+  void restore_checkpoint(World& w, CheckpointExtras& x);
 
 private:
   struct Impl;

@@ -97,6 +97,13 @@ const std::vector<Entry>& table() {
       {{"shear", "steps", "steps", "steps to run; 0 = strain_end / strain_step"},
        IRef{AV_I(shear.steps)},
        non_negative},
+      {{"shear", "transient_strain_step", "1",
+        "strain per step until transient_strain (fast start); 0 = one rate"},
+       DRef{AV_D(shear.transient_strain_step)},
+       non_negative},
+      {{"shear", "transient_strain", "1", "strain sheared at transient_strain_step"},
+       DRef{AV_D(shear.transient_strain)},
+       non_negative},
       {{"neighbor", "skin", "d0", "Verlet skin"}, DRef{AV_D(neighbor.skin)}, positive},
       {{"output", "path", "-", "run file (HDF5)"}, SRef{AV_S(output.path)}},
       {{"output", "series_every", "steps", "steps between /series samples; 0 = none"},
@@ -108,6 +115,13 @@ const std::vector<Entry>& table() {
       {{"output", "flush_seconds", "s", "wall-clock seconds between flushes"},
        DRef{AV_D(output.flush_seconds)},
        positive},
+      {{"output", "checkpoint_every", "steps", "steps between checkpoints; 0 = by time only"},
+       IRef{AV_I(output.checkpoint_every)},
+       non_negative},
+      {{"output", "checkpoint_seconds", "s", "wall-clock seconds between checkpoints; 0 = by "
+                                             "steps only"},
+       DRef{AV_D(output.checkpoint_seconds)},
+       non_negative},
       {{"analysis", "avalanches", "-", "track avalanches online"},
        BRef{AV_B(analysis.avalanches)}},
       {{"analysis", "spectrum", "-", "accumulate the drop-rate spectrum online"},
@@ -257,14 +271,8 @@ Derived derive(const SceneConfig& s) {
   } else {
     // e = exp(-pi / sqrt(2 k_n / eta_n^2 - 1)) with eta_n = k_n (t0 = 1, m = 1):
     // k_n = eta_n = 2 / ((pi / ln(1/e))^2 + 1). SPEC "Contact law".
-    const double e = s.contact.restitution;
-    if (e >= 1.0) {
-      d.k_n = 1.0;
-      d.eta_n = 0.0;
-    } else {
-      const double a = std::numbers::pi / std::log(1.0 / e);
-      d.k_n = d.eta_n = 2.0 / (a * a + 1.0);
-    }
+    const double a = std::numbers::pi / std::log(1.0 / s.contact.restitution);
+    d.k_n = d.eta_n = 2.0 / (a * a + 1.0);
   }
   d.k_t = s.contact.kt_over_kn * d.k_n;
   d.eta_t = s.contact.etat_over_etan * d.eta_n;
@@ -282,10 +290,18 @@ Derived derive(const SceneConfig& s) {
   return d;
 }
 
+std::int64_t transient_steps(const SceneConfig& s) {
+  if (s.shear.transient_strain_step <= 0 || s.shear.transient_strain <= 0)
+    return 0;
+  return std::llround(s.shear.transient_strain / s.shear.transient_strain_step);
+}
+
 std::int64_t total_steps(const SceneConfig& s) {
   if (s.shear.steps > 0)
     return s.shear.steps;
-  return std::llround(s.shear.strain_end / s.shear.strain_step);
+  const std::int64_t fast = transient_steps(s);
+  const double rest = s.shear.strain_end - (fast > 0 ? s.shear.transient_strain : 0.0);
+  return fast + std::llround(rest / s.shear.strain_step);
 }
 
 void validate(const SceneConfig& s) {
@@ -303,12 +319,32 @@ void validate(const SceneConfig& s) {
   }
   if (s.contact.k_n == 0 && s.contact.eta_n > 0)
     throw SceneError("contact.eta_n", "set together with contact.k_n (or use restitution)");
+  // The time unit is t0 = eta_n / k_n, so restitution 1 (eta_n = 0) cannot fix k_n by itself.
+  if (s.contact.k_n == 0 && s.contact.restitution >= 1.0)
+    throw SceneError("contact.restitution",
+                     "1 means no damping, which leaves t0 = eta_n/k_n undefined: set contact.k_n "
+                     "(and contact.eta_n = 0) instead");
   if (s.output.path.empty())
     throw SceneError("output.path", "must not be empty");
   if (s.shear.strain_step > 0 && s.shear.strain_end <= 0 && s.shear.steps == 0)
     throw SceneError("shear.strain_end", "must be > 0 when shear.strain_step > 0");
   if (s.shear.strain_step == 0 && s.shear.steps == 0)
     throw SceneError("shear.steps", "must be > 0 when shear.strain_step = 0 (no shear)");
+  if (s.shear.transient_strain_step > 0 || s.shear.transient_strain > 0) {
+    if (s.shear.transient_strain_step <= 0)
+      throw SceneError("shear.transient_strain_step",
+                       "must be > 0 when shear.transient_strain > 0");
+    if (s.shear.transient_strain <= 0)
+      throw SceneError("shear.transient_strain",
+                       "must be > 0 when shear.transient_strain_step > 0");
+    if (s.shear.strain_step <= 0)
+      throw SceneError("shear.transient_strain_step", "needs shear.strain_step > 0");
+    // Avalanches of the fast start and of the switch to the slow rate must not count.
+    if (s.shear.transient_strain > s.shear.steady_from)
+      throw SceneError("shear.transient_strain", "must not exceed shear.steady_from");
+    if (s.shear.steps == 0 && s.shear.transient_strain >= s.shear.strain_end)
+      throw SceneError("shear.transient_strain", "must be below shear.strain_end");
+  }
   if (s.packing.phi_start >= s.particles.phi)
     throw SceneError("packing.phi_start", "must be below particles.phi");
   const Derived d = derive(s);

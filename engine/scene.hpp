@@ -42,6 +42,10 @@ struct SceneConfig {
     double strain_end = 2.0;    ///< total strain of the run
     double steady_from = 1.0;   ///< avalanches count only when they start at strain > this
     std::int64_t steps = 0;     ///< steps to run; 0 = strain_end / strain_step
+    /// Two-rate protocol: strain per step while the strain is below transient_strain (a fast
+    /// start to the steady state); 0 = one rate throughout.
+    double transient_strain_step = 0.0;
+    double transient_strain = 0.0; ///< strain sheared at transient_strain_step (<= steady_from)
   } shear;
   struct Neighbor {
     double skin = 0.3; ///< Verlet skin (d0); rebuild when a pair may have moved skin closer
@@ -51,6 +55,8 @@ struct SceneConfig {
     std::int64_t series_every = 1000; ///< steps between /series samples (0 = no series)
     double snapshot_every = 0.0;  ///< strain between snapshots (0 = only the final one)
     double flush_seconds = 30.0;  ///< wall seconds between flushes to disk
+    std::int64_t checkpoint_every = 1000000; ///< steps between checkpoints (0 = by time only)
+    double checkpoint_seconds = 300.0;       ///< wall seconds between checkpoints (0 = by steps)
   } output;
   struct Analysis {
     bool avalanches = true;          ///< track avalanches online (every step)
@@ -70,8 +76,12 @@ struct Derived {
   double collision_time;         ///< binary collision time t_c (t0), undamped if eta_n = 0
 };
 Derived derive(const SceneConfig& scene);
-/// Steps a run takes: shear.steps, or strain_end / strain_step rounded.
+/// Steps a run takes: shear.steps, or the transient steps plus (strain_end - transient_strain)
+/// / strain_step rounded.
 std::int64_t total_steps(const SceneConfig& scene);
+/// Steps sheared at shear.transient_strain_step (0 without a transient): the steps with index
+/// below this use it, the rest shear.strain_step.
+std::int64_t transient_steps(const SceneConfig& scene);
 
 /// A scene problem: `key` names the offending `section.key` (or the file), `what()` the problem.
 class SceneError : public std::runtime_error {

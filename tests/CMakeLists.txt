@@ -19,3 +19,13 @@ target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME engine COMMAND test_engine)
 
 add_subdirectory(analysis)
+
+# The run loop through the library and the built CLI (checkpoint, restart, signals; issue 6).
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_executable(test_app main.cpp app/test_restart.cpp)
+target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
+target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
+add_dependencies(test_app avalanche)
+add_test(NAME app COMMAND test_app)
+set_tests_properties(app PROPERTIES TIMEOUT 120)

@@ -1,0 +1,351 @@
+#include "engine/checkpoint.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+#include "engine/h5.hpp"
+
+namespace av {
+namespace {
+
+// ---- the column and field lists: the single place that says what a checkpoint holds ----------
+// A store that gains a column must appear here too; the static_asserts below trip when a store's
+// size changes, so the list cannot silently fall behind (every Column<T> has the same size).
+
+template <class P, class F> void particle_columns(P &p, F &&f) {
+  f("x", p.x);
+  f("y", p.y);
+  f("vx", p.vx);
+  f("vy", p.vy);
+  f("omega", p.omega);
+  f("fx", p.fx);
+  f("fy", p.fy);
+  f("torque", p.torque); // velocity Verlet's first half reads them
+  f("radius", p.radius);
+  f("inv_mass", p.inv_mass);
+  f("inv_inertia", p.inv_inertia);
+  f("species", p.species);
+  f("tag", p.tag);
+}
+static_assert(sizeof(ParticleStore) == 13 * sizeof(Column<double>),
+              "ParticleStore changed: update particle_columns() in engine/checkpoint.cpp");
+
+// Every column, geometry included: neighbor_rebuild reads the previous step's overlap to decide
+// which histories to carry, and the health check and stress read geometry and forces.
+template <class C, class F> void contact_columns(C &c, F &&f) {
+  f("i", c.i);
+  f("j", c.j);
+  f("shift_x", c.shift_x);
+  f("shift_y", c.shift_y);
+  f("nx", c.nx);
+  f("ny", c.ny);
+  f("overlap", c.overlap);
+  f("dist", c.dist);
+  f("vn", c.vn);
+  f("vt", c.vt);
+  f("xi_t", c.xi_t);
+  f("fn", c.fn);
+  f("ft", c.ft);
+  f("sliding", c.sliding);
+  f("first", c.first);
+  f("incident", c.incident);
+}
+static_assert(sizeof(ContactStore) == 16 * sizeof(Column<double>),
+              "ContactStore changed: update contact_columns() in engine/checkpoint.cpp");
+
+template <class B, class F> void box_fields(B &b, F &&f) {
+  f("length", b.length);
+  f("offset", b.offset);
+  f("strain", b.strain);
+  f("time", b.time);
+  f("step", b.step);
+  f("shear_rate", b.shear_rate);
+}
+static_assert(sizeof(Box) == 6 * sizeof(double), "Box changed: update box_fields()");
+
+template <class O, class F> void observable_fields(O &o, F &&f) {
+  f("sxx", o.sxx);
+  f("sxy", o.sxy);
+  f("syx", o.syx);
+  f("syy", o.syy);
+  f("sigma", o.sigma);
+  f("sigma_n", o.sigma_n);
+  f("sigma_t", o.sigma_t);
+  f("pressure", o.pressure);
+  f("contacts", o.contacts);
+  f("sliding", o.sliding);
+  f("kinetic_energy", o.kinetic_energy);
+  f("at_step", o.at_step);
+}
+static_assert(sizeof(Observables) == 12 * sizeof(double),
+              "Observables changed: update observable_fields()");
+
+template <class N, class F> void neighbor_fields(N &n, F &&f) {
+  f("strain_ref", n.strain_ref);
+  f("offset_ref", n.offset_ref);
+  f("range", n.range);
+  f("skin", n.skin);
+  f("rebuilds", n.rebuilds);
+}
+
+static_assert(sizeof(NeighborState) == 2 * sizeof(Column<double>) + 6 * sizeof(double),
+              "NeighborState changed: update neighbor_fields()");
+
+template <class T, class F> void tracker_fields(T &t, F &&f) {
+  f("have_prev", t.have_prev);
+  f("in_drop", t.in_drop);
+  f("had_drop", t.had_drop);
+  f("prev_value", t.prev_value);
+  f("prev_strain", t.prev_strain);
+  f("start_strain", t.start_strain);
+  f("start_value", t.start_value);
+  f("max_rate", t.max_rate);
+  f("interval", t.interval);
+  f("load_start", t.load_start);
+  f("drop_steps", t.drop_steps);
+}
+
+constexpr const char *tracker_groups[] = {"total", "normal", "tangential"};
+constexpr std::int64_t checkpoint_format = 1;
+
+// ---- HDF5 plumbing -----------------------------------------------------------------------
+
+template <class T> hid_t native() {
+  if constexpr (std::is_same_v<T, double>)
+    return H5T_NATIVE_DOUBLE;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return H5T_NATIVE_INT64;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return H5T_NATIVE_UINT32;
+  else {
+    static_assert(std::is_same_v<T, std::uint8_t>);
+    return H5T_NATIVE_UINT8;
+  }
+}
+
+void check(herr_t e, const std::string &what) {
+  if (e < 0)
+    throw std::runtime_error("HDF5: " + what + " failed");
+}
+
+template <class V> void put(hid_t g, const char *name, const V &v) {
+  using T = typename V::value_type;
+  const hsize_t n = v.size();
+  h5::Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose, "space");
+  h5::Handle ds(
+      H5Dcreate2(g, name, native<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose, std::string("create checkpoint dataset ") + name);
+  if (n)
+    check(H5Dwrite(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+          std::string("write ") + name);
+}
+
+template <class V> void get(hid_t g, const char *name, V &v) {
+  using T = typename V::value_type;
+  h5::Handle ds(H5Dopen2(g, name, H5P_DEFAULT), H5Dclose,
+                std::string("open checkpoint dataset ") + name);
+  h5::Handle space(H5Dget_space(ds.get()), H5Sclose, "space");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  v.resize(n);
+  if (n)
+    check(H5Dread(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+          std::string("read ") + name);
+}
+
+template <class T> void put_attr(hid_t g, const std::string &name, T v) {
+  if constexpr (std::is_same_v<T, double>)
+    h5::write_attr(g, name, v);
+  else
+    h5::write_attr(g, name, static_cast<std::int64_t>(v));
+}
+
+template <class T> void get_attr(hid_t g, const std::string &name, T &v) {
+  h5::Handle a(H5Aopen(g, name.c_str(), H5P_DEFAULT), H5Aclose,
+               "open checkpoint attribute " + name);
+  if constexpr (std::is_same_v<T, double>) {
+    check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v), "read " + name);
+  } else {
+    std::int64_t x = 0;
+    check(H5Aread(a.get(), H5T_NATIVE_INT64, &x), "read " + name);
+    v = static_cast<T>(x);
+  }
+}
+
+void put_particles(hid_t g, const ParticleStore &p) {
+  particle_columns(p, [&](const char *n, const auto &col) { put(g, n, col); });
+}
+void get_particles(hid_t g, ParticleStore &p) {
+  particle_columns(p, [&](const char *n, auto &col) { get(g, n, col); });
+}
+void put_box(hid_t g, const Box &b) {
+  box_fields(b, [&](const char *n, auto v) { put_attr(g, std::string("box.") + n, v); });
+}
+void get_box(hid_t g, Box &b) {
+  box_fields(b, [&](const char *n, auto &v) { get_attr(g, std::string("box.") + n, v); });
+}
+
+void put_events(hid_t g, const std::vector<AvalancheRecord> &ev) {
+  std::vector<double> col(ev.size());
+  auto one = [&](const char *name, double AvalancheRecord::*field) {
+    for (std::size_t k = 0; k < ev.size(); ++k)
+      col[k] = ev[k].*field;
+    put(g, name, col);
+  };
+  one("pending_start_strain", &AvalancheRecord::start_strain);
+  one("pending_size", &AvalancheRecord::size);
+  one("pending_duration", &AvalancheRecord::duration);
+  one("pending_max_drop_rate", &AvalancheRecord::max_drop_rate);
+  one("pending_interval", &AvalancheRecord::interval);
+}
+void get_events(hid_t g, std::vector<AvalancheRecord> &ev) {
+  std::vector<double> col;
+  auto one = [&](const char *name, double AvalancheRecord::*field) {
+    get(g, name, col);
+    ev.resize(col.size());
+    for (std::size_t k = 0; k < col.size(); ++k)
+      ev[k].*field = col[k];
+  };
+  one("pending_start_strain", &AvalancheRecord::start_strain);
+  one("pending_size", &AvalancheRecord::size);
+  one("pending_duration", &AvalancheRecord::duration);
+  one("pending_max_drop_rate", &AvalancheRecord::max_drop_rate);
+  one("pending_interval", &AvalancheRecord::interval);
+}
+
+} // namespace
+
+void write_checkpoint(hid_t parent, const std::string &name, const World &w,
+                      const CheckpointExtras &x) {
+  h5::Handle g = h5::create_group(parent, name);
+  const hid_t c = g.get();
+  h5::write_attr(c, "format_version", checkpoint_format);
+  h5::write_attr(c, "rng",
+                 std::string("none: only the packing draws random numbers "
+                             "(std::mt19937_64 seeded by particles.seed)"));
+  h5::write_attr(c, "dt", w.dt);
+  h5::write_attr(c, "strain_step", w.strain_step);
+  put_box(c, w.box);
+  observable_fields(w.obs, [&](const char *n, auto v) { put_attr(c, std::string("obs.") + n, v); });
+  neighbor_fields(w.neighbor,
+                  [&](const char *n, auto v) { put_attr(c, std::string("neighbor.") + n, v); });
+  h5::write_attr(c, "neighbor.valid", std::int64_t{w.neighbor.valid ? 1 : 0});
+  h5::write_attr(c, "next_snapshot_strain", x.next_snapshot_strain);
+  h5::write_attr(c, "file.series_rows", x.counts.series_rows);
+  for (int k = 0; k < 3; ++k)
+    h5::write_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
+  h5::write_attr(c, "file.snapshots", x.counts.snapshots);
+
+  {
+    h5::Handle pg = h5::create_group(c, "particles");
+    put_particles(pg.get(), w.particles);
+    h5::Handle cg = h5::create_group(c, "contacts");
+    contact_columns(w.contacts, [&](const char *n, const auto &col) { put(cg.get(), n, col); });
+    h5::Handle ng = h5::create_group(c, "neighbor");
+    put(ng.get(), "x_ref", w.neighbor.x_ref);
+    put(ng.get(), "y_ref", w.neighbor.y_ref);
+  }
+  if (x.trackers) {
+    h5::Handle tg = h5::create_group(c, "trackers");
+    for (int k = 0; k < 3; ++k) {
+      h5::Handle one = h5::create_group(tg.get(), tracker_groups[k]);
+      const TrackerData &t = (*x.trackers)[k];
+      tracker_fields(t, [&](const char *n, auto v) { put_attr(one.get(), n, v); });
+      put_events(one.get(), t.pending);
+    }
+  }
+  if (x.spectrum) {
+    h5::Handle sg = h5::create_group(c, "spectrum");
+    put(sg.get(), "partial", x.spectrum->partial);
+    put(sg.get(), "power_sum", x.spectrum->power_sum);
+    h5::write_attr(sg.get(), "segments", x.spectrum->segments);
+    h5::write_attr(sg.get(), "pushed", x.spectrum->pushed);
+    h5::write_attr(sg.get(), "prev_sigma", x.spectrum->prev_sigma);
+    h5::write_attr(sg.get(), "have_prev", x.spectrum->have_prev);
+  }
+  if (x.has_last_good) {
+    h5::Handle lg = h5::create_group(c, "last_good");
+    put_particles(lg.get(), x.last_good_particles);
+    put_box(lg.get(), x.last_good_box);
+  }
+  h5::write_attr(c, "complete", std::int64_t{1}); // last: marks the checkpoint usable
+}
+
+bool checkpoint_complete(hid_t parent, const std::string &name) {
+  if (!h5::exists(parent, name))
+    return false;
+  h5::Handle g = h5::open_group(parent, name);
+  if (H5Aexists(g.get(), "complete") <= 0)
+    return false;
+  std::int64_t done = 0;
+  get_attr(g.get(), "complete", done);
+  return done == 1;
+}
+
+void read_checkpoint(hid_t parent, const std::string &name, World &w, CheckpointExtras &x) {
+  if (!checkpoint_complete(parent, name))
+    throw std::runtime_error("no complete checkpoint at /" + name);
+  h5::Handle g = h5::open_group(parent, name);
+  const hid_t c = g.get();
+  std::int64_t version = 0;
+  get_attr(c, "format_version", version);
+  if (version != checkpoint_format)
+    throw std::runtime_error("checkpoint format " + std::to_string(version) +
+                             " is not the supported " + std::to_string(checkpoint_format));
+  get_attr(c, "dt", w.dt);
+  get_attr(c, "strain_step", w.strain_step);
+  get_box(c, w.box);
+  observable_fields(w.obs,
+                    [&](const char *n, auto &v) { get_attr(c, std::string("obs.") + n, v); });
+  neighbor_fields(w.neighbor,
+                  [&](const char *n, auto &v) { get_attr(c, std::string("neighbor.") + n, v); });
+  std::int64_t valid = 0;
+  get_attr(c, "neighbor.valid", valid);
+  w.neighbor.valid = valid != 0;
+  get_attr(c, "next_snapshot_strain", x.next_snapshot_strain);
+  get_attr(c, "file.series_rows", x.counts.series_rows);
+  for (int k = 0; k < 3; ++k)
+    get_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
+  get_attr(c, "file.snapshots", x.counts.snapshots);
+
+  {
+    h5::Handle pg = h5::open_group(c, "particles");
+    get_particles(pg.get(), w.particles);
+    h5::Handle cg = h5::open_group(c, "contacts");
+    contact_columns(w.contacts, [&](const char *n, auto &col) { get(cg.get(), n, col); });
+    h5::Handle ng = h5::open_group(c, "neighbor");
+    get(ng.get(), "x_ref", w.neighbor.x_ref);
+    get(ng.get(), "y_ref", w.neighbor.y_ref);
+  }
+  x.trackers.reset();
+  if (h5::exists(c, "trackers")) {
+    h5::Handle tg = h5::open_group(c, "trackers");
+    x.trackers.emplace();
+    for (int k = 0; k < 3; ++k) {
+      h5::Handle one = h5::open_group(tg.get(), tracker_groups[k]);
+      TrackerData &t = (*x.trackers)[k];
+      tracker_fields(t, [&](const char *n, auto &v) { get_attr(one.get(), n, v); });
+      get_events(one.get(), t.pending);
+    }
+  }
+  x.spectrum.reset();
+  if (h5::exists(c, "spectrum")) {
+    h5::Handle sg = h5::open_group(c, "spectrum");
+    SpectrumData &s = x.spectrum.emplace();
+    get(sg.get(), "partial", s.partial);
+    get(sg.get(), "power_sum", s.power_sum);
+    get_attr(sg.get(), "segments", s.segments);
+    get_attr(sg.get(), "pushed", s.pushed);
+    get_attr(sg.get(), "prev_sigma", s.prev_sigma);
+    get_attr(sg.get(), "have_prev", s.have_prev);
+  }
+  x.has_last_good = h5::exists(c, "last_good");
+  if (x.has_last_good) {
+    h5::Handle lg = h5::open_group(c, "last_good");
+    get_particles(lg.get(), x.last_good_particles);
+    get_box(lg.get(), x.last_good_box);
+  }
+}
+
+} // namespace av
