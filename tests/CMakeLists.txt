@@ -20,6 +20,16 @@ add_test(NAME engine COMMAND test_engine)
 
 add_subdirectory(analysis)
 
+# Hard cases and bad input (issue 5): whole runs, the CLI included.
+add_executable(test_hard main.cpp hard/test_hard_cases.cpp hard/test_bad_input.cpp)
+target_link_libraries(test_hard PRIVATE avalanche_app avalanche_analysis doctest::doctest
+                                        avalanche_warnings)
+target_include_directories(test_hard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_hard PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
+add_dependencies(test_hard avalanche)
+add_test(NAME hard COMMAND test_hard)
+set_tests_properties(hard PROPERTIES TIMEOUT 600)
+
 # The run loop through the library and the built CLI (checkpoint, restart, signals; issue 6).
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_executable(test_app main.cpp app/test_restart.cpp)

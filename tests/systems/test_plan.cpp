@@ -4,24 +4,15 @@
 
 #include <doctest/doctest.h>
 
-#include "engine/schedule.hpp"
-#include "systems/packing.hpp"
-#include "systems/neighbor_rebuild.hpp"
-#include "systems/plan.hpp"
+#include "support/scene_runner.hpp"
 
 using namespace av;
 
 namespace {
 
 SceneConfig small_scene(double mu) {
-  SceneConfig s;
-  s.particles.n = 64;
-  s.contact.mu = mu;
-  s.packing.grow_steps = 1000;
-  s.packing.relax_steps = 500;
-  s.shear.strain_step = 1e-4;
+  SceneConfig s = test::small_scene(64, mu);
   s.shear.strain_end = 0.05;
-  s.shear.steady_from = 0.0;
   validate(s);
   return s;
 }
@@ -37,18 +28,8 @@ const SystemEntry& get(const sys::Plan& p, const std::string& name) {
 }
 
 World run(const SceneConfig& s, int steps) {
-  const Derived d = derive(s);
-  World w;
-  sys::make_packing(s, d, w);
-  w.dt = s.shear.dt;
-  w.strain_step = s.shear.strain_step;
-  w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-  sys::neighbor_configure(w, s.neighbor.skin);
-  sys::initial_forces(s, d, w);
-  sys::Plan plan = sys::make_plan(s, d, nullptr);
-  Schedule sched(plan.systems);
-  for (int k = 0; k < steps; ++k)
-    sched.run_step(w);
+  World w = test::packed(s);
+  test::advance(s, w, steps);
   return w;
 }
 
@@ -102,25 +83,15 @@ TEST_CASE("a frictionless scene with every system forced on follows the same tra
 TEST_CASE("mu = 0 gives sigma_t == 0 exactly; sigma == sigma_n + sigma_t") {
   for (double mu : {0.0, 0.5}) {
     CAPTURE(mu);
-    SceneConfig s = small_scene(mu);
-    const Derived d = derive(s);
-    World w;
-    sys::make_packing(s, d, w);
-    w.dt = s.shear.dt;
-    w.strain_step = s.shear.strain_step;
-    w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-    sys::neighbor_configure(w, s.neighbor.skin);
-    sys::initial_forces(s, d, w);
-    sys::Plan plan = sys::make_plan(s, d, nullptr);
-    Schedule sched(plan.systems);
+    const SceneConfig s = small_scene(mu);
+    World w = test::packed(s);
     double worst = 0;
     bool exact_zero = true;
-    for (int k = 0; k < 400; ++k) {
-      sched.run_step(w);
-      worst = std::max(worst, std::abs(w.obs.sigma - (w.obs.sigma_n + w.obs.sigma_t)) /
-                                  std::abs(w.obs.pressure));
-      exact_zero = exact_zero && w.obs.sigma_t == 0.0;
-    }
+    test::advance(s, w, 400, [&](const World& x) {
+      worst = std::max(worst, std::abs(x.obs.sigma - (x.obs.sigma_n + x.obs.sigma_t)) /
+                                  std::abs(x.obs.pressure));
+      exact_zero = exact_zero && x.obs.sigma_t == 0.0;
+    });
     CHECK(worst < 1e-13);
     CHECK(exact_zero == (mu == 0.0));
     CHECK(w.obs.pressure > 0);
@@ -128,26 +99,17 @@ TEST_CASE("mu = 0 gives sigma_t == 0 exactly; sigma == sigma_n + sigma_t") {
 }
 
 TEST_CASE("positive strain rate gives a positive mean shear stress") {
-  SceneConfig s = small_scene(0.1);
-  s.particles.n = 128;
+  SceneConfig s = test::small_scene(128, 0.1);
   s.shear.strain_end = 0.3;
-  const Derived d = derive(s);
-  World w;
-  sys::make_packing(s, d, w);
-  w.dt = s.shear.dt;
-  w.strain_step = s.shear.strain_step;
-  w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-  sys::neighbor_configure(w, s.neighbor.skin);
-  sys::initial_forces(s, d, w);
-  sys::Plan plan = sys::make_plan(s, d, nullptr);
-  Schedule sched(plan.systems);
+  validate(s);
+  World w = test::packed(s);
   double mean = 0;
   const std::int64_t steps = total_steps(s);
-  for (std::int64_t k = 0; k < steps; ++k) {
-    sched.run_step_sequential(w);
-    if (k >= steps / 2)
-      mean += w.obs.sigma / static_cast<double>(steps - steps / 2);
-  }
+  std::int64_t k = 0;
+  test::advance(s, w, steps, [&](const World& x) {
+    if (k++ >= steps / 2)
+      mean += x.obs.sigma / static_cast<double>(steps - steps / 2);
+  });
   CHECK(mean > 0);
   CHECK(w.obs.pressure > 0);
 }
