@@ -90,27 +90,26 @@ fs::path exe_dir() {
 
 } // namespace
 
-std::string figures_script_path() {
-  if (const char *env = std::getenv("AVALANCHE_FIGURES_SCRIPT"); env && *env)
+std::string script_path(const std::string &name, const char *env_override) {
+  if (const char *env = env_override ? std::getenv(env_override) : nullptr; env && *env)
     return fs::exists(env) ? std::string(env) : std::string();
 #ifdef AVALANCHE_ANALYSIS_SOURCE_DIR
-  if (const fs::path p = fs::path(AVALANCHE_ANALYSIS_SOURCE_DIR) / "figures.py"; fs::exists(p))
+  if (const fs::path p = fs::path(AVALANCHE_ANALYSIS_SOURCE_DIR) / name; fs::exists(p))
     return p.string();
 #endif
-  if (const fs::path p = exe_dir() / ".." / "share" / "avalanche" / "figures.py"; fs::exists(p))
+  if (const fs::path p = exe_dir() / ".." / "share" / "avalanche" / name; fs::exists(p))
     return p.string();
   return {};
 }
 
-int run_figures(const std::vector<std::string> &stats, const std::string &out_dir, int dpi) {
-  const std::string script = figures_script_path();
-  if (script.empty())
-    throw std::runtime_error("figures.py not found (set AVALANCHE_FIGURES_SCRIPT)");
+std::string figures_script_path() { return script_path("figures.py", "AVALANCHE_FIGURES_SCRIPT"); }
+
+int run_python(const std::string &script, const std::vector<std::string> &script_args) {
   const char *py_env = std::getenv("AVALANCHE_PYTHON");
   // Debian's interpreter has matplotlib/h5py/numpy; the python3 on PATH may not.
   const std::string python = py_env && *py_env ? py_env : "/usr/bin/python3";
-  std::vector<std::string> args{python, script, "-o", out_dir, "--dpi", std::to_string(dpi)};
-  args.insert(args.end(), stats.begin(), stats.end());
+  std::vector<std::string> args{python, script};
+  args.insert(args.end(), script_args.begin(), script_args.end());
   std::vector<char *> argv;
   for (auto &s : args)
     argv.push_back(s.data());
@@ -122,6 +121,15 @@ int run_figures(const std::vector<std::string> &stats, const std::string &out_di
   if (waitpid(pid, &status, 0) < 0)
     throw std::runtime_error("waitpid failed");
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+int run_figures(const std::vector<std::string> &stats, const std::string &out_dir, int dpi) {
+  const std::string script = figures_script_path();
+  if (script.empty())
+    throw std::runtime_error("figures.py not found (set AVALANCHE_FIGURES_SCRIPT)");
+  std::vector<std::string> args{"-o", out_dir, "--dpi", std::to_string(dpi)};
+  args.insert(args.end(), stats.begin(), stats.end());
+  return run_python(script, args);
 }
 
 void register_commands(CLI::App &app) {

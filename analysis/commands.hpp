@@ -19,6 +19,12 @@ void register_commands(CLI::App &app);
 /// $AVALANCHE_PYTHON if set.
 int run_figures(const std::vector<std::string> &stats, const std::string &out_dir, int dpi);
 
+/// A helper script shipped in analysis/ (`name`), or the file named by the environment variable
+/// `env_override` when set; empty if none is found.
+std::string script_path(const std::string &name, const char *env_override = nullptr);
+/// Runs `script` with the figures interpreter (AVALANCHE_PYTHON, else /usr/bin/python3);
+/// returns its exit status.
+int run_python(const std::string &script, const std::vector<std::string> &args);
 /// The figures script that run_figures() would use (empty if none is found).
 std::string figures_script_path();
 

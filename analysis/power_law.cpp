@@ -353,3 +353,27 @@ MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double
 }
 
 } // namespace av::analysis
+
+namespace av::analysis {
+
+double ks_two_sample(std::span<const double> a_in, std::span<const double> b_in) {
+  if (a_in.empty() || b_in.empty())
+    return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> a(a_in.begin(), a_in.end()), b(b_in.begin(), b_in.end());
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  std::size_t i = 0, j = 0;
+  double d = 0;
+  const double na = static_cast<double>(a.size()), nb = static_cast<double>(b.size());
+  while (i < a.size() && j < b.size()) {
+    const double x = std::min(a[i], b[j]);
+    while (i < a.size() && a[i] <= x)
+      ++i;
+    while (j < b.size() && b[j] <= x)
+      ++j;
+    d = std::max(d, std::abs(static_cast<double>(i) / na - static_cast<double>(j) / nb));
+  }
+  return d;
+}
+
+} // namespace av::analysis

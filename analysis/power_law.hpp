@@ -46,6 +46,9 @@ double truncated_power_law_cdf(double x, double tau, double lo, double hi);
 double truncated_power_law_mle(double mean_log, double lo, double hi);
 /// Kolmogorov-Smirnov distance between sorted samples in [lo, hi] and the fitted CDF.
 double ks_distance(std::span<const double> sorted, double tau, double lo, double hi);
+/// Two-sample Kolmogorov-Smirnov distance sup |F_a - F_b| of two samples (any order); NaN if
+/// either is empty.
+double ks_two_sample(std::span<const double> a, std::span<const double> b);
 
 /// Vuong normalized log-likelihood ratio power law vs an alternative on the same window.
 struct VuongTest {

@@ -1,6 +1,6 @@
 # Top floor: the CLI and the run orchestration it calls.
-add_library(avalanche_app STATIC run_command.cpp)
-target_link_libraries(avalanche_app PUBLIC avalanche_systems PRIVATE avalanche_warnings)
+add_library(avalanche_app STATIC run_command.cpp accuracy_command.cpp)
+target_link_libraries(avalanche_app PUBLIC avalanche_systems avalanche_analysis PRIVATE avalanche_warnings)
 
 add_executable(avalanche main.cpp)
 target_link_libraries(avalanche PRIVATE avalanche_app avalanche_analysis CLI11::CLI11 avalanche_warnings)

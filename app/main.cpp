@@ -1,10 +1,12 @@
 // avalanche: the command-line entry point.
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
 #include "analysis/commands.hpp"
+#include "app/accuracy_command.hpp"
 #include "app/run_command.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/scene.hpp"
@@ -60,6 +62,38 @@ int main(int argc, char** argv) {
       std::visit([](const auto& x) { std::cout << x; }, v);
       std::cout << "  (" << k.units << ")  " << k.doc << "\n";
     }
+  });
+
+  av::app::AccuracyOptions acc;
+  std::string acc_ladders;
+  auto* accuracy = app.add_subcommand(
+      "accuracy", "what accuracy costs: ladders of dt, shear rate, skin and effects against time");
+  accuracy->add_option("scene", acc.scene_path, "reference scene TOML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  accuracy->add_option("-o,--output", acc.out_dir, "output directory (CSV, Markdown, PNG)")
+      ->required();
+  accuracy->add_option("--set", acc.overrides, "override a scene key: section.key=value")
+      ->take_all();
+  accuracy->add_option("--window", acc.window, "strain sheared per rung")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  accuracy->add_option("--prep-strain", acc.prep_strain, "pre-shear of the common start state")
+      ->capture_default_str();
+  accuracy->add_option("--ladders", acc_ladders, "comma list of dt,rate,skin,effects,mu0")
+      ->default_str("dt,rate,skin,effects,mu0");
+  accuracy->add_option("--s-window", acc.s_lo, "lower end of the MLE window for P(S)")
+      ->capture_default_str();
+  accuracy->add_option("--threads", acc.threads, "worker threads")->capture_default_str();
+  accuracy->add_flag("!--no-plot", acc.plot, "skip the PNG");
+  accuracy->callback([&] {
+    acc.ladders.clear();
+    std::stringstream ss(acc_ladders.empty() ? "dt,rate,skin,effects,mu0" : acc_ladders);
+    for (std::string item; std::getline(ss, item, ',');)
+      if (!item.empty())
+        acc.ladders.push_back(item);
+    av::app::run_accuracy(acc);
+    std::cout << "accuracy: wrote " << acc.out_dir << "/accuracy.{csv,md,png}\n";
   });
 
   av::analysis::register_commands(app);

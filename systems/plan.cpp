@@ -173,6 +173,14 @@ std::string describe_plan(const Plan& plan) {
   return os.str();
 }
 
+void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
+  w.dt = scene.shear.dt;
+  w.strain_step = scene.shear.strain_step;
+  w.box.shear_rate = scene.shear.strain_step / scene.shear.dt;
+  neighbor_configure(w, scene.neighbor.skin);
+  initial_forces(scene, d, w);
+}
+
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
   const Effects e = effects_of(scene);
   neighbor_update(w);

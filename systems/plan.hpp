@@ -58,6 +58,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out);
 /// Human-readable plan: one line per system with its reads, writes and cadence.
 std::string describe_plan(const Plan& plan);
 
+/// Readies a packed world for the scene's shear: time step, strain step, streaming rate, the
+/// neighbor list at the scene's skin, and the forces of the current state.
+void prepare_shear(const SceneConfig& scene, const Derived& d, World& w);
+
 /// A force evaluation without advancing the history: call once before the first step.
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w);
 

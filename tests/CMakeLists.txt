@@ -21,7 +21,8 @@ add_test(NAME engine COMMAND test_engine)
 add_subdirectory(analysis)
 
 # Hard cases and bad input (issue 5): whole runs, the CLI included.
-add_executable(test_hard main.cpp hard/test_hard_cases.cpp hard/test_bad_input.cpp)
+add_executable(test_hard main.cpp hard/test_hard_cases.cpp hard/test_bad_input.cpp
+                         hard/test_accuracy.cpp)
 target_link_libraries(test_hard PRIVATE avalanche_app avalanche_analysis doctest::doctest
                                         avalanche_warnings)
 target_include_directories(test_hard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

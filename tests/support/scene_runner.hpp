@@ -14,11 +14,7 @@ inline World packed(const SceneConfig& s) {
   const Derived d = derive(s);
   World w;
   sys::make_packing(s, d, w);
-  w.dt = s.shear.dt;
-  w.strain_step = s.shear.strain_step;
-  w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-  sys::neighbor_configure(w, s.neighbor.skin);
-  sys::initial_forces(s, d, w);
+  sys::prepare_shear(s, d, w);
   return w;
 }
 
