@@ -1,6 +1,15 @@
 #include "engine/stores.hpp"
 
 namespace av {
+namespace {
+
+template <class T> void resize_column(Column<T>& c, std::size_t n) {
+  if (n > c.capacity())
+    c.reserve(n + n / 16);
+  c.resize(n, T{});
+}
+
+} // namespace
 
 void ParticleStore::resize(std::size_t n) {
   for (auto* c : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia})
@@ -9,14 +18,31 @@ void ParticleStore::resize(std::size_t n) {
   tag.resize(n, 0);
 }
 
+std::size_t ParticleStore::bytes() const {
+  std::size_t b = bytes_of(species) + bytes_of(tag);
+  for (const auto* c : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &inv_mass,
+                        &inv_inertia})
+    b += bytes_of(*c);
+  return b;
+}
+
 void ContactStore::resize(std::size_t n) {
-  i.resize(n);
-  j.resize(n);
-  shift_x.resize(n);
-  shift_y.resize(n);
-  for (auto* c : {&nx, &ny, &overlap, &dist, &vn, &vt, &xi_t, &fn, &ft})
-    c->resize(n, 0.0);
-  sliding.resize(n, 0);
+  resize_column(i, n);
+  resize_column(j, n);
+  for (auto* c : {&shift_x, &shift_y, &nx, &ny, &overlap, &dist, &xi_t, &fn, &ft})
+    resize_column(*c, n);
+  for (auto* c : {&vn, &vt})
+    if (!c->empty())
+      resize_column(*c, n);
+  resize_column(sliding, n);
+}
+
+std::size_t ContactStore::bytes() const {
+  std::size_t b = bytes_of(i) + bytes_of(j) + bytes_of(sliding) + bytes_of(first) +
+                  bytes_of(incident);
+  for (const auto* c : {&shift_x, &shift_y, &nx, &ny, &overlap, &dist, &vn, &vt, &xi_t, &fn, &ft})
+    b += bytes_of(*c);
+  return b;
 }
 
 } // namespace av

@@ -13,6 +13,14 @@ namespace av {
 /// Column type: contiguous, 64-byte aligned so SIMD kernels can use aligned loads.
 template <class T> using Column = std::vector<T, xsimd::aligned_allocator<T, 64>>;
 
+/// Frees a column's memory (clear() keeps the capacity).
+template <class T> void release(Column<T>& c) {
+  if (c.capacity())
+    Column<T>().swap(c);
+}
+/// Bytes a column holds (its capacity, not its size).
+template <class T> std::size_t bytes_of(const Column<T>& c) { return c.capacity() * sizeof(T); }
+
 /// Disks. Positions are absolute (unwrapped between neighbor rebuilds, wrapped into
 /// [-L/2, L/2)^2 at rebuilds); velocities are peculiar (the streaming part gamma_dot * y is
 /// not included).
@@ -30,6 +38,8 @@ struct ParticleStore {
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
+  /// Heap bytes held by the columns (capacities).
+  std::size_t bytes() const;
 };
 
 /// Candidate pairs within interaction range plus skin; a slot is a contact when overlap > 0.
@@ -45,6 +55,10 @@ struct ContactStore {
   Column<double> nx, ny;  ///< unit normal from j to i
   Column<double> overlap; ///< (d_i + d_j)/2 - |r_ij| (d0); > 0 means touching
   Column<double> dist;    ///< |r_ij| (d0), used for stress
+  // vn and vt are intermediates of the separate systems (contact_update -> normal_force ->
+  // friction_projection); the fused contact_force keeps vn in registers and vt only when the
+  // friction projection runs as its own pass, and releases them otherwise. They are sized by
+  // the system that writes them; resize() keeps them sized only while they are in use.
   Column<double> vn;      ///< relative normal velocity (v_i - v_j).n, > 0 separating (d0/t0)
   Column<double> vt;      ///< relative tangential velocity of the contact points along t (d0/t0)
   // ---- history and forces ----
@@ -61,7 +75,12 @@ struct ContactStore {
   Column<std::uint32_t> incident;
 
   std::size_t size() const { return i.size(); }
+  /// Sizes the per-slot columns to n slots (vn, vt only if in use). Grows the capacity by a
+  /// sixteenth beyond n when it must grow, so the pair list's slow growth under shear does not
+  /// double the memory the way std::vector's growth would.
   void resize(std::size_t n);
+  /// Heap bytes held by the columns (capacities), incidence included.
+  std::size_t bytes() const;
 };
 
 } // namespace av

@@ -10,6 +10,8 @@ void contact_update(const ContactUpdateParams& prm, World& w) {
   ContactStore& c = w.contacts;
   const double off = w.box.offset, L = w.box.length, rate = w.box.shear_rate;
   const double h = 0.5 * w.dt, dt = w.dt;
+  c.vn.resize(c.size());
+  c.vt.resize(c.size());
   parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = c.i[k], j = c.j[k];

@@ -1,21 +1,27 @@
 #include "systems/friction_projection.hpp"
 
 #include "engine/parallel.hpp"
-#include "kernels/contact_law.hpp"
+#include "kernels/dispatch.hpp"
 
 namespace av::sys {
 
+// coulomb_tangential over the slots, vectorized (kernels/dispatch.hpp); the scalar pass is the
+// same formula with T = double, and both give the same bits.
 void friction_projection(const FrictionParams& prm, World& w) {
   ContactStore& c = w.contacts;
-  parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
-    for (std::size_t k = b; k < e; ++k) {
-      const auto t = kern::coulomb_tangential(c.xi_t[k], c.vt[k], c.fn[k], c.overlap[k], prm.k_t,
-                                              prm.eta_t, prm.mu);
-      c.ft[k] = t.ft;
-      c.xi_t[k] = t.xi;
-      c.sliding[k] = t.sliding > 0.5 ? 1 : 0;
-    }
-  });
+  kern::ContactColumns cols;
+  cols.xi_t = c.xi_t.data();
+  cols.vt = c.vt.data();
+  cols.fn = c.fn.data();
+  cols.overlap = c.overlap.data();
+  cols.ft = c.ft.data();
+  cols.sliding = c.sliding.data();
+  kern::ContactConstants k;
+  k.k_t = prm.k_t;
+  k.eta_t = prm.eta_t;
+  k.mu = prm.mu;
+  parallel_blocks(c.size(),
+                  [&](std::size_t b, std::size_t e) { kern::run_friction_pass(cols, k, b, e); });
 }
 
 } // namespace av::sys

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "systems/affine_shear.hpp"
+#include "systems/contact_force.hpp"
 #include "systems/contact_update.hpp"
 #include "systems/force_accumulate.hpp"
 #include "systems/friction_projection.hpp"
@@ -42,9 +43,12 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   auto& v = plan.systems;
 
   const IntegrateParams ip{.rotation = e.rotation};
-  const ContactUpdateParams cu{.frictional = e.friction, .advance_history = true};
-  const NormalForceParams nf{.k_n = d.k_n, .eta_n = d.eta_n,
-                             .clamp_attractive = scene.contact.clamp_attractive};
+  // Geometry, history and normal force in one vectorized pass (contact_force, equal to
+  // contact_update + normal_force); the Coulomb cap stays its own system.
+  const ContactForceParams cf{.k_n = d.k_n, .eta_n = d.eta_n,
+                              .clamp_attractive = scene.contact.clamp_attractive,
+                              .tangential = e.friction ? kern::TangentialMode::history
+                                                       : kern::TangentialMode::none};
   const FrictionParams fp{.k_t = d.k_t, .eta_t = d.eta_t, .mu = scene.contact.mu};
   const ForceAccumulateParams fa{.frictional = e.friction};
   const StressParams sp{.frictional = e.friction};
@@ -62,18 +66,18 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                D::pairs | D::positions | D::box | D::history,
                [](World& w) { neighbor_update(w); }, {},
                "when a pair may have closed the skin"});
-  v.push_back({"contact_update",
+  v.push_back({"contact_force",
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
-                   spin_rw,
-               bits(D::geometry) | (e.friction ? bits(D::history) : 0u),
-               [cu](World& w) { contact_update(cu, w); }, {},
-               e.friction ? "geometry + history" : "geometry only"});
-  v.push_back({"normal_force", bits(D::geometry), bits(D::normal_force),
-               [nf](World& w) { normal_force(nf, w); }, {}, "spring-dashpot"});
+                   spin_rw | (e.friction ? bits(D::history) : 0u),
+               D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u),
+               [cf](World& w) { contact_force(cf, w); }, {},
+               e.friction ? "geometry + history + normal spring-dashpot, one SIMD pass"
+                          : "geometry + normal spring-dashpot, one SIMD pass"});
   if (e.friction)
-    v.push_back({"friction_projection", D::geometry | D::normal_force,
+    v.push_back({"friction_projection", D::geometry | D::normal_force | D::history,
                  D::tangential_force | D::history,
-                 [fp](World& w) { friction_projection(fp, w); }, {}, "Coulomb cap"});
+                 [fp](World& w) { friction_projection(fp, w); }, {},
+                 "tangential spring-dashpot + Coulomb cap, SIMD"});
   v.push_back({"force_accumulate",
                D::geometry | D::normal_force | D::pairs | D::static_props |
                    (e.friction ? bits(D::tangential_force) : 0u),

@@ -1,0 +1,99 @@
+#pragma once
+/// \file
+/// Contact passes over pair slots, written once over T = double (the scalar reference, also used
+/// for the remainder of each block) and T = xsimd::batch<double, Arch> (the vector body), with
+/// the formulas of contact_law.hpp. Each pass is an `Arch` functor whose member template is
+/// defined out of class (contact_kernels_impl.hpp) and instantiated only in kernels/isa/, one
+/// translation unit per instruction set compiled with its own flags; the `extern template`
+/// declarations below keep every other translation unit from instantiating it.
+/// Plain pointers only: kernels/ includes nothing of the project.
+#include <cstddef>
+#include <cstdint>
+
+#include <xsimd/xsimd.hpp>
+
+namespace av::kern {
+
+/// What the fused contact pass does besides geometry and the normal force.
+enum class TangentialMode : int {
+  none,    ///< mu = 0: no spins read, no history, no tangential force
+  history, ///< advance the history and write vt; the Coulomb cap runs later (friction pass)
+  capped,  ///< history, tangential spring-dashpot and Coulomb cap in the same pass
+};
+
+/// Columns read and written by the contact passes. Pointers that a mode does not use may be null.
+struct ContactColumns {
+  // pair slots
+  const std::uint32_t* i = nullptr;
+  const std::uint32_t* j = nullptr;
+  const double* shift_x = nullptr; ///< periodic x shift, a multiple of L (d0)
+  const double* shift_y = nullptr; ///< -1, 0, +1: which y image of j
+  // particles
+  const double *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr, *fx = nullptr,
+               *fy = nullptr, *inv_mass = nullptr, *radius = nullptr;
+  const double *omega = nullptr, *torque = nullptr, *inv_inertia = nullptr; ///< frictional modes
+  // per slot results
+  double *nx = nullptr, *ny = nullptr, *dist = nullptr, *overlap = nullptr, *fn = nullptr;
+  double* vt = nullptr;   ///< TangentialMode::history (read by the friction pass)
+  double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)
+  double* ft = nullptr;   ///< TangentialMode::capped and the friction pass
+  std::uint8_t* sliding = nullptr;
+};
+
+/// Constants of a contact pass.
+struct ContactConstants {
+  double offset = 0, length = 0; ///< Lees-Edwards offset and box side (d0)
+  double shear_rate = 0;         ///< gamma_dot (1/t0), streaming velocity gamma_dot * dy
+  double dt = 0;                 ///< time step (t0); velocities are predicted by dt/2
+  double k_n = 0, eta_n = 0;     ///< normal spring (m/t0^2) and dashpot (m/t0)
+  double clamp = 0;              ///< 1: f_n >= 0, 0: the linear law
+  double k_t = 0, eta_t = 0, mu = 0;
+  bool advance_history = true;   ///< false for a force evaluation that is not a time step
+  TangentialMode tangential = TangentialMode::none;
+};
+
+/// Fused contact pass over slots [begin, end): separation with the pair's image shift, normal,
+/// overlap, relative velocity at the predicted end-of-step velocities v + (dt/2) F/m, normal
+/// force, and per `tangential` the history (+= vt dt while touching, 0 otherwise) and the
+/// Coulomb-capped tangential force. Same results as contact_update + normal_force
+/// (+ friction_projection), operation for operation.
+struct contact_pass {
+  template <class Arch>
+  void operator()(Arch, const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                  std::size_t end) const;
+};
+
+/// Friction pass over slots [begin, end): trial f_t = -k_t xi - eta_t vt, Coulomb cap, history
+/// rescaled when sliding (coulomb_tangential). Reads xi_t, vt, fn, overlap; writes ft, xi_t,
+/// sliding.
+struct friction_pass {
+  template <class Arch>
+  void operator()(Arch, const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                  std::size_t end) const;
+};
+
+/// The scalar references (T = double throughout), compiled for the baseline target.
+void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                         std::size_t end);
+void friction_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                          std::size_t end);
+
+// ---- the instruction sets compiled into kernels/isa/ (widest first) ----
+using isa_avx512 = xsimd::avx512bw;        ///< -mavx512f -mavx512cd -mavx512dq -mavx512bw
+using isa_avx2 = xsimd::fma3<xsimd::avx2>; ///< -mavx2 -mfma
+using isa_sse4_2 = xsimd::sse4_2;          ///< -msse4.2
+using compiled_isas = xsimd::arch_list<isa_avx512, isa_avx2, isa_sse4_2>;
+
+#define AV_KERN_EXTERN(Pass, Arch)                                                                \
+  extern template void Pass::operator()<Arch>(Arch, const ContactColumns&,                        \
+                                              const ContactConstants&, std::size_t, std::size_t)  \
+      const;
+AV_KERN_EXTERN(contact_pass, isa_avx512)
+AV_KERN_EXTERN(contact_pass, isa_avx2)
+AV_KERN_EXTERN(contact_pass, isa_sse4_2)
+AV_KERN_EXTERN(friction_pass, isa_avx512)
+AV_KERN_EXTERN(friction_pass, isa_avx2)
+AV_KERN_EXTERN(friction_pass, isa_sse4_2)
+#undef AV_KERN_EXTERN
+
+} // namespace av::kern

@@ -1,0 +1,163 @@
+#pragma once
+/// \file
+/// Definitions of the contact passes, included only by the translation units that instantiate
+/// them (kernels/contact_kernels.cpp for the scalar reference, kernels/isa/*.cpp per instruction
+/// set). One slot body serves both widths: `Lanes` says how a lane group is loaded and stored
+/// (plain loads for double, gathers for batches); the arithmetic is contact_law.hpp's.
+/// Vector and scalar code give the same bits: the formulas use only +, -, *, /, sqrt, min/max,
+/// abs, copysign and selects, all exactly rounded, and the instruction-set units are compiled
+/// with -ffp-contract=off so no multiply-add is fused differently from the scalar build.
+#include <utility>
+
+#include "kernels/contact_kernels.hpp"
+#include "kernels/contact_law.hpp"
+
+namespace av::kern::detail {
+
+/// One slot at a time, T = double.
+struct ScalarLanes {
+  using T = double;
+  using Index = std::uint32_t;
+  static constexpr std::size_t width = 1;
+  static Index index(const std::uint32_t* p) { return *p; }
+  static T gather(const double* base, Index i) { return base[i]; }
+  static T load(const double* p) { return *p; }
+  static void store(double* p, T v) { *p = v; }
+  static void store_flag(std::uint8_t* p, T v) { *p = v > 0.5 ? 1 : 0; }
+};
+
+/// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle data is gathered lane by
+/// lane (scalar loads inserted into the register): on the CPUs measured (AMD Zen 4) this beats
+/// the hardware gather instructions, whose cost is per element anyway, and it reads the 32-bit
+/// pair indices directly.
+template <class Arch> struct BatchLanes {
+  using T = xsimd::batch<double, Arch>;
+  using Index = const std::uint32_t*;
+  static constexpr std::size_t width = T::size;
+  static Index index(const std::uint32_t* p) { return p; }
+  template <std::size_t... L>
+  static T gather_lanes(const double* base, Index i, std::index_sequence<L...>) {
+    return T{base[i[L]]...};
+  }
+  static T gather(const double* base, Index i) {
+    return gather_lanes(base, i, std::make_index_sequence<width>{});
+  }
+  static T load(const double* p) { return T::load_unaligned(p); }
+  static void store(double* p, const T& v) { v.store_unaligned(p); }
+  static void store_flag(std::uint8_t* p, const T& v) {
+    alignas(64) double t[width];
+    v.store_aligned(t);
+    for (std::size_t l = 0; l < width; ++l)
+      p[l] = t[l] > 0.5 ? 1 : 0;
+  }
+};
+
+/// Slots [s, s + L::width): the operations of contact_update, normal_force and (capped)
+/// friction_projection, in their order.
+template <class L, TangentialMode M>
+inline void contact_slots(const ContactColumns& c, const ContactConstants& k, std::size_t s) {
+  using T = typename L::T;
+  const auto i = L::index(c.i + s);
+  const auto j = L::index(c.j + s);
+  const T sy = L::load(c.shift_y + s);
+  const T dx = L::gather(c.x, i) - L::gather(c.x, j) + L::load(c.shift_x + s) + sy * T(k.offset);
+  const T dy = L::gather(c.y, i) - L::gather(c.y, j) + sy * T(k.length);
+  const T h(0.5 * k.dt);
+  const T mi = L::gather(c.inv_mass, i), mj = L::gather(c.inv_mass, j);
+  const T dvx = (L::gather(c.vx, i) + h * L::gather(c.fx, i) * mi) -
+                (L::gather(c.vx, j) + h * L::gather(c.fx, j) * mj);
+  const T dvy = (L::gather(c.vy, i) + h * L::gather(c.fy, i) * mi) -
+                (L::gather(c.vy, j) + h * L::gather(c.fy, j) * mj);
+  T wi(0.0), wj(0.0);
+  if constexpr (M != TangentialMode::none) {
+    wi = L::gather(c.omega, i) + h * L::gather(c.torque, i) * L::gather(c.inv_inertia, i);
+    wj = L::gather(c.omega, j) + h * L::gather(c.torque, j) * L::gather(c.inv_inertia, j);
+  }
+  const PairGeometry<T> g = pair_geometry(dx, dy, L::gather(c.radius, i), L::gather(c.radius, j),
+                                          dvx, dvy, wi, wj, T(k.shear_rate));
+  const T fn = normal_force(g.overlap, g.vn, T(k.k_n), T(k.eta_n), T(k.clamp));
+  L::store(c.nx + s, g.nx);
+  L::store(c.ny + s, g.ny);
+  L::store(c.dist + s, g.dist);
+  L::store(c.overlap + s, g.overlap);
+  L::store(c.fn + s, fn);
+  if constexpr (M != TangentialMode::none) {
+    const T xi = L::load(c.xi_t + s);
+    const T advanced = k.advance_history ? xi + g.vt * T(k.dt) : xi;
+    const T history = choose(g.overlap > T(0.0), advanced, T(0.0));
+    if constexpr (M == TangentialMode::history) {
+      L::store(c.vt + s, g.vt);
+      L::store(c.xi_t + s, history);
+    } else {
+      const Tangential<T> t =
+          coulomb_tangential(history, g.vt, fn, g.overlap, T(k.k_t), T(k.eta_t), T(k.mu));
+      L::store(c.ft + s, t.ft);
+      L::store(c.xi_t + s, t.xi);
+      L::store_flag(c.sliding + s, t.sliding);
+    }
+  }
+}
+
+template <class L>
+inline void friction_slots(const ContactColumns& c, const ContactConstants& k, std::size_t s) {
+  using T = typename L::T;
+  const Tangential<T> t =
+      coulomb_tangential(L::load(c.xi_t + s), L::load(c.vt + s), L::load(c.fn + s),
+                         L::load(c.overlap + s), T(k.k_t), T(k.eta_t), T(k.mu));
+  L::store(c.ft + s, t.ft);
+  L::store(c.xi_t + s, t.xi);
+  L::store_flag(c.sliding + s, t.sliding);
+}
+
+template <class L, TangentialMode M>
+void contact_range_mode(const ContactColumns& c, const ContactConstants& k, std::size_t b,
+                        std::size_t e) {
+  std::size_t s = b;
+  if constexpr (L::width > 1)
+    for (; s + L::width <= e; s += L::width)
+      contact_slots<L, M>(c, k, s);
+  for (; s < e; ++s)
+    contact_slots<ScalarLanes, M>(c, k, s);
+}
+
+template <class L>
+void contact_range(const ContactColumns& c, const ContactConstants& k, std::size_t b,
+                   std::size_t e) {
+  switch (k.tangential) {
+  case TangentialMode::none:
+    return contact_range_mode<L, TangentialMode::none>(c, k, b, e);
+  case TangentialMode::history:
+    return contact_range_mode<L, TangentialMode::history>(c, k, b, e);
+  case TangentialMode::capped:
+    return contact_range_mode<L, TangentialMode::capped>(c, k, b, e);
+  }
+}
+
+template <class L>
+void friction_range(const ContactColumns& c, const ContactConstants& k, std::size_t b,
+                    std::size_t e) {
+  std::size_t s = b;
+  if constexpr (L::width > 1)
+    for (; s + L::width <= e; s += L::width)
+      friction_slots<L>(c, k, s);
+  for (; s < e; ++s)
+    friction_slots<ScalarLanes>(c, k, s);
+}
+
+} // namespace av::kern::detail
+
+namespace av::kern {
+
+template <class Arch>
+void contact_pass::operator()(Arch, const ContactColumns& c, const ContactConstants& k,
+                              std::size_t begin, std::size_t end) const {
+  detail::contact_range<detail::BatchLanes<Arch>>(c, k, begin, end);
+}
+
+template <class Arch>
+void friction_pass::operator()(Arch, const ContactColumns& c, const ContactConstants& k,
+                               std::size_t begin, std::size_t end) const {
+  detail::friction_range<detail::BatchLanes<Arch>>(c, k, begin, end);
+}
+
+} // namespace av::kern

@@ -1,0 +1,14 @@
+// Instantiations of the contact passes for isa_avx2; built with -mavx2 -mfma -ffp-contract=off
+// (kernels/CMakeLists.txt) and nothing else in this translation unit.
+#include "kernels/contact_kernels_impl.hpp"
+
+namespace av::kern {
+
+template void contact_pass::operator()<isa_avx2>(isa_avx2, const ContactColumns&,
+                                             const ContactConstants&, std::size_t,
+                                             std::size_t) const;
+template void friction_pass::operator()<isa_avx2>(isa_avx2, const ContactColumns&,
+                                              const ContactConstants&, std::size_t,
+                                              std::size_t) const;
+
+} // namespace av::kern

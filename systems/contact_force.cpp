@@ -1,0 +1,64 @@
+#include "systems/contact_force.hpp"
+
+#include "engine/parallel.hpp"
+#include "kernels/dispatch.hpp"
+
+namespace av::sys {
+
+void contact_force(const ContactForceParams& prm, World& w) {
+  ParticleStore& p = w.particles;
+  ContactStore& c = w.contacts;
+  using kern::TangentialMode;
+  const bool frictional = prm.tangential != TangentialMode::none;
+  release(c.vn);
+  if (prm.tangential == TangentialMode::history)
+    c.vt.resize(c.size());
+  else
+    release(c.vt);
+
+  kern::ContactColumns cols;
+  cols.i = c.i.data();
+  cols.j = c.j.data();
+  cols.shift_x = c.shift_x.data();
+  cols.shift_y = c.shift_y.data();
+  cols.x = p.x.data();
+  cols.y = p.y.data();
+  cols.vx = p.vx.data();
+  cols.vy = p.vy.data();
+  cols.fx = p.fx.data();
+  cols.fy = p.fy.data();
+  cols.inv_mass = p.inv_mass.data();
+  cols.radius = p.radius.data();
+  if (frictional) {
+    cols.omega = p.omega.data();
+    cols.torque = p.torque.data();
+    cols.inv_inertia = p.inv_inertia.data();
+    cols.xi_t = c.xi_t.data();
+  }
+  cols.nx = c.nx.data();
+  cols.ny = c.ny.data();
+  cols.dist = c.dist.data();
+  cols.overlap = c.overlap.data();
+  cols.fn = c.fn.data();
+  cols.vt = c.vt.data();
+  cols.ft = c.ft.data();
+  cols.sliding = c.sliding.data();
+
+  kern::ContactConstants k;
+  k.offset = w.box.offset;
+  k.length = w.box.length;
+  k.shear_rate = w.box.shear_rate;
+  k.dt = w.dt;
+  k.k_n = prm.k_n;
+  k.eta_n = prm.eta_n;
+  k.clamp = prm.clamp_attractive ? 1.0 : 0.0;
+  k.k_t = prm.k_t;
+  k.eta_t = prm.eta_t;
+  k.mu = prm.mu;
+  k.advance_history = prm.advance_history;
+  k.tangential = prm.tangential;
+  parallel_blocks(c.size(),
+                  [&](std::size_t b, std::size_t e) { kern::run_contact_pass(cols, k, b, e); });
+}
+
+} // namespace av::sys

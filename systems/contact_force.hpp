@@ -1,0 +1,31 @@
+#pragma once
+/// \file
+/// Fused contact pass: in one sweep over the pair slots, the geometry and relative velocities
+/// (as contact_update), the normal spring-dashpot (as normal_force) and, per mode, the history
+/// and the Coulomb-capped tangential force (as friction_projection), vectorized with the widest
+/// instruction set the CPU has (kernels/dispatch.hpp). The separate systems stay the reference:
+/// this one gives their results, operation for operation, without the intermediate columns
+/// (vn is never stored; vt only when the friction projection runs as its own pass).
+#include "engine/world.hpp"
+#include "kernels/contact_kernels.hpp"
+
+namespace av::sys {
+
+struct ContactForceParams {
+  double k_n;   ///< (m/t0^2)
+  double eta_n; ///< (m/t0)
+  bool clamp_attractive = false;
+  /// none (mu = 0: no spins, no history), history (advance the history and store vt for a
+  /// following friction_projection) or capped (the Coulomb cap in this pass too).
+  kern::TangentialMode tangential = kern::TangentialMode::none;
+  double k_t = 0, eta_t = 0, mu = 0; ///< used by `capped` only
+  bool advance_history = true;       ///< false for a force evaluation that is not a time step
+};
+
+/// Reads positions, velocities, forces, static props, box, pairs; spins and torques unless
+/// `none`. Writes geometry (nx, ny, overlap, dist; vt with `history`), normal_force; history
+/// unless `none`; tangential_force with `capped`. Releases the columns it does not refresh
+/// (vn always, vt unless `history`) so that nothing reads stale values.
+void contact_force(const ContactForceParams& prm, World& w);
+
+} // namespace av::sys
