@@ -1,6 +1,8 @@
 #include "engine/schedule.hpp"
 
-#include <tbb/flow_graph.h>
+#include <algorithm>
+
+#include <tbb/task_group.h>
 
 namespace av {
 
@@ -20,18 +22,21 @@ std::string describe(std::uint32_t mask) {
   return out.empty() ? "-" : out;
 }
 
+// The plan's systems form (nearly) a chain: each one reads what the previous wrote, so a flow
+// graph per step bought no concurrency and cost a task per system per step (measured with 2
+// threads at N = 1024: about 1 us per node, ~10% of the step). Instead the dependencies are
+// layered once: level(b) = 1 + max level of the systems b waits for. A step runs the levels in
+// order; a level of one system runs inline on the calling thread (its parallel loops still use
+// every thread), and only a level of several independent systems becomes concurrent tasks.
 struct Schedule::Graph {
   std::vector<SystemEntry> systems;
   std::vector<std::vector<std::size_t>> deps;
-  World* current = nullptr;
-  tbb::flow::graph g;
-  tbb::flow::broadcast_node<tbb::flow::continue_msg> start{g};
-  std::vector<std::unique_ptr<tbb::flow::continue_node<tbb::flow::continue_msg>>> nodes;
+  std::vector<std::vector<std::size_t>> levels;
 
-  void run(std::size_t k) {
+  void run(std::size_t k, World& w) const {
     const SystemEntry& s = systems[k];
-    if (!s.when || s.when(*current))
-      s.run(*current);
+    if (!s.when || s.when(w))
+      s.run(w);
   }
 };
 
@@ -48,15 +53,13 @@ Schedule::Schedule(std::vector<SystemEntry> systems) : graph_(std::make_unique<G
       if ((A.writes & (B.reads | B.writes)) || (A.reads & B.writes))
         G.deps[b].push_back(a);
     }
-  Graph* gp = graph_.get();
-  for (std::size_t k = 0; k < n; ++k)
-    G.nodes.push_back(std::make_unique<tbb::flow::continue_node<tbb::flow::continue_msg>>(
-        G.g, [gp, k](const tbb::flow::continue_msg&) { gp->run(k); }));
+  std::vector<std::size_t> level(n, 0);
   for (std::size_t b = 0; b < n; ++b) {
-    if (G.deps[b].empty())
-      tbb::flow::make_edge(G.start, *G.nodes[b]);
     for (std::size_t a : G.deps[b])
-      tbb::flow::make_edge(*G.nodes[a], *G.nodes[b]);
+      level[b] = std::max(level[b], level[a] + 1);
+    if (level[b] >= G.levels.size())
+      G.levels.resize(level[b] + 1);
+    G.levels[level[b]].push_back(b);
   }
 }
 
@@ -68,22 +71,25 @@ const std::vector<SystemEntry>& Schedule::systems() const { return graph_->syste
 const std::vector<std::vector<std::size_t>>& Schedule::dependencies() const {
   return graph_->deps;
 }
+const std::vector<std::vector<std::size_t>>& Schedule::levels() const { return graph_->levels; }
 
 void Schedule::run_step(World& w) {
-  graph_->current = &w;
-  graph_->start.try_put(tbb::flow::continue_msg());
-  try {
-    graph_->g.wait_for_all();
-  } catch (...) {
-    graph_->g.reset(); // a cancelled graph must be reset before it can run again
-    throw;
+  const Graph& G = *graph_;
+  for (const std::vector<std::size_t>& level : G.levels) {
+    if (level.size() == 1) {
+      G.run(level.front(), w);
+      continue;
+    }
+    tbb::task_group tg;
+    for (std::size_t k : level)
+      tg.run([&G, &w, k] { G.run(k, w); });
+    tg.wait();
   }
 }
 
 void Schedule::run_step_sequential(World& w) {
-  graph_->current = &w;
   for (std::size_t k = 0; k < graph_->systems.size(); ++k)
-    graph_->run(k);
+    graph_->run(k, w);
 }
 
 } // namespace av

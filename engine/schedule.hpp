@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// Systems as plain callables with declared data access, and a scheduler that derives a
-/// dependency graph from those declarations (EnTT-organizer style) and runs it as a TBB flow
-/// graph once per step. The scheduler knows no system by name.
+/// dependency graph from those declarations (EnTT-organizer style) and runs it once per step:
+/// level by level, systems of one level concurrently as TBB tasks, a level of a single system
+/// inline (its own parallel loops use the threads). The scheduler knows no system by name.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -65,7 +66,8 @@ public:
   Schedule(Schedule&&) noexcept;
   Schedule& operator=(Schedule&&) noexcept;
 
-  /// Runs one step: every system whose `when` allows it, honoring dependencies.
+  /// Runs one step: every system whose `when` allows it, honoring dependencies (level by level;
+  /// results are those of run_step_sequential).
   void run_step(World& w);
   /// Runs the systems strictly in order, one at a time (reference for tests).
   void run_step_sequential(World& w);
@@ -73,9 +75,12 @@ public:
   const std::vector<SystemEntry>& systems() const;
   /// For each system, the indices of the earlier systems it must wait for.
   const std::vector<std::vector<std::size_t>>& dependencies() const;
+  /// Systems grouped by dependency depth: level L waits only for levels < L; the systems of one
+  /// level may run concurrently.
+  const std::vector<std::vector<std::size_t>>& levels() const;
 
 private:
-  struct Graph; // heap-allocated so node bodies keep a stable address across moves
+  struct Graph; // heap-allocated: the schedule moves cheaply
   std::unique_ptr<Graph> graph_;
 };
 
