@@ -1,8 +1,13 @@
 // avalanche-bench: particle-steps per second of the whole step on named cases, in the sheared
 // state, one JSON line per case. Example:
-//   avalanche-bench --n 8192 --mu 0.1 --threads 2 --steps 20000
+//   avalanche-bench --n 8192 --mu 0.1 --threads 2 --simd auto --steps 20000
+// The step is the plan `avalanche run` schedules for the scene (avalanche tracking on, no run
+// file), run by Schedule::run_step like the run loop. --profile adds the time of every system
+// (run one after the other, each timed) to the JSON line as ns per particle-step.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -10,27 +15,21 @@
 #include <tbb/global_control.h>
 
 #include "engine/schedule.hpp"
+#include "kernels/dispatch.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/packing.hpp"
 #include "systems/plan.hpp"
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+/// Heap bytes of the world's columns (capacities) per particle: particles, pairs, incidence and
+/// the neighbor reference positions.
 std::size_t bytes_per_particle(const av::World& w) {
-  const auto& p = w.particles;
-  const auto& c = w.contacts;
-  auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  std::size_t b = 0;
-  for (const auto* col : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque, &p.radius,
-                          &p.inv_mass, &p.inv_inertia})
-    b += cap(*col);
-  b += cap(p.species) + cap(p.tag);
-  for (const auto* col : {&c.shift_x, &c.shift_y, &c.nx, &c.ny, &c.overlap, &c.dist, &c.vn, &c.vt,
-                          &c.xi_t, &c.fn, &c.ft})
-    b += cap(*col);
-  b += cap(c.i) + cap(c.j) + cap(c.sliding) + cap(c.first) + cap(c.incident);
-  b += cap(w.neighbor.x_ref) + cap(w.neighbor.y_ref);
-  return b / std::max<std::size_t>(1, p.size());
+  std::size_t b = w.particles.bytes() + w.contacts.bytes() + av::bytes_of(w.neighbor.x_ref) +
+                  av::bytes_of(w.neighbor.y_ref);
+  return b / std::max<std::size_t>(1, w.particles.size());
 }
 
 } // namespace
@@ -41,6 +40,7 @@ int main(int argc, char** argv) {
   double mu = 0.1, strain_step = 1e-7;
   int threads = 1;
   std::string simd = "auto";
+  bool profile = false;
   app.add_option("--n", n, "particles")->check(CLI::Range(16, 1 << 24));
   app.add_option("--mu", mu, "friction coefficient")->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
@@ -49,8 +49,10 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
   app.add_option("--warmup", warmup, "untimed sheared steps before timing");
   app.add_option("--strain-step", strain_step, "strain per step (the paper: 1e-7)");
+  app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
   CLI11_PARSE(app, argc, argv);
 
+  av::kern::set_simd(simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
   tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
                           static_cast<std::size_t>(threads));
   av::SceneConfig s;
@@ -69,36 +71,48 @@ int main(int argc, char** argv) {
   w.dt = s.shear.dt;
   w.strain_step = s.shear.strain_step;
   w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-  av::sys::neighbor_configure(w, s.neighbor.skin);
+  av::sys::neighbor_configure(w, s.neighbor.skin, av::sys::ParticleOrder::cells);
   av::sys::initial_forces(s, d, w);
   av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
   av::Schedule sched(plan.systems);
-  auto step = [&] {
-    if (threads > 1)
-      sched.run_step(w);
-    else
-      sched.run_step_sequential(w);
-  };
   for (std::int64_t k = 0; k < warmup; ++k)
-    step();
+    sched.run_step(w);
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   for (std::int64_t k = 0; k < steps; ++k)
-    step();
-  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sched.run_step(w);
+  const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::int64_t rebuilds = w.neighbor.rebuilds - rebuilds0;
+
   nlohmann::json j;
   j["scene"] = "sheared-steady";
   j["n"] = n;
   j["mu"] = mu;
   j["threads"] = threads;
-  j["simd"] = "scalar";
+  j["simd"] = av::kern::simd_name();
   j["steps"] = steps;
   j["seconds"] = sec;
   j["particle_steps_per_second"] = static_cast<double>(n) * static_cast<double>(steps) / sec;
   j["bytes_per_particle"] = bytes_per_particle(w);
-  j["rebuilds"] = w.neighbor.rebuilds - rebuilds0;
+  j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
+  if (profile) {
+    std::vector<double> t(plan.systems.size(), 0.0);
+    for (std::int64_t k = 0; k < steps; ++k)
+      for (std::size_t q = 0; q < plan.systems.size(); ++q) {
+        const av::SystemEntry& e = plan.systems[q];
+        if (e.when && !e.when(w))
+          continue;
+        const auto a = Clock::now();
+        e.run(w);
+        t[q] += std::chrono::duration<double>(Clock::now() - a).count();
+      }
+    nlohmann::json prof = nlohmann::json::object();
+    for (std::size_t q = 0; q < plan.systems.size(); ++q)
+      prof[plan.systems[q].name] = 1e9 * t[q] / static_cast<double>(steps * n);
+    j["profile_ns_per_particle_step"] = prof;
+  }
   std::printf("%s\n", j.dump().c_str());
   return 0;
 }

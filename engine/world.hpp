@@ -27,6 +27,10 @@ struct NeighborState {
   double skin = 0.3;           ///< (d0)
   std::int64_t rebuilds = 0;
   bool valid = false;          ///< false forces a rebuild
+  /// Re-sort the particles in cell order at every rebuild (memory locality of the pair passes;
+  /// `tag` keeps identities). Off by default: callers that index particles across rebuilds
+  /// (the packing generator, hand-built test worlds) must not see them move.
+  bool reorder = false;
 };
 
 struct World {

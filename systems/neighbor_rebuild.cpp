@@ -24,9 +24,16 @@ struct OldContact {
   double xi;
 };
 
+void resize_incidence(ContactStore& c, std::size_t n) {
+  if (n > c.incident.capacity())
+    c.incident.reserve(n + n / 16);
+  c.incident.resize(n);
+}
+
 } // namespace
 
-void neighbor_configure(World& w, double skin) {
+void neighbor_configure(World& w, double skin, ParticleOrder order) {
+  w.neighbor.reorder = order == ParticleOrder::cells;
   double rmax = 0;
   for (double r : w.particles.radius)
     rmax = std::max(rmax, r);
@@ -53,6 +60,36 @@ bool neighbor_needs_rebuild(const World& w) {
   return 2.0 * std::sqrt(m.v) + std::abs(dg) * ns.range > ns.skin;
 }
 
+namespace {
+
+/// Applies `order` (new index -> old index) to one particle column.
+template <class T> void permute(Column<T>& col, const std::vector<std::uint32_t>& order,
+                                Column<T>& scratch) {
+  scratch.resize(col.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    scratch[k] = col[order[k]];
+  col.swap(scratch);
+}
+
+/// Re-sorts every particle column into `order`; returns old index -> new index.
+std::vector<std::uint32_t> reorder_particles(ParticleStore& p,
+                                             const std::vector<std::uint32_t>& order) {
+  Column<double> sd;
+  for (auto* c : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque, &p.radius,
+                  &p.inv_mass, &p.inv_inertia})
+    permute(*c, order, sd);
+  Column<std::uint8_t> s8;
+  permute(p.species, order, s8);
+  Column<std::uint32_t> s32;
+  permute(p.tag, order, s32);
+  std::vector<std::uint32_t> new_of_old(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    new_of_old[order[k]] = static_cast<std::uint32_t>(k);
+  return new_of_old;
+}
+
+} // namespace
+
 void neighbor_rebuild(World& w) {
   ParticleStore& p = w.particles;
   ContactStore& c = w.contacts;
@@ -61,12 +98,16 @@ void neighbor_rebuild(World& w) {
   const std::size_t n = p.size();
   const double L = box.length;
 
-  // Remember touching pairs (history) before the list changes.
+  // Remember touching pairs (history) before the list changes, by particle index; if the
+  // particles are re-sorted below, the indices are mapped through the permutation (the pair's
+  // identity is its two particles, whose tags the permutation carries along).
   std::vector<OldContact> old;
   for (std::size_t k = 0; k < c.size(); ++k)
     if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
       old.push_back({c.i[k], c.j[k], c.xi_t[k]});
+  const std::size_t previous_pairs = c.size();
 
+  // Binning needs finite positions; a NaN here means the state has already blown up.
   for (std::size_t k = 0; k < n; ++k)
     if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
       throw BlowUp("particle " + std::to_string(k) + " has a non-finite position", box.step);
@@ -78,12 +119,19 @@ void neighbor_rebuild(World& w) {
   const int nc = static_cast<int>(std::floor(L / cut_max));
   const double half = 0.5 * L;
 
-  std::vector<std::uint32_t> pi, pj;
-  std::vector<double> psx, psy;
-  pi.reserve(4 * n);
-  pj.reserve(4 * n);
-  psx.reserve(4 * n);
-  psy.reserve(4 * n);
+  // The new list is written straight into the store's identity columns (their capacity is
+  // reused from one rebuild to the next).
+  c.i.clear();
+  c.j.clear();
+  c.shift_x.clear();
+  c.shift_y.clear();
+  const std::size_t expect = previous_pairs ? previous_pairs + previous_pairs / 16 : 3 * n;
+  if (c.i.capacity() < expect) {
+    c.i.reserve(expect);
+    c.j.reserve(expect);
+    c.shift_x.reserve(expect);
+    c.shift_y.reserve(expect);
+  }
   // Candidate (i, j) with j's y image sy: r_ij = r_i - r_j + (sx + sy*offset, sy*L).
   auto consider = [&](std::uint32_t i, std::uint32_t j, double sy) {
     double dx = p.x[i] - p.x[j] + sy * box.offset;
@@ -92,13 +140,14 @@ void neighbor_rebuild(World& w) {
     dx += sx;
     const double cut = p.radius[i] + p.radius[j] + ns.skin;
     if (dx * dx + dy * dy < cut * cut) {
-      pi.push_back(i);
-      pj.push_back(j);
-      psx.push_back(sx);
-      psy.push_back(sy);
+      c.i.push_back(i);
+      c.j.push_back(j);
+      c.shift_x.push_back(sx);
+      c.shift_y.push_back(sy);
     }
   };
 
+  std::vector<std::uint32_t> new_of_old; // empty: particles keep their indices
   if (nc < 3) {
     for (std::uint32_t i = 0; i < n; ++i)
       for (std::uint32_t j = i + 1; j < n; ++j) {
@@ -107,7 +156,7 @@ void neighbor_rebuild(World& w) {
       }
   } else {
     const double cw = L / nc;
-    // Counting sort of particles into cells.
+    // Counting sort of particles into cells (row-major).
     std::vector<std::uint32_t> cell_of(n), start(static_cast<std::size_t>(nc) * nc + 1, 0),
         members(n);
     auto cell_index = [&](double v) {
@@ -125,10 +174,21 @@ void neighbor_rebuild(World& w) {
       for (std::uint32_t k = 0; k < n; ++k)
         members[fill[cell_of[k]]++] = k;
     }
-    std::vector<std::uint32_t> cand;
+    if (ns.reorder) {
+      // Cell order: particles of a cell, and of neighbouring cells in a row, are neighbours in
+      // memory, so the pair passes' gathers hit the same few cache lines.
+      new_of_old = reorder_particles(p, members);
+      std::vector<std::uint32_t> cell_new(n);
+      for (std::size_t q = 0; q + 1 < start.size(); ++q)
+        for (std::uint32_t s = start[q]; s < start[q + 1]; ++s) {
+          cell_new[s] = static_cast<std::uint32_t>(q);
+          members[s] = s;
+        }
+      cell_of.swap(cell_new);
+    }
     for (std::uint32_t i = 0; i < n; ++i) {
       const int cy = static_cast<int>(cell_of[i]) / nc;
-      cand.clear();
+      const std::size_t group = c.i.size();
       for (int dyc = -1; dyc <= 1; ++dyc) {
         int row = cy + dyc;
         double sy = 0;
@@ -153,56 +213,70 @@ void neighbor_rebuild(World& w) {
           }
         }
       }
+      // Sort i's pairs by j (insertion sort: a handful each), so the list is ordered by
+      // (i, j) and histories are found by search.
+      for (std::size_t a = group + 1; a < c.i.size(); ++a)
+        for (std::size_t b = a; b > group && c.j[b - 1] > c.j[b]; --b) {
+          std::swap(c.j[b - 1], c.j[b]);
+          std::swap(c.shift_x[b - 1], c.shift_x[b]);
+          std::swap(c.shift_y[b - 1], c.shift_y[b]);
+        }
     }
   }
 
-  // Sort pairs by (i, j) so histories can be found by binary search and the order is fixed.
-  const std::size_t m = pi.size();
-  std::vector<std::uint32_t> order(m);
-  for (std::size_t k = 0; k < m; ++k)
-    order[k] = static_cast<std::uint32_t>(k);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return pi[a] != pi[b] ? pi[a] < pi[b] : pj[a] < pj[b];
-  });
+  const std::size_t m = c.i.size();
   c.resize(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    c.i[k] = pi[order[k]];
-    c.j[k] = pj[order[k]];
-    c.shift_x[k] = psx[order[k]];
-    c.shift_y[k] = psy[order[k]];
-    c.xi_t[k] = 0.0;
-    c.overlap[k] = 0.0;
-    c.fn[k] = c.ft[k] = 0.0;
-    c.sliding[k] = 0;
-  }
-  for (const OldContact& o : old) {
-    auto lo = std::lower_bound(c.i.begin(), c.i.end(), o.i);
-    auto hi = std::upper_bound(lo, c.i.end(), o.i);
-    auto it = std::lower_bound(c.j.begin() + (lo - c.i.begin()), c.j.begin() + (hi - c.i.begin()),
-                               o.j);
-    const std::size_t k = static_cast<std::size_t>(it - c.j.begin());
-    if (it == c.j.begin() + (hi - c.i.begin()) || c.j[k] != o.j)
+  std::fill(c.xi_t.begin(), c.xi_t.end(), 0.0);
+  std::fill(c.overlap.begin(), c.overlap.end(), 0.0);
+  std::fill(c.fn.begin(), c.fn.end(), 0.0);
+  std::fill(c.ft.begin(), c.ft.end(), 0.0);
+  std::fill(c.sliding.begin(), c.sliding.end(), std::uint8_t{0});
+
+  // Per-particle start of its (i, .) slots, for the history search and the incidence lists.
+  c.first.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k)
+    ++c.first[c.i[k] + 1];
+  for (std::size_t q = 0; q < n; ++q)
+    c.first[q + 1] += c.first[q];
+  for (OldContact o : old) {
+    if (!new_of_old.empty()) {
+      o.i = new_of_old[o.i];
+      o.j = new_of_old[o.j];
+      if (o.i > o.j) // the history is symmetric: xi_t along t = (-n_y, n_x) keeps its value
+        std::swap(o.i, o.j);
+    }
+    const auto lo = c.j.begin() + c.first[o.i], hi = c.j.begin() + c.first[o.i + 1];
+    const auto it = std::lower_bound(lo, hi, o.j);
+    if (it == hi || *it != o.j)
       throw BlowUp("a touching pair moved apart by more than the skin within one step "
                    "(time step too large, or the state is blowing up)",
                    box.step);
-    c.xi_t[k] = o.xi;
+    c.xi_t[static_cast<std::size_t>(it - c.j.begin())] = o.xi;
   }
 
-  // Per-particle incidence in slot order.
-  c.first.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) {
-    ++c.first[c.i[k] + 1];
-    ++c.first[c.j[k] + 1];
-  }
-  for (std::size_t q = 0; q < n; ++q)
-    c.first[q + 1] += c.first[q];
-  c.incident.resize(2 * m);
+  // Per-particle incidence in slot order: for particle q, first the slots where it is j
+  // (pairs of lower-index particles), then its own (q, .) slots.
+  std::vector<std::uint32_t> fill(n);
   {
-    std::vector<std::uint32_t> fill(c.first.begin(), c.first.end() - 1);
-    for (std::uint32_t k = 0; k < m; ++k) {
-      c.incident[fill[c.i[k]]++] = 2 * k;
-      c.incident[fill[c.j[k]]++] = 2 * k + 1;
+    std::vector<std::uint32_t> as_j(n + 1, 0);
+    for (std::size_t k = 0; k < m; ++k)
+      ++as_j[c.j[k] + 1];
+    std::uint32_t acc = 0;
+    for (std::size_t q = 0; q < n; ++q) {
+      fill[q] = acc;
+      acc += as_j[q + 1] + (c.first[q + 1] - c.first[q]);
     }
+  }
+  resize_incidence(c, 2 * m);
+  for (std::uint32_t k = 0; k < m; ++k)
+    c.incident[fill[c.j[k]]++] = 2 * k + 1;
+  // first[q] becomes the start of q's incidence entries; its own slots follow its j slots.
+  std::vector<std::uint32_t> own_first(c.first.begin(), c.first.end());
+  c.first[0] = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    for (std::uint32_t k = own_first[q]; k < own_first[q + 1]; ++k)
+      c.incident[fill[q]++] = 2 * k;
+    c.first[q + 1] = fill[q];
   }
 
   ns.x_ref.assign(p.x.begin(), p.x.end());

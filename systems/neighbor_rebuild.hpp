@@ -2,6 +2,8 @@
 /// \file
 /// Neighbor rebuild: cell grid + Verlet pair list with a skin, Lees-Edwards aware. Contact
 /// histories are carried over to the new list, so a contact survives rebuilds and wraps.
+#include <cstddef>
+
 #include "engine/world.hpp"
 
 namespace av::sys {
@@ -14,16 +16,26 @@ namespace av::sys {
 bool neighbor_needs_rebuild(const World& w);
 
 /// Rebuilds the pair list: reduces the Lees-Edwards offset modulo L, wraps positions into the
-/// primary box, bins particles in cells of side >= range + skin, lists every pair closer than
-/// r_i + r_j + skin (i < j) with its image shift, carries the history of touching pairs, and
-/// rebuilds the per-particle incidence lists. Falls back to an O(N^2) search when the grid has
-/// fewer than 3 cells a side. Writes positions (wrapping), box (offset), pairs, history.
+/// primary box, bins particles in cells of side >= range + skin, re-sorts the particles in cell
+/// order when `neighbor.reorder` is set (every particle column is permuted, `tag` keeps each
+/// particle's identity), lists every pair closer than r_i + r_j + skin (i < j) in (i, j) order
+/// with its image shift, carries the history of touching pairs through the permutation, and
+/// rebuilds the per-particle incidence lists. Falls back to an O(N^2) search (and no re-sort)
+/// when the grid has fewer than 3 cells a side. Writes positions (wrapping; with the re-sort
+/// every particle column), box (offset), pairs, history.
 void neighbor_rebuild(World& w);
 
 /// Rebuild only if neighbor_needs_rebuild (or the list is invalid). Returns whether it did.
 bool neighbor_update(World& w);
 
-/// Sets the neighbor range from the largest radius and the skin (call after radii change).
-void neighbor_configure(World& w, double skin);
+/// Particle order across rebuilds.
+enum class ParticleOrder {
+  keep,  ///< indices never change (the packing generator and tests index particles)
+  cells, ///< re-sorted in cell order at every rebuild (shear runs: locality of the pair passes)
+};
+
+/// Sets the neighbor range from the largest radius and the skin (call after radii change) and
+/// the particle order.
+void neighbor_configure(World& w, double skin, ParticleOrder order = ParticleOrder::keep);
 
 } // namespace av::sys
