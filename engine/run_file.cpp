@@ -464,8 +464,10 @@ void RunFile::restore_checkpoint(World& w, CheckpointExtras& x) {
   h5::write_attr(f, "complete", std::int64_t{0});
   if (H5Aexists(f, "failure") > 0)
     H5Adelete(f, "failure");
-  const std::int64_t restarts = H5Aexists(f, "restarts") > 0 ? read_int_attr(f, "restarts") : 0;
-  h5::write_attr(f, "restarts", restarts + 1);
+  // Under `run.`, which analyze ignores when it pools runs into groups.
+  const char* restarts = "run.restarts";
+  const std::int64_t before = H5Aexists(f, restarts) > 0 ? read_int_attr(f, restarts) : 0;
+  h5::write_attr(f, restarts, before + 1);
   H5Fflush(f, H5F_SCOPE_GLOBAL);
 }
 

@@ -84,7 +84,7 @@ public:
   void write_checkpoint(const World& w, CheckpointExtras& x);
   /// Reads the checkpoint into `w` and `x` and cuts /series, /avalanches and /snapshots back
   /// to what they held when it was taken; reopens the datasets for appending. Then the root
-  /// attributes say the run is going again: `complete = 0`, no `failure`, `restarts` + 1.
+  /// attributes say the run is going again: `complete = 0`, no `failure`, `run.restarts` + 1.
   void restore_checkpoint(World& w, CheckpointExtras& x);
 
 private:

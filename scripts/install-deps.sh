@@ -8,6 +8,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev libfftw3-dev nlohmann-json3-dev libboost-dev
   libbenchmark-dev
   python3-matplotlib python3-h5py python3-numpy
+  snakemake
   clang-format
 )
 missing=()

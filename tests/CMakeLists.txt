@@ -40,3 +40,8 @@ target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanc
 add_dependencies(test_app avalanche)
 add_test(NAME app COMMAND test_app)
 set_tests_properties(app PROPERTIES TIMEOUT 120)
+
+# The campaign workflow end to end on campaigns/tiny (Snakemake; skipped when it is missing).
+add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
+                               $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
+set_tests_properties(campaign PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)

@@ -160,7 +160,7 @@ Contents contents(const std::string &path, const std::set<std::string> &skip) {
 /// Checks that two run files hold the same objects with the same bytes.
 void check_identical(const std::string &a, const std::string &b, std::set<std::string> skip = {}) {
   // Where the file lives and how often it was restarted may differ; the physics may not.
-  skip.insert({"output.path", "scene_toml", "restarts"});
+  skip.insert({"output.path", "scene_toml", "run.restarts"});
   const Contents ca = contents(a, skip), cb = contents(b, skip);
   std::vector<std::string> only_a, only_b, differ;
   for (const auto &[k, v] : ca) {
@@ -279,7 +279,7 @@ TEST_CASE("a restarted run is bitwise identical to an uninterrupted one") {
     CHECK(second.steps == 1500);
     CHECK(second.rebuilds > 0);
     check_identical(full, part);
-    CHECK(int_attr(part, "/", "restarts") == 1);
+    CHECK(int_attr(part, "/", "run.restarts") == 1);
     CHECK(int_attr(part, "/", "complete") == 1);
     // Avalanches on both sides of the restart point (strain 0.15).
     const auto starts = read_dataset<double>(full, "avalanches/total/start_strain");
@@ -305,7 +305,7 @@ TEST_CASE("a restarted run is bitwise identical to an uninterrupted one") {
     run_restart(part, {"shear.steps=2200"});
     run_restart(part, {"shear.steps=3000"});
     check_identical(full, part);
-    CHECK(int_attr(part, "/", "restarts") == 2);
+    CHECK(int_attr(part, "/", "run.restarts") == 2);
   }
 }
 
