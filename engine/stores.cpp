@@ -5,7 +5,7 @@ namespace {
 
 template <class T> void resize_column(Column<T>& c, std::size_t n) {
   if (n > c.capacity())
-    c.reserve(n + n / 16);
+    c.reserve(n + n / 32);
   c.resize(n, T{});
 }
 

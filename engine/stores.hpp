@@ -68,15 +68,17 @@ struct ContactStore {
   Column<std::uint8_t> sliding;   ///< 1 when the Coulomb cap is active
 
   // ---- per-particle incidence (CSR), rebuilt with the pair list ----
-  // For particle p, entries [first[p], first[p+1]) of `incident` are slot indices; the slot
-  // index is stored as 2*k for "p is i" and 2*k+1 for "p is j", so forces can be gathered per
-  // particle in a fixed order without atomics.
+  // Slots are in (i, j) order, so the slots where p is i are the contiguous range
+  // [first[p], first[p+1]) (first has 2n + 2 entries). The slots where p is j are
+  // incident[first[n+1+p] - first[n+1]] .. [first[n+2+p] - first[n+1]), ascending; they all
+  // precede p's own slots. Forces are gathered per particle in slot order (j slots, then own
+  // slots), without atomics.
   Column<std::uint32_t> first;
   Column<std::uint32_t> incident;
 
   std::size_t size() const { return i.size(); }
   /// Sizes the per-slot columns to n slots (vn, vt only if in use). Grows the capacity by a
-  /// sixteenth beyond n when it must grow, so the pair list's slow growth under shear does not
+  /// 32nd beyond n when it must grow, so the pair list's slow growth under shear does not
   /// double the memory the way std::vector's growth would.
   void resize(std::size_t n);
   /// Heap bytes held by the columns (capacities), incidence included.

@@ -3,38 +3,65 @@
 #include "engine/parallel.hpp"
 
 namespace av::sys {
+namespace {
+
+// Particle q's sums in slot order: the slots where it is j (force -f), then its own (+f).
+template <bool Frictional>
+void gather(const ContactStore& c, ParticleStore& p, std::size_t b, std::size_t e) {
+  const std::size_t n = p.size();
+  const std::uint32_t* own = c.first.data();
+  const std::uint32_t* jfirst = c.first.data() + n + 1;
+  const std::uint32_t* inc = c.incident.data();
+  const double *nx = c.nx.data(), *ny = c.ny.data(), *fn = c.fn.data(), *ft = c.ft.data(),
+               *ov = c.overlap.data();
+  for (std::size_t q = b; q < e; ++q) {
+    double fx = 0, fy = 0, tq = 0;
+    const double r = p.radius[q];
+    for (std::uint32_t s = jfirst[q]; s < jfirst[q + 1]; ++s) {
+      const std::uint32_t k = inc[s];
+      if constexpr (Frictional) {
+        fx -= fn[k] * nx[k] - ft[k] * ny[k];
+        fy -= fn[k] * ny[k] + ft[k] * nx[k];
+        tq -= ft[k] * (r - 0.5 * ov[k]);
+      } else {
+        fx -= fn[k] * nx[k];
+        fy -= fn[k] * ny[k];
+      }
+    }
+    for (std::uint32_t k = own[q]; k < own[q + 1]; ++k) {
+      if constexpr (Frictional) {
+        fx += fn[k] * nx[k] - ft[k] * ny[k];
+        fy += fn[k] * ny[k] + ft[k] * nx[k];
+        tq -= ft[k] * (r - 0.5 * ov[k]);
+      } else {
+        fx += fn[k] * nx[k];
+        fy += fn[k] * ny[k];
+      }
+    }
+    p.fx[q] = fx;
+    p.fy[q] = fy;
+    p.torque[q] = tq;
+  }
+}
+
+} // namespace
 
 void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   ParticleStore& p = w.particles;
   const ContactStore& c = w.contacts;
-  if (c.first.size() != p.size() + 1) { // no pair list yet: no contact forces
+  if (c.first.size() != 2 * p.size() + 2) { // no pair list yet: no contact forces
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
     std::fill(p.torque.begin(), p.torque.end(), 0.0);
     return;
   }
+  // fx -= a is fx += (-1) * a exactly, so these are the sums s (f_n n + f_t t), s = -1 for
+  // the slots where the particle is j, in the same order as a single signed loop.
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
-    for (std::size_t q = b; q < e; ++q) {
-      double fx = 0, fy = 0, tq = 0;
-      for (std::uint32_t s = c.first[q]; s < c.first[q + 1]; ++s) {
-        const std::uint32_t code = c.incident[s];
-        const std::uint32_t k = code >> 1;
-        const double sign = (code & 1u) ? -1.0 : 1.0;
-        const double nx = c.nx[k], ny = c.ny[k], fn = c.fn[k];
-        if (prm.frictional) {
-          const double ft = c.ft[k];
-          fx += sign * (fn * nx - ft * ny);
-          fy += sign * (fn * ny + ft * nx);
-          tq -= ft * (p.radius[q] - 0.5 * c.overlap[k]);
-        } else {
-          fx += sign * fn * nx;
-          fy += sign * fn * ny;
-        }
-      }
-      p.fx[q] = fx;
-      p.fy[q] = fy;
-      p.torque[q] = tq;
-    }
+    if (prm.frictional)
+      gather<true>(c, p, b, e);
+    else
+      gather<false>(c, p, b, e);
   });
 }
 

@@ -26,7 +26,7 @@ struct OldContact {
 
 void resize_incidence(ContactStore& c, std::size_t n) {
   if (n > c.incident.capacity())
-    c.incident.reserve(n + n / 16);
+    c.incident.reserve(n + n / 32);
   c.incident.resize(n);
 }
 
@@ -125,7 +125,7 @@ void neighbor_rebuild(World& w) {
   c.j.clear();
   c.shift_x.clear();
   c.shift_y.clear();
-  const std::size_t expect = previous_pairs ? previous_pairs + previous_pairs / 16 : 3 * n;
+  const std::size_t expect = previous_pairs ? previous_pairs + previous_pairs / 32 : 3 * n;
   if (c.i.capacity() < expect) {
     c.i.reserve(expect);
     c.j.reserve(expect);
@@ -233,6 +233,8 @@ void neighbor_rebuild(World& w) {
   std::fill(c.sliding.begin(), c.sliding.end(), std::uint8_t{0});
 
   // Per-particle start of its (i, .) slots, for the history search and the incidence lists.
+  if (c.first.capacity() < 2 * n + 2)
+    c.first.reserve(2 * n + 2);
   c.first.assign(n + 1, 0);
   for (std::size_t k = 0; k < m; ++k)
     ++c.first[c.i[k] + 1];
@@ -254,29 +256,20 @@ void neighbor_rebuild(World& w) {
     c.xi_t[static_cast<std::size_t>(it - c.j.begin())] = o.xi;
   }
 
-  // Per-particle incidence in slot order: for particle q, first the slots where it is j
-  // (pairs of lower-index particles), then its own (q, .) slots.
-  std::vector<std::uint32_t> fill(n);
+  // Incidence: first[0..n] already holds the own-slot ranges; append the offsets of the j
+  // slots (first[n+1+q]) and list them, ascending, in `incident`.
+  c.first.resize(2 * n + 2);
   {
-    std::vector<std::uint32_t> as_j(n + 1, 0);
+    std::uint32_t* jfirst = c.first.data() + n + 1;
+    std::fill(jfirst, jfirst + n + 1, 0u);
     for (std::size_t k = 0; k < m; ++k)
-      ++as_j[c.j[k] + 1];
-    std::uint32_t acc = 0;
-    for (std::size_t q = 0; q < n; ++q) {
-      fill[q] = acc;
-      acc += as_j[q + 1] + (c.first[q + 1] - c.first[q]);
-    }
-  }
-  resize_incidence(c, 2 * m);
-  for (std::uint32_t k = 0; k < m; ++k)
-    c.incident[fill[c.j[k]]++] = 2 * k + 1;
-  // first[q] becomes the start of q's incidence entries; its own slots follow its j slots.
-  std::vector<std::uint32_t> own_first(c.first.begin(), c.first.end());
-  c.first[0] = 0;
-  for (std::size_t q = 0; q < n; ++q) {
-    for (std::uint32_t k = own_first[q]; k < own_first[q + 1]; ++k)
-      c.incident[fill[q]++] = 2 * k;
-    c.first[q + 1] = fill[q];
+      ++jfirst[c.j[k] + 1];
+    for (std::size_t q = 0; q < n; ++q)
+      jfirst[q + 1] += jfirst[q];
+    resize_incidence(c, m);
+    std::vector<std::uint32_t> fill(jfirst, jfirst + n);
+    for (std::uint32_t k = 0; k < m; ++k)
+      c.incident[fill[c.j[k]]++] = k;
   }
 
   ns.x_ref.assign(p.x.begin(), p.x.end());
