@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <map>
 #include <string>
 
@@ -23,6 +24,14 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// CPU seconds used by the process (all threads): with other jobs on the machine, wall time
+/// stretches while CPU time per step barely moves, so both are reported.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 /// Heap bytes of the world's columns (capacities) per particle: particles, pairs, incidence and
 /// the neighbor reference positions.
@@ -78,10 +87,12 @@ int main(int argc, char** argv) {
   for (std::int64_t k = 0; k < warmup; ++k)
     sched.run_step(w);
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
+  const double c0 = cpu_seconds();
   const auto t0 = Clock::now();
   for (std::int64_t k = 0; k < steps; ++k)
     sched.run_step(w);
   const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double cpu = cpu_seconds() - c0;
   const std::int64_t rebuilds = w.neighbor.rebuilds - rebuilds0;
 
   nlohmann::json j;
@@ -94,6 +105,8 @@ int main(int argc, char** argv) {
   j["seconds"] = sec;
   j["particle_steps_per_second"] = static_cast<double>(n) * static_cast<double>(steps) / sec;
   j["bytes_per_particle"] = bytes_per_particle(w);
+  j["cpu_seconds"] = cpu;
+  j["particle_steps_per_cpu_second"] = static_cast<double>(n) * static_cast<double>(steps) / cpu;
   j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
