@@ -5,7 +5,9 @@ add_executable(test_engine
   main.cpp
   engine/test_scene.cpp
   engine/test_schedule.cpp
+  kernels/test_simd_kernels.cpp
   systems/test_collision.cpp
+  systems/test_contact_force.cpp
   systems/test_friction.cpp
   systems/test_lees_edwards.cpp
   systems/test_momentum.cpp
@@ -13,6 +15,7 @@ add_executable(test_engine
   systems/test_packing.cpp
   systems/test_plan.cpp
   systems/test_stress.cpp
+  systems/test_threads.cpp
   systems/test_tracker.cpp)
 target_link_libraries(test_engine PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,164 @@
+// The vector contact passes equal the scalar reference on random contacts (touching and not,
+// sticking and sliding lanes mixed), for every compiled instruction set this CPU can run.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "kernels/contact_kernels.hpp"
+#include "kernels/dispatch.hpp"
+
+using namespace av::kern;
+
+namespace {
+
+/// Random particles and pairs with every column a pass can touch; copies compare field by field.
+struct Lab {
+  std::size_t n = 0, m = 0;
+  std::vector<std::uint32_t> i, j;
+  std::vector<double> sx, sy, x, y, vx, vy, fx, fy, im, r, om, tq, ii;
+  std::vector<double> nx, ny, dist, ov, fn, vt, xi, ft;
+  std::vector<std::uint8_t> sl;
+
+  Lab(std::size_t pairs, unsigned seed) : n(2 * pairs), m(pairs) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), rad(0.4, 0.6);
+    for (auto* v : {&x, &y, &vx, &vy, &fx, &fy, &im, &r, &om, &tq, &ii})
+      v->resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      x[q] = 5 * u(rng), y[q] = 5 * u(rng);
+      vx[q] = 1e-2 * u(rng), vy[q] = 1e-2 * u(rng), om[q] = 1e-2 * u(rng);
+      fx[q] = 1e-3 * u(rng), fy[q] = 1e-3 * u(rng), tq[q] = 1e-4 * u(rng);
+      r[q] = rad(rng), im[q] = 1.0 + 0.1 * u(rng), ii[q] = 8.0 / (4 * r[q] * r[q]);
+    }
+    // Pair k joins two particles of its own, at random places in memory (the gathers).
+    std::vector<std::uint32_t> perm(n);
+    for (std::size_t q = 0; q < n; ++q)
+      perm[q] = static_cast<std::uint32_t>(q);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t a = perm[2 * k], b = perm[2 * k + 1];
+      i.push_back(std::min(a, b));
+      j.push_back(std::max(a, b));
+      // Place j's image at a distance around contact, so that about half of the pairs overlap.
+      const double gap = 0.95 + 0.15 * u(rng);
+      const double ang = 3.14159 * u(rng);
+      sy.push_back(static_cast<double>(static_cast<int>(3 * u(rng)) % 2)); // -1, 0, +1
+      sx.push_back(12.0 * static_cast<double>(static_cast<int>(2 * u(rng))));
+      // r_ij = r_i - r_j + (sx + sy * offset, sy * L) = gap (cos, sin).
+      x[j.back()] = x[i.back()] - gap * std::cos(ang) + sx.back() + sy.back() * 3.7;
+      y[j.back()] = y[i.back()] - gap * std::sin(ang) + sy.back() * 12.0;
+    }
+    for (auto* v : {&nx, &ny, &dist, &ov, &fn, &vt, &ft})
+      v->assign(m, -7.0);
+    xi.resize(m);
+    for (std::size_t k = 0; k < m; ++k) // sticking (small) and sliding (large) histories
+      xi[k] = (k % 3 == 0 ? 0.5 : 1e-3) * u(rng);
+    sl.assign(m, 9);
+  }
+
+  ContactColumns cols() {
+    ContactColumns c;
+    c.i = i.data(), c.j = j.data(), c.shift_x = sx.data(), c.shift_y = sy.data();
+    c.x = x.data(), c.y = y.data(), c.vx = vx.data(), c.vy = vy.data(), c.fx = fx.data();
+    c.fy = fy.data(), c.inv_mass = im.data(), c.radius = r.data(), c.omega = om.data();
+    c.torque = tq.data(), c.inv_inertia = ii.data();
+    c.nx = nx.data(), c.ny = ny.data(), c.dist = dist.data(), c.overlap = ov.data();
+    c.fn = fn.data(), c.vt = vt.data(), c.xi_t = xi.data(), c.ft = ft.data();
+    c.sliding = sl.data();
+    return c;
+  }
+};
+
+ContactConstants constants(TangentialMode mode, bool clamp) {
+  ContactConstants k;
+  k.offset = 3.7;
+  k.length = 12.0;
+  k.shear_rate = 1e-3;
+  k.dt = 0.1;
+  k.k_n = 0.0254515;
+  k.eta_n = 0.0254515;
+  k.clamp = clamp ? 1.0 : 0.0;
+  k.k_t = 0.0254515;
+  k.eta_t = 0.0254515;
+  k.mu = 0.1;
+  k.advance_history = true;
+  k.tangential = mode;
+  return k;
+}
+
+void check_same(const Lab& a, const Lab& b) {
+  std::size_t touching = 0, sliding = 0;
+  for (std::size_t k = 0; k < a.m; ++k) {
+    CAPTURE(k);
+    for (auto pr : {std::pair{&a.nx, &b.nx}, std::pair{&a.ny, &b.ny}, std::pair{&a.dist, &b.dist},
+                    std::pair{&a.ov, &b.ov}, std::pair{&a.fn, &b.fn}, std::pair{&a.vt, &b.vt},
+                    std::pair{&a.xi, &b.xi}, std::pair{&a.ft, &b.ft}})
+      REQUIRE((*pr.second)[k] == doctest::Approx((*pr.first)[k]).epsilon(1e-14).scale(1e-300));
+    REQUIRE(a.sl[k] == b.sl[k]);
+    touching += a.ov[k] > 0;
+    sliding += a.sl[k] == 1;
+  }
+  // The lanes really mix the three kinds of contact.
+  CHECK(touching > a.m / 5);
+  CHECK(touching < a.m - a.m / 5);
+  if (a.ft[0] != -7.0 || a.sl[0] != 9) {
+    CHECK(sliding > a.m / 20);
+    CHECK(sliding < touching);
+  }
+}
+
+template <class Arch> bool can_run() {
+  const auto have = runnable_isas();
+  return std::find(have.begin(), have.end(), std::string(Arch::name())) != have.end();
+}
+
+template <class Arch> void compare_isa() {
+  if (!can_run<Arch>()) {
+    MESSAGE("skipped: this CPU cannot run " << Arch::name());
+    return;
+  }
+  for (TangentialMode mode :
+       {TangentialMode::none, TangentialMode::history, TangentialMode::capped})
+    for (bool clamp : {false, true}) {
+      CAPTURE(static_cast<int>(mode));
+      CAPTURE(clamp);
+      // 1003 pairs: vector body plus a scalar remainder, over a range not starting at 0.
+      Lab ref(1003, 11), vec(1003, 11);
+      const ContactConstants k = constants(mode, clamp);
+      contact_pass_scalar(ref.cols(), k, 0, 1);
+      contact_pass_scalar(ref.cols(), k, 1, ref.m);
+      contact_pass_scalar(vec.cols(), k, 0, 1);
+      contact_pass{}(Arch{}, vec.cols(), k, 1, vec.m);
+      check_same(ref, vec);
+      // Then the separate friction pass on the history lanes.
+      if (mode == TangentialMode::history) {
+        friction_pass_scalar(ref.cols(), k, 0, ref.m);
+        friction_pass{}(Arch{}, vec.cols(), k, 0, vec.m);
+        check_same(ref, vec);
+      }
+    }
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("vector contact passes equal the scalar reference", Arch, isa_avx512, isa_avx2,
+                   isa_sse4_2) {
+  compare_isa<Arch>();
+}
+
+TEST_CASE("dispatch names the instruction set in use; scalar on request") {
+  const std::string chosen = simd_name();
+  const auto have = runnable_isas();
+  if (have.empty())
+    CHECK(chosen == "scalar");
+  else
+    CHECK(chosen == have.front());
+  set_simd(Simd::scalar);
+  CHECK(simd_name() == "scalar");
+  set_simd(Simd::automatic);
+  CHECK(simd_name() == chosen);
+}

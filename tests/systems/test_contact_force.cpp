@@ -1,0 +1,186 @@
+// The fused contact_force equals the chain contact_update -> normal_force -> friction_projection
+// on a sheared packing; the skinned, re-sorted neighbor list never misses a contact along a
+// sheared run and carries every history through the re-sort.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include <doctest/doctest.h>
+
+#include "kernels/dispatch.hpp"
+#include "support/scene_runner.hpp"
+#include "support/tiny_world.hpp"
+#include "systems/contact_force.hpp"
+#include "systems/contact_update.hpp"
+#include "systems/friction_projection.hpp"
+#include "systems/normal_force.hpp"
+
+using namespace av;
+
+namespace {
+
+/// A sheared packing (N = 400) a few hundred steps into the shear, so that histories, sliding
+/// contacts and spins are all present.
+World sheared(double mu) {
+  SceneConfig s = test::small_scene(400, mu, 1e-4);
+  validate(s);
+  World w = test::packed(s);
+  w.neighbor.reorder = true;
+  test::advance(s, w, 300);
+  return w;
+}
+
+void compare(const ContactStore& a, const ContactStore& b, bool frictional) {
+  REQUIRE(a.size() == b.size());
+  std::size_t touching = 0, sliding = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    CAPTURE(k);
+    REQUIRE(b.nx[k] == doctest::Approx(a.nx[k]).epsilon(1e-14).scale(1e-300));
+    REQUIRE(b.ny[k] == doctest::Approx(a.ny[k]).epsilon(1e-14).scale(1e-300));
+    REQUIRE(b.dist[k] == doctest::Approx(a.dist[k]).epsilon(1e-14));
+    REQUIRE(b.overlap[k] == doctest::Approx(a.overlap[k]).epsilon(1e-14).scale(1e-300));
+    REQUIRE(b.fn[k] == doctest::Approx(a.fn[k]).epsilon(1e-14).scale(1e-300));
+    if (frictional) {
+      REQUIRE(b.xi_t[k] == doctest::Approx(a.xi_t[k]).epsilon(1e-14).scale(1e-300));
+      REQUIRE(b.ft[k] == doctest::Approx(a.ft[k]).epsilon(1e-14).scale(1e-300));
+      REQUIRE(b.sliding[k] == a.sliding[k]);
+    }
+    touching += a.overlap[k] > 0;
+    sliding += a.sliding[k];
+  }
+  CHECK(touching > a.size() / 4);
+  if (frictional)
+    CHECK(sliding > 0);
+}
+
+} // namespace
+
+TEST_CASE("the fused contact_force equals the chain of separate systems") {
+  const Derived d = test::paper_constants();
+  for (double mu : {0.0, 0.1}) {
+    CAPTURE(mu);
+    const World base = sheared(mu);
+    const bool fr = mu > 0;
+    World chain = base;
+    sys::contact_update({.frictional = fr, .advance_history = true}, chain);
+    sys::normal_force({.k_n = d.k_n, .eta_n = d.eta_n}, chain);
+    if (fr)
+      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, chain);
+
+    const auto mode = fr ? kern::TangentialMode::history : kern::TangentialMode::none;
+    World fused = base;
+    sys::contact_force({.k_n = d.k_n, .eta_n = d.eta_n, .tangential = mode}, fused);
+    if (fr)
+      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, fused);
+    compare(chain.contacts, fused.contacts, fr);
+    CHECK(fused.contacts.vn.empty()); // the fused pass keeps no intermediate normal velocity
+
+    if (fr) { // the cap inside the pass as well
+      World capped = base;
+      sys::contact_force({.k_n = d.k_n, .eta_n = d.eta_n,
+                          .tangential = kern::TangentialMode::capped, .k_t = d.k_t,
+                          .eta_t = d.eta_t, .mu = mu},
+                         capped);
+      compare(chain.contacts, capped.contacts, true);
+      CHECK(capped.contacts.vt.empty());
+    }
+    // The scalar reference of the fused pass gives the same.
+    kern::set_simd(kern::Simd::scalar);
+    World scalar = base;
+    sys::contact_force({.k_n = d.k_n, .eta_n = d.eta_n, .tangential = mode}, scalar);
+    if (fr)
+      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, scalar);
+    kern::set_simd(kern::Simd::automatic);
+    compare(chain.contacts, scalar.contacts, fr);
+  }
+}
+
+TEST_CASE("the skinned, re-sorted neighbor list never misses a contact along a sheared run") {
+  // A fast shear (strain step 1e-3) so that the list is rebuilt (and re-sorted) often.
+  SceneConfig s = test::small_scene(300, 0.1, 1e-3);
+  validate(s);
+  World w = test::packed(s);
+  w.neighbor.reorder = true;
+  const std::int64_t rebuilds0 = w.neighbor.rebuilds;
+  std::size_t checked = 0, missed = 0, lost_history = 0;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> history; // by tags
+  test::advance(s, w, 1500, [&](const World& v) {
+    const ParticleStore& p = v.particles;
+    const ContactStore& c = v.contacts;
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> listed;
+    for (std::size_t k = 0; k < c.size(); ++k)
+      listed[{std::min(c.i[k], c.j[k]), std::max(c.i[k], c.j[k])}] = k;
+    for (std::uint32_t i = 0; i < p.size(); ++i)
+      for (std::uint32_t j = i + 1; j < p.size(); ++j) {
+        double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+        v.box.minimum_image(dx, dy);
+        const double reach = p.radius[i] + p.radius[j];
+        if (dx * dx + dy * dy < reach * reach) {
+          ++checked;
+          const auto it = listed.find({i, j});
+          if (it == listed.end()) {
+            ++missed;
+            continue;
+          }
+          // The pair's slot is the minimum image, and its history continued from the
+          // previous step (keyed by tags: indices move at every re-sort).
+          const std::size_t k = it->second;
+          const auto key = std::minmax(p.tag[i], p.tag[j]);
+          const auto h = history.find(key);
+          if (h != history.end() && c.xi_t[k] == 0.0 && h->second != 0.0)
+            ++lost_history;
+        }
+      }
+    history.clear();
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (c.overlap[k] > 0)
+        history[std::minmax(p.tag[c.i[k]], p.tag[c.j[k]])] = c.xi_t[k];
+  });
+  CHECK(w.neighbor.rebuilds - rebuilds0 > 5);
+  CHECK(checked > 1000);
+  CHECK(missed == 0);
+  CHECK(lost_history == 0);
+}
+
+TEST_CASE("re-sorting at a rebuild permutes particles and carries every history by identity") {
+  SceneConfig s = test::small_scene(400, 0.1, 1e-4);
+  validate(s);
+  World w = test::packed(s);
+  test::advance(s, w, 200);
+  std::map<std::uint32_t, std::pair<double, double>> where; // tag -> position
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> xi;
+  for (std::size_t q = 0; q < w.particles.size(); ++q)
+    where[w.particles.tag[q]] = {w.particles.x[q], w.particles.y[q]};
+  const ContactStore& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.overlap[k] > 0)
+      xi[std::minmax(w.particles.tag[c.i[k]], w.particles.tag[c.j[k]])] = c.xi_t[k];
+  w.neighbor.reorder = true;
+  sys::neighbor_rebuild(w);
+  bool moved = false;
+  for (std::size_t q = 0; q < w.particles.size(); ++q)
+    moved = moved || w.particles.tag[q] != q;
+  CHECK(moved);
+  std::size_t found = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const auto key = std::minmax(w.particles.tag[c.i[k]], w.particles.tag[c.j[k]]);
+    const auto it = xi.find(key);
+    if (it != xi.end()) {
+      CHECK(c.xi_t[k] == it->second);
+      ++found;
+    }
+    CHECK(c.i[k] < c.j[k]);
+    if (k > 0)
+      CHECK((c.i[k - 1] < c.i[k] || (c.i[k - 1] == c.i[k] && c.j[k - 1] < c.j[k])));
+  }
+  CHECK(found == xi.size());
+  CHECK(xi.size() > 100);
+  // Positions moved with their particles (wrapping aside, which the rebuild does).
+  for (std::size_t q = 0; q < w.particles.size(); ++q) {
+    double dx = w.particles.x[q] - where[w.particles.tag[q]].first;
+    double dy = w.particles.y[q] - where[w.particles.tag[q]].second;
+    w.box.minimum_image(dx, dy);
+    CHECK(std::abs(dx) + std::abs(dy) < 1e-9);
+  }
+}

@@ -1,0 +1,90 @@
+// 1 and 2 threads give bitwise identical trajectories: positions, the stress series and the
+// avalanche catalogues over 10^4 steps, on a scene whose parallel loops really split (N = 4608:
+// three particle blocks and seven pair blocks of engine/parallel.hpp's 2048), with the
+// particles re-sorted at every rebuild.
+#include <vector>
+
+#include <doctest/doctest.h>
+#include <tbb/global_control.h>
+
+#include "engine/parallel.hpp"
+#include "support/scene_runner.hpp"
+
+using namespace av;
+
+namespace {
+
+struct Trace {
+  World w;
+  std::vector<double> sigma, sigma_n, sigma_t, pressure;
+  std::vector<AvalancheRecord> total, normal, tangential;
+  std::int64_t rebuilds = 0;
+};
+
+Trace run(const SceneConfig& s, const World& start, int threads, std::int64_t steps) {
+  tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
+                          static_cast<std::size_t>(threads));
+  Trace t;
+  t.w = start;
+  const std::int64_t r0 = t.w.neighbor.rebuilds;
+  sys::Plan plan = test::advance(s, t.w, steps, [&](const World& w) {
+    t.sigma.push_back(w.obs.sigma);
+    t.sigma_n.push_back(w.obs.sigma_n);
+    t.sigma_t.push_back(w.obs.sigma_t);
+    t.pressure.push_back(w.obs.pressure);
+  });
+  t.total = plan.state->trackers->total.take();
+  t.normal = plan.state->trackers->normal.take();
+  t.tangential = plan.state->trackers->tangential.take();
+  t.rebuilds = t.w.neighbor.rebuilds - r0;
+  return t;
+}
+
+bool same(const std::vector<AvalancheRecord>& a, const std::vector<AvalancheRecord>& b) {
+  if (a.size() != b.size())
+    return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const AvalancheRecord &x = a[k], &y = b[k];
+    // interval is NaN for the first event: compare bits of everything else, NaN-ness of it.
+    if (x.start_strain != y.start_strain || x.size != y.size || x.duration != y.duration ||
+        x.max_drop_rate != y.max_drop_rate ||
+        !(x.interval == y.interval || (x.interval != x.interval && y.interval != y.interval)))
+      return false;
+  }
+  return true;
+}
+
+} // namespace
+
+TEST_CASE("1 and 2 threads give bitwise identical positions, stress series and avalanches") {
+  for (double mu : {0.1, 0.0}) {
+    CAPTURE(mu);
+    SceneConfig s = test::small_scene(4608, mu, 1e-5);
+    s.packing.grow_steps = 600;
+    s.packing.relax_steps = 300;
+    validate(s);
+    World start = test::packed(s);
+    start.neighbor.reorder = true;
+    start.neighbor.valid = false; // the first step rebuilds and re-sorts
+    const std::int64_t steps = mu > 0 ? 10000 : 3000;
+    const Trace one = run(s, start, 1, steps), two = run(s, start, 2, steps);
+    REQUIRE(one.w.particles.size() > 2 * block_size);
+    REQUIRE(one.w.contacts.size() > 3 * block_size);
+    CHECK(one.rebuilds >= 2);
+    CHECK(one.rebuilds == two.rebuilds);
+    const ParticleStore &a = one.w.particles, &b = two.w.particles;
+    bool positions = true;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      positions = positions && a.x[k] == b.x[k] && a.y[k] == b.y[k] && a.vx[k] == b.vx[k] &&
+                  a.vy[k] == b.vy[k] && a.omega[k] == b.omega[k] && a.tag[k] == b.tag[k];
+    CHECK(positions);
+    CHECK(one.sigma == two.sigma);
+    CHECK(one.sigma_n == two.sigma_n);
+    CHECK(one.sigma_t == two.sigma_t);
+    CHECK(one.pressure == two.pressure);
+    CHECK(one.total.size() > 10);
+    CHECK(same(one.total, two.total));
+    CHECK(same(one.normal, two.normal));
+    CHECK(same(one.tangential, two.tangential));
+  }
+}
