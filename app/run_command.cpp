@@ -47,16 +47,18 @@ extern "C" void on_stop_signal(int sig) {
   stop_signal.store(sig, std::memory_order_relaxed);
 }
 
-const char *signal_name(int sig) { return sig == SIGINT ? "SIGINT" : "SIGTERM"; }
+const char* signal_name(int sig) {
+  return sig == SIGINT ? "SIGINT" : "SIGTERM";
+}
 
 // ---- plan state <-> checkpoint data -------------------------------------------------------
 // The tracker's State is mirrored field by field in TrackerData (engine/checkpoint.hpp), which
 // may not include systems/; this trips when State changes so the mirror is updated with it.
-static_assert(sizeof(sys::AvalancheTracker::State) == 8 + 7 * sizeof(double) + 8,
+static_assert(aggregate_fields<sys::AvalancheTracker::State>() == 11,
               "AvalancheTracker::State changed: update to_data/from_data and TrackerData");
 
-TrackerData to_data(const sys::AvalancheTracker &t) {
-  const auto &s = t.state();
+TrackerData to_data(const sys::AvalancheTracker& t) {
+  const auto& s = t.state();
   TrackerData d;
   d.have_prev = s.have_prev, d.in_drop = s.in_drop, d.had_drop = s.had_drop;
   d.prev_value = s.prev_value, d.prev_strain = s.prev_strain;
@@ -67,7 +69,7 @@ TrackerData to_data(const sys::AvalancheTracker &t) {
   return d;
 }
 
-sys::AvalancheTracker::State from_data(const TrackerData &d) {
+sys::AvalancheTracker::State from_data(const TrackerData& d) {
   sys::AvalancheTracker::State s;
   s.have_prev = d.have_prev != 0, s.in_drop = d.in_drop != 0, s.had_drop = d.had_drop != 0;
   s.prev_value = d.prev_value, s.prev_strain = d.prev_strain;
@@ -80,10 +82,10 @@ sys::AvalancheTracker::State from_data(const TrackerData &d) {
 // The online spectrum (PlanState::spectrum): the accumulator's raw state and the previous sigma.
 static_assert(sizeof(sys::SpectrumState) == sizeof(SpectrumAccumulator) + 2 * sizeof(double),
               "SpectrumState changed: update capture_spectrum/restore_spectrum and SpectrumData");
-void capture_spectrum(const sys::PlanState &st, CheckpointExtras &x) {
+void capture_spectrum(const sys::PlanState& st, CheckpointExtras& x) {
   if (!st.spectrum)
     return;
-  const SpectrumAccumulator &a = st.spectrum->accumulator;
+  const SpectrumAccumulator& a = st.spectrum->accumulator;
   SpectrumData s;
   s.partial = a.partial_buffer();
   s.power_sum = a.power_sum();
@@ -94,19 +96,19 @@ void capture_spectrum(const sys::PlanState &st, CheckpointExtras &x) {
   x.spectrum = std::move(s);
 }
 
-void restore_spectrum(sys::PlanState &st, const CheckpointExtras &x) {
+void restore_spectrum(sys::PlanState& st, const CheckpointExtras& x) {
   if (static_cast<bool>(st.spectrum) != x.spectrum.has_value())
     throw std::runtime_error("checkpoint and scene disagree on the online spectrum");
   if (!st.spectrum)
     return;
-  const SpectrumData &s = *x.spectrum;
+  const SpectrumData& s = *x.spectrum;
   st.spectrum->accumulator.restore(s.partial, s.power_sum, static_cast<std::size_t>(s.segments),
                                    static_cast<std::uint64_t>(s.pushed));
   st.spectrum->prev_sigma = s.prev_sigma;
   st.spectrum->have_prev = s.have_prev != 0;
 }
 
-CheckpointExtras capture(const sys::PlanState &st) {
+CheckpointExtras capture(const sys::PlanState& st) {
   CheckpointExtras x;
   if (st.trackers)
     x.trackers =
@@ -122,11 +124,11 @@ CheckpointExtras capture(const sys::PlanState &st) {
   return x;
 }
 
-void restore(sys::PlanState &st, const CheckpointExtras &x, RunFile &out) {
+void restore(sys::PlanState& st, const CheckpointExtras& x, RunFile& out) {
   if (static_cast<bool>(st.trackers) != x.trackers.has_value())
     throw std::runtime_error("checkpoint and scene disagree on avalanche tracking");
   if (st.trackers) {
-    sys::AvalancheTracker *t[3] = {&st.trackers->total, &st.trackers->normal,
+    sys::AvalancheTracker* t[3] = {&st.trackers->total, &st.trackers->normal,
                                    &st.trackers->tangential};
     for (int k = 0; k < 3; ++k) {
       t[k]->restore(from_data((*x.trackers)[k]));
@@ -142,7 +144,7 @@ void restore(sys::PlanState &st, const CheckpointExtras &x, RunFile &out) {
   st.last_good.box = x.last_good_box;
 }
 
-void print_progress(const World &w, std::int64_t done, std::int64_t total, double elapsed,
+void print_progress(const World& w, std::int64_t done, std::int64_t total, double elapsed,
                     std::size_t n) {
   const double sps = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
   const double eta = sps > 0 ? static_cast<double>(total - done) / sps : 0.0;
@@ -155,15 +157,15 @@ void print_progress(const World &w, std::int64_t done, std::int64_t total, doubl
 
 } // namespace
 
-std::string plan_text(const SceneConfig &scene) {
+std::string plan_text(const SceneConfig& scene) {
   const Derived d = derive(scene);
   // Describe with output systems included: a throwaway run file is not needed for the text,
   // so list the plan with a null sink and append the output systems the run would add.
   const sys::Plan plan = sys::make_plan(scene, d, nullptr);
   std::string text = sys::describe_plan(plan);
-  const sys::Effects &e = plan.effects;
+  const sys::Effects& e = plan.effects;
   int k = static_cast<int>(plan.systems.size()) + 1;
-  auto add = [&](const std::string &name, const std::string &reads, const std::string &note) {
+  auto add = [&](const std::string& name, const std::string& reads, const std::string& note) {
     text += std::to_string(k++) + ". " + name + "  [" + note + "]\n     reads:  " + reads +
             "\n     writes: run_file\n";
   };
@@ -189,13 +191,13 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-std::span<const char *const> restart_keys() {
-  static constexpr const char *keys[] = {"shear.strain_end", "shear.steps", "output.flush_seconds",
+std::span<const char* const> restart_keys() {
+  static constexpr const char* keys[] = {"shear.strain_end", "shear.steps", "output.flush_seconds",
                                          "output.checkpoint_every", "output.checkpoint_seconds"};
   return keys;
 }
 
-RunSummary run(const RunOptions &opt) {
+RunSummary run(const RunOptions& opt) {
   if (!opt.restart.empty())
     return restart_run(opt);
   SceneConfig scene = load_scene(opt.scene_path, opt.overrides);
@@ -205,7 +207,7 @@ RunSummary run(const RunOptions &opt) {
 namespace {
 
 /// Sets the strain step of the phase the next step belongs to (two-rate protocol).
-void set_rate(const SceneConfig &scene, World &w) {
+void set_rate(const SceneConfig& scene, World& w) {
   const bool fast = w.box.step < transient_steps(scene);
   w.strain_step = fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
   w.box.shear_rate = w.strain_step / w.dt;
@@ -213,8 +215,8 @@ void set_rate(const SceneConfig &scene, World &w) {
 
 /// Shears from the world's current step to the scene's end (or a stop request), then writes the
 /// end of the run: the shared tail of a fresh run and a restart.
-RunSummary shear(const SceneConfig &scene, RunFile &out, World &w, sys::Plan &plan,
-                 const RunOptions &opt, RunSummary sum, int threads) {
+RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& plan,
+                 const RunOptions& opt, RunSummary sum, int threads) {
   Schedule schedule(plan.systems);
   const bool tty = opt.progress && isatty(STDERR_FILENO);
   const std::int64_t steps = total_steps(scene);
@@ -222,7 +224,7 @@ RunSummary shear(const SceneConfig &scene, RunFile &out, World &w, sys::Plan &pl
   const std::int64_t ckpt_every = scene.output.checkpoint_every;
   const double ckpt_seconds = scene.output.checkpoint_seconds;
   std::int64_t kill_at = -1;
-  if (const char *env = std::getenv(sigkill_at_step_env))
+  if (const char* env = std::getenv(sigkill_at_step_env))
     kill_at = std::atoll(env);
   const bool use_graph = threads > 1;
   const auto t0 = Clock::now();
@@ -270,7 +272,7 @@ RunSummary shear(const SceneConfig &scene, RunFile &out, World &w, sys::Plan &pl
       if (w.box.step == kill_at)
         std::raise(SIGKILL);
     }
-  } catch (const BlowUp &e) {
+  } catch (const BlowUp& e) {
     if (tty)
       std::fprintf(stderr, "\n");
     // Keep what is trustworthy: the events so far, and the state at the last passing check.
@@ -328,13 +330,13 @@ RunSummary shear(const SceneConfig &scene, RunFile &out, World &w, sys::Plan &pl
   return sum;
 }
 
-int thread_count(const RunOptions &opt) {
+int thread_count(const RunOptions& opt) {
   return opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
 }
 
 } // namespace
 
-RunSummary run_scene(const SceneConfig &scene_in, const RunOptions &opt) {
+RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
   SceneConfig scene = scene_in;
   if (!opt.output.empty())
     scene.output.path = opt.output;
@@ -375,7 +377,7 @@ RunSummary run_scene(const SceneConfig &scene_in, const RunOptions &opt) {
   return shear(scene, out, w, plan, opt, sum, threads);
 }
 
-RunSummary restart_run(const RunOptions &opt) {
+RunSummary restart_run(const RunOptions& opt) {
   RunFile out(opt.restart, Reopen{});
   if (!out.has_checkpoint())
     throw std::runtime_error(opt.restart + ": no checkpoint to restart from (written by "
@@ -394,7 +396,7 @@ RunSummary restart_run(const RunOptions &opt) {
     const std::string key =
         std::string(new_values[k].first.section) + "." + new_values[k].first.key;
     bool allowed = false;
-    for (const char *ok : restart_keys())
+    for (const char* ok : restart_keys())
       allowed = allowed || key == ok;
     if (!allowed)
       throw SceneError(key, "cannot change when restarting (only shear.strain_end, shear.steps "

@@ -35,14 +35,14 @@ struct RunSummary {
 
 /// Loads the scene, packs, shears, writes the run file; with `opt.restart` set, continues that
 /// run file from its checkpoint instead. Throws SceneError / runtime_error.
-RunSummary run(const RunOptions &opt);
+RunSummary run(const RunOptions& opt);
 /// Runs an already-loaded scene (tests).
-RunSummary run_scene(const SceneConfig &scene, const RunOptions &opt);
+RunSummary run_scene(const SceneConfig& scene, const RunOptions& opt);
 /// Continues `opt.restart` from its checkpoint: the scene is its `scene_toml` with
 /// `opt.overrides` applied; only the keys restart_keys() lists may change.
-RunSummary restart_run(const RunOptions &opt);
+RunSummary restart_run(const RunOptions& opt);
 /// The keys `--restart --set` may change (run length and output cadences of wall time).
-std::span<const char *const> restart_keys();
+std::span<const char* const> restart_keys();
 
 /// SIGINT and SIGTERM then only set a flag the run loop polls after each step: the run writes a
 /// checkpoint and stops cleanly (RunSummary::stopped_by_signal). A second signal of the same
@@ -52,9 +52,9 @@ void install_stop_handlers();
 /// Test hook: when the environment variable AVALANCHE_TEST_SIGKILL_AT_STEP is set to S, the run
 /// loop sends itself SIGKILL right after step S, between two write bursts (crash tests need a
 /// kill that is not left to timing).
-inline constexpr const char *sigkill_at_step_env = "AVALANCHE_TEST_SIGKILL_AT_STEP";
+inline constexpr const char* sigkill_at_step_env = "AVALANCHE_TEST_SIGKILL_AT_STEP";
 
 /// The plan of a scene as text.
-std::string plan_text(const SceneConfig &scene);
+std::string plan_text(const SceneConfig& scene);
 
 } // namespace av::app

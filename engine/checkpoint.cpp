@@ -10,10 +10,10 @@ namespace av {
 namespace {
 
 // ---- the column and field lists: the single place that says what a checkpoint holds ----------
-// A store that gains a column must appear here too; the static_asserts below trip when a store's
-// size changes, so the list cannot silently fall behind (every Column<T> has the same size).
+// A store that gains a column must appear here too; the static_asserts below count the members
+// of each struct (aggregate_fields), so the lists cannot silently fall behind.
 
-template <class P, class F> void particle_columns(P &p, F &&f) {
+template <class P, class F> void particle_columns(P& p, F&& f) {
   f("x", p.x);
   f("y", p.y);
   f("vx", p.vx);
@@ -28,12 +28,12 @@ template <class P, class F> void particle_columns(P &p, F &&f) {
   f("species", p.species);
   f("tag", p.tag);
 }
-static_assert(sizeof(ParticleStore) == 13 * sizeof(Column<double>),
+static_assert(aggregate_fields<ParticleStore>() == 13,
               "ParticleStore changed: update particle_columns() in engine/checkpoint.cpp");
 
 // Every column, geometry included: neighbor_rebuild reads the previous step's overlap to decide
 // which histories to carry, and the health check and stress read geometry and forces.
-template <class C, class F> void contact_columns(C &c, F &&f) {
+template <class C, class F> void contact_columns(C& c, F&& f) {
   f("i", c.i);
   f("j", c.j);
   f("shift_x", c.shift_x);
@@ -51,10 +51,10 @@ template <class C, class F> void contact_columns(C &c, F &&f) {
   f("first", c.first);
   f("incident", c.incident);
 }
-static_assert(sizeof(ContactStore) == 16 * sizeof(Column<double>),
+static_assert(aggregate_fields<ContactStore>() == 16,
               "ContactStore changed: update contact_columns() in engine/checkpoint.cpp");
 
-template <class B, class F> void box_fields(B &b, F &&f) {
+template <class B, class F> void box_fields(B& b, F&& f) {
   f("length", b.length);
   f("offset", b.offset);
   f("strain", b.strain);
@@ -62,9 +62,9 @@ template <class B, class F> void box_fields(B &b, F &&f) {
   f("step", b.step);
   f("shear_rate", b.shear_rate);
 }
-static_assert(sizeof(Box) == 6 * sizeof(double), "Box changed: update box_fields()");
+static_assert(aggregate_fields<Box>() == 6, "Box changed: update box_fields()");
 
-template <class O, class F> void observable_fields(O &o, F &&f) {
+template <class O, class F> void observable_fields(O& o, F&& f) {
   f("sxx", o.sxx);
   f("sxy", o.sxy);
   f("syx", o.syx);
@@ -78,10 +78,10 @@ template <class O, class F> void observable_fields(O &o, F &&f) {
   f("kinetic_energy", o.kinetic_energy);
   f("at_step", o.at_step);
 }
-static_assert(sizeof(Observables) == 12 * sizeof(double),
+static_assert(aggregate_fields<Observables>() == 12,
               "Observables changed: update observable_fields()");
 
-template <class N, class F> void neighbor_fields(N &n, F &&f) {
+template <class N, class F> void neighbor_fields(N& n, F&& f) {
   f("strain_ref", n.strain_ref);
   f("offset_ref", n.offset_ref);
   f("range", n.range);
@@ -89,10 +89,11 @@ template <class N, class F> void neighbor_fields(N &n, F &&f) {
   f("rebuilds", n.rebuilds);
 }
 
-static_assert(sizeof(NeighborState) == 2 * sizeof(Column<double>) + 6 * sizeof(double),
-              "NeighborState changed: update neighbor_fields()");
+// x_ref, y_ref (datasets), the five below, valid and reorder (booleans, stored as 0/1).
+static_assert(aggregate_fields<NeighborState>() == 9,
+              "NeighborState changed: update neighbor_fields() and the booleans");
 
-template <class T, class F> void tracker_fields(T &t, F &&f) {
+template <class T, class F> void tracker_fields(T& t, F&& f) {
   f("have_prev", t.have_prev);
   f("in_drop", t.in_drop);
   f("had_drop", t.had_drop);
@@ -106,7 +107,7 @@ template <class T, class F> void tracker_fields(T &t, F &&f) {
   f("drop_steps", t.drop_steps);
 }
 
-constexpr const char *tracker_groups[] = {"total", "normal", "tangential"};
+constexpr const char* tracker_groups[] = {"total", "normal", "tangential"};
 constexpr std::int64_t checkpoint_format = 1;
 
 // ---- HDF5 plumbing -----------------------------------------------------------------------
@@ -124,12 +125,12 @@ template <class T> hid_t native() {
   }
 }
 
-void check(herr_t e, const std::string &what) {
+void check(herr_t e, const std::string& what) {
   if (e < 0)
     throw std::runtime_error("HDF5: " + what + " failed");
 }
 
-template <class V> void put(hid_t g, const char *name, const V &v) {
+template <class V> void put(hid_t g, const char* name, const V& v) {
   using T = typename V::value_type;
   const hsize_t n = v.size();
   h5::Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose, "space");
@@ -141,7 +142,7 @@ template <class V> void put(hid_t g, const char *name, const V &v) {
           std::string("write ") + name);
 }
 
-template <class V> void get(hid_t g, const char *name, V &v) {
+template <class V> void get(hid_t g, const char* name, V& v) {
   using T = typename V::value_type;
   h5::Handle ds(H5Dopen2(g, name, H5P_DEFAULT), H5Dclose,
                 std::string("open checkpoint dataset ") + name);
@@ -154,14 +155,14 @@ template <class V> void get(hid_t g, const char *name, V &v) {
           std::string("read ") + name);
 }
 
-template <class T> void put_attr(hid_t g, const std::string &name, T v) {
+template <class T> void put_attr(hid_t g, const std::string& name, T v) {
   if constexpr (std::is_same_v<T, double>)
     h5::write_attr(g, name, v);
   else
     h5::write_attr(g, name, static_cast<std::int64_t>(v));
 }
 
-template <class T> void get_attr(hid_t g, const std::string &name, T &v) {
+template <class T> void get_attr(hid_t g, const std::string& name, T& v) {
   h5::Handle a(H5Aopen(g, name.c_str(), H5P_DEFAULT), H5Aclose,
                "open checkpoint attribute " + name);
   if constexpr (std::is_same_v<T, double>) {
@@ -173,22 +174,22 @@ template <class T> void get_attr(hid_t g, const std::string &name, T &v) {
   }
 }
 
-void put_particles(hid_t g, const ParticleStore &p) {
-  particle_columns(p, [&](const char *n, const auto &col) { put(g, n, col); });
+void put_particles(hid_t g, const ParticleStore& p) {
+  particle_columns(p, [&](const char* n, const auto& col) { put(g, n, col); });
 }
-void get_particles(hid_t g, ParticleStore &p) {
-  particle_columns(p, [&](const char *n, auto &col) { get(g, n, col); });
+void get_particles(hid_t g, ParticleStore& p) {
+  particle_columns(p, [&](const char* n, auto& col) { get(g, n, col); });
 }
-void put_box(hid_t g, const Box &b) {
-  box_fields(b, [&](const char *n, auto v) { put_attr(g, std::string("box.") + n, v); });
+void put_box(hid_t g, const Box& b) {
+  box_fields(b, [&](const char* n, auto v) { put_attr(g, std::string("box.") + n, v); });
 }
-void get_box(hid_t g, Box &b) {
-  box_fields(b, [&](const char *n, auto &v) { get_attr(g, std::string("box.") + n, v); });
+void get_box(hid_t g, Box& b) {
+  box_fields(b, [&](const char* n, auto& v) { get_attr(g, std::string("box.") + n, v); });
 }
 
-void put_events(hid_t g, const std::vector<AvalancheRecord> &ev) {
+void put_events(hid_t g, const std::vector<AvalancheRecord>& ev) {
   std::vector<double> col(ev.size());
-  auto one = [&](const char *name, double AvalancheRecord::*field) {
+  auto one = [&](const char* name, double AvalancheRecord::*field) {
     for (std::size_t k = 0; k < ev.size(); ++k)
       col[k] = ev[k].*field;
     put(g, name, col);
@@ -199,9 +200,9 @@ void put_events(hid_t g, const std::vector<AvalancheRecord> &ev) {
   one("pending_max_drop_rate", &AvalancheRecord::max_drop_rate);
   one("pending_interval", &AvalancheRecord::interval);
 }
-void get_events(hid_t g, std::vector<AvalancheRecord> &ev) {
+void get_events(hid_t g, std::vector<AvalancheRecord>& ev) {
   std::vector<double> col;
-  auto one = [&](const char *name, double AvalancheRecord::*field) {
+  auto one = [&](const char* name, double AvalancheRecord::*field) {
     get(g, name, col);
     ev.resize(col.size());
     for (std::size_t k = 0; k < col.size(); ++k)
@@ -216,8 +217,8 @@ void get_events(hid_t g, std::vector<AvalancheRecord> &ev) {
 
 } // namespace
 
-void write_checkpoint(hid_t parent, const std::string &name, const World &w,
-                      const CheckpointExtras &x) {
+void write_checkpoint(hid_t parent, const std::string& name, const World& w,
+                      const CheckpointExtras& x) {
   h5::Handle g = h5::create_group(parent, name);
   const hid_t c = g.get();
   h5::write_attr(c, "format_version", checkpoint_format);
@@ -227,10 +228,11 @@ void write_checkpoint(hid_t parent, const std::string &name, const World &w,
   h5::write_attr(c, "dt", w.dt);
   h5::write_attr(c, "strain_step", w.strain_step);
   put_box(c, w.box);
-  observable_fields(w.obs, [&](const char *n, auto v) { put_attr(c, std::string("obs.") + n, v); });
+  observable_fields(w.obs, [&](const char* n, auto v) { put_attr(c, std::string("obs.") + n, v); });
   neighbor_fields(w.neighbor,
-                  [&](const char *n, auto v) { put_attr(c, std::string("neighbor.") + n, v); });
+                  [&](const char* n, auto v) { put_attr(c, std::string("neighbor.") + n, v); });
   h5::write_attr(c, "neighbor.valid", std::int64_t{w.neighbor.valid ? 1 : 0});
+  h5::write_attr(c, "neighbor.reorder", std::int64_t{w.neighbor.reorder ? 1 : 0});
   h5::write_attr(c, "next_snapshot_strain", x.next_snapshot_strain);
   h5::write_attr(c, "file.series_rows", x.counts.series_rows);
   for (int k = 0; k < 3; ++k)
@@ -241,7 +243,7 @@ void write_checkpoint(hid_t parent, const std::string &name, const World &w,
     h5::Handle pg = h5::create_group(c, "particles");
     put_particles(pg.get(), w.particles);
     h5::Handle cg = h5::create_group(c, "contacts");
-    contact_columns(w.contacts, [&](const char *n, const auto &col) { put(cg.get(), n, col); });
+    contact_columns(w.contacts, [&](const char* n, const auto& col) { put(cg.get(), n, col); });
     h5::Handle ng = h5::create_group(c, "neighbor");
     put(ng.get(), "x_ref", w.neighbor.x_ref);
     put(ng.get(), "y_ref", w.neighbor.y_ref);
@@ -250,8 +252,8 @@ void write_checkpoint(hid_t parent, const std::string &name, const World &w,
     h5::Handle tg = h5::create_group(c, "trackers");
     for (int k = 0; k < 3; ++k) {
       h5::Handle one = h5::create_group(tg.get(), tracker_groups[k]);
-      const TrackerData &t = (*x.trackers)[k];
-      tracker_fields(t, [&](const char *n, auto v) { put_attr(one.get(), n, v); });
+      const TrackerData& t = (*x.trackers)[k];
+      tracker_fields(t, [&](const char* n, auto v) { put_attr(one.get(), n, v); });
       put_events(one.get(), t.pending);
     }
   }
@@ -272,7 +274,7 @@ void write_checkpoint(hid_t parent, const std::string &name, const World &w,
   h5::write_attr(c, "complete", std::int64_t{1}); // last: marks the checkpoint usable
 }
 
-bool checkpoint_complete(hid_t parent, const std::string &name) {
+bool checkpoint_complete(hid_t parent, const std::string& name) {
   if (!h5::exists(parent, name))
     return false;
   h5::Handle g = h5::open_group(parent, name);
@@ -283,7 +285,7 @@ bool checkpoint_complete(hid_t parent, const std::string &name) {
   return done == 1;
 }
 
-void read_checkpoint(hid_t parent, const std::string &name, World &w, CheckpointExtras &x) {
+void read_checkpoint(hid_t parent, const std::string& name, World& w, CheckpointExtras& x) {
   if (!checkpoint_complete(parent, name))
     throw std::runtime_error("no complete checkpoint at /" + name);
   h5::Handle g = h5::open_group(parent, name);
@@ -297,12 +299,14 @@ void read_checkpoint(hid_t parent, const std::string &name, World &w, Checkpoint
   get_attr(c, "strain_step", w.strain_step);
   get_box(c, w.box);
   observable_fields(w.obs,
-                    [&](const char *n, auto &v) { get_attr(c, std::string("obs.") + n, v); });
+                    [&](const char* n, auto& v) { get_attr(c, std::string("obs.") + n, v); });
   neighbor_fields(w.neighbor,
-                  [&](const char *n, auto &v) { get_attr(c, std::string("neighbor.") + n, v); });
-  std::int64_t valid = 0;
+                  [&](const char* n, auto& v) { get_attr(c, std::string("neighbor.") + n, v); });
+  std::int64_t valid = 0, reorder = 0;
   get_attr(c, "neighbor.valid", valid);
+  get_attr(c, "neighbor.reorder", reorder);
   w.neighbor.valid = valid != 0;
+  w.neighbor.reorder = reorder != 0;
   get_attr(c, "next_snapshot_strain", x.next_snapshot_strain);
   get_attr(c, "file.series_rows", x.counts.series_rows);
   for (int k = 0; k < 3; ++k)
@@ -313,7 +317,7 @@ void read_checkpoint(hid_t parent, const std::string &name, World &w, Checkpoint
     h5::Handle pg = h5::open_group(c, "particles");
     get_particles(pg.get(), w.particles);
     h5::Handle cg = h5::open_group(c, "contacts");
-    contact_columns(w.contacts, [&](const char *n, auto &col) { get(cg.get(), n, col); });
+    contact_columns(w.contacts, [&](const char* n, auto& col) { get(cg.get(), n, col); });
     h5::Handle ng = h5::open_group(c, "neighbor");
     get(ng.get(), "x_ref", w.neighbor.x_ref);
     get(ng.get(), "y_ref", w.neighbor.y_ref);
@@ -324,15 +328,15 @@ void read_checkpoint(hid_t parent, const std::string &name, World &w, Checkpoint
     x.trackers.emplace();
     for (int k = 0; k < 3; ++k) {
       h5::Handle one = h5::open_group(tg.get(), tracker_groups[k]);
-      TrackerData &t = (*x.trackers)[k];
-      tracker_fields(t, [&](const char *n, auto &v) { get_attr(one.get(), n, v); });
+      TrackerData& t = (*x.trackers)[k];
+      tracker_fields(t, [&](const char* n, auto& v) { get_attr(one.get(), n, v); });
       get_events(one.get(), t.pending);
     }
   }
   x.spectrum.reset();
   if (h5::exists(c, "spectrum")) {
     h5::Handle sg = h5::open_group(c, "spectrum");
-    SpectrumData &s = x.spectrum.emplace();
+    SpectrumData& s = x.spectrum.emplace();
     get(sg.get(), "partial", s.partial);
     get(sg.get(), "power_sum", s.power_sum);
     get_attr(sg.get(), "segments", s.segments);

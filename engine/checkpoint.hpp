@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <hdf5.h>
@@ -20,6 +21,27 @@
 #include "engine/world.hpp"
 
 namespace av {
+
+namespace detail {
+struct AnyField {
+  template <class T> operator T() const; // never defined: only used in unevaluated contexts
+};
+template <class T, std::size_t... I> constexpr bool brace_initializable(std::index_sequence<I...>) {
+  return requires {
+    T{(static_cast<void>(I), AnyField{})...};
+  };
+}
+} // namespace detail
+
+/// Number of members of an aggregate (a struct without constructors): the largest n for which
+/// T{x1, ..., xn} compiles. The checkpoint's field lists static_assert against it, so a member
+/// added to a store, the box or a tracker's state cannot be left out of checkpoints silently.
+template <class T, std::size_t N = 0> constexpr std::size_t aggregate_fields() {
+  if constexpr (detail::brace_initializable<T>(std::make_index_sequence<N + 1>{}))
+    return aggregate_fields<T, N + 1>();
+  else
+    return N;
+}
 
 /// One avalanche tracker (sys::AvalancheTracker::State) plus its completed, unwritten events.
 struct TrackerData {
@@ -62,12 +84,12 @@ struct CheckpointExtras {
 
 /// Writes `w` and `x` into a new group `name` under `parent` (which must not exist yet). The
 /// group's `complete` attribute is written last, so a half-written checkpoint is recognisable.
-void write_checkpoint(hid_t parent, const std::string &name, const World &w,
-                      const CheckpointExtras &x);
+void write_checkpoint(hid_t parent, const std::string& name, const World& w,
+                      const CheckpointExtras& x);
 /// True if `parent/name` holds a checkpoint whose writing finished.
-bool checkpoint_complete(hid_t parent, const std::string &name);
+bool checkpoint_complete(hid_t parent, const std::string& name);
 /// Reads a checkpoint written by write_checkpoint into `w` and `x` (replacing their contents).
 /// Throws std::runtime_error on a missing or malformed group.
-void read_checkpoint(hid_t parent, const std::string &name, World &w, CheckpointExtras &x);
+void read_checkpoint(hid_t parent, const std::string& name, World& w, CheckpointExtras& x);
 
 } // namespace av

@@ -17,7 +17,9 @@
 #include <unistd.h>
 
 #include "app/run_command.hpp"
+#include "engine/checkpoint.hpp"
 #include "engine/scene.hpp"
+#include "support/scene_runner.hpp"
 
 namespace fs = std::filesystem;
 using namespace av;
@@ -26,7 +28,7 @@ namespace {
 
 // N = 128 at a large strain step: a few thousand steps hold dozens of rebuilds and avalanches,
 // and the whole file runs in a few seconds.
-const char *scene_text = R"(
+const char* scene_text = R"(
 [particles]
 n = 128
 seed = 3
@@ -51,24 +53,24 @@ spectrum_segment = 256
 /// A fresh directory per test case, removed at the end.
 struct TempDir {
   fs::path path;
-  explicit TempDir(const std::string &name)
+  explicit TempDir(const std::string& name)
       : path(fs::temp_directory_path() /
              ("avalanche_test_app_" + name + "_" + std::to_string(getpid()))) {
     fs::remove_all(path);
     fs::create_directories(path);
   }
   ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string &name) const { return (path / name).string(); }
+  std::string file(const std::string& name) const { return (path / name).string(); }
   std::string scene() const {
     const std::string p = file("scene.toml");
-    std::FILE *f = std::fopen(p.c_str(), "w");
+    std::FILE* f = std::fopen(p.c_str(), "w");
     std::fputs(scene_text, f);
     std::fclose(f);
     return p;
   }
 };
 
-app::RunOptions options(const std::string &out, int threads = 1) {
+app::RunOptions options(const std::string& out, int threads = 1) {
   app::RunOptions o;
   o.output = out;
   o.threads = threads;
@@ -103,11 +105,11 @@ std::vector<unsigned char> read_attr_bytes(hid_t attr) {
 }
 
 struct Walk {
-  Contents *out;
-  const std::set<std::string> *skip_attrs;
+  Contents* out;
+  const std::set<std::string>* skip_attrs;
 };
 
-void read_attrs(hid_t obj, const std::string &path, Walk &walk) {
+void read_attrs(hid_t obj, const std::string& path, Walk& walk) {
   const int n = H5Aget_num_attrs(obj);
   for (int k = 0; k < n; ++k) {
     const hid_t a = H5Aopen_idx(obj, static_cast<unsigned>(k));
@@ -119,8 +121,8 @@ void read_attrs(hid_t obj, const std::string &path, Walk &walk) {
   }
 }
 
-herr_t visit(hid_t root, const char *name, const H5O_info_t *info, void *data) {
-  Walk &walk = *static_cast<Walk *>(data);
+herr_t visit(hid_t root, const char* name, const H5O_info_t* info, void* data) {
+  Walk& walk = *static_cast<Walk*>(data);
   const std::string path = name;
   const hid_t obj = H5Oopen(root, name, H5P_DEFAULT);
   read_attrs(obj, path, walk);
@@ -144,7 +146,7 @@ herr_t visit(hid_t root, const char *name, const H5O_info_t *info, void *data) {
 }
 
 /// Everything in a run file except the attributes named in `skip`.
-Contents contents(const std::string &path, const std::set<std::string> &skip) {
+Contents contents(const std::string& path, const std::set<std::string>& skip) {
   Contents out;
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE_MESSAGE(f >= 0, "cannot open ", path);
@@ -158,22 +160,23 @@ Contents contents(const std::string &path, const std::set<std::string> &skip) {
 }
 
 /// Checks that two run files hold the same objects with the same bytes.
-void check_identical(const std::string &a, const std::string &b, std::set<std::string> skip = {}) {
+void check_identical(const std::string& a, const std::string& b, std::set<std::string> skip = {},
+                     std::size_t min_objects = 100) {
   // Where the file lives and how often it was restarted may differ; the physics may not.
   skip.insert({"output.path", "scene_toml", "run.restarts"});
   const Contents ca = contents(a, skip), cb = contents(b, skip);
   std::vector<std::string> only_a, only_b, differ;
-  for (const auto &[k, v] : ca) {
+  for (const auto& [k, v] : ca) {
     auto it = cb.find(k);
     if (it == cb.end())
       only_a.push_back(k);
     else if (it->second != v)
       differ.push_back(k);
   }
-  for (const auto &[k, v] : cb)
+  for (const auto& [k, v] : cb)
     if (!ca.count(k))
       only_b.push_back(k);
-  auto join = [](const std::vector<std::string> &v) {
+  auto join = [](const std::vector<std::string>& v) {
     std::string s;
     for (std::size_t k = 0; k < v.size() && k < 12; ++k)
       s += v[k] + " ";
@@ -182,10 +185,10 @@ void check_identical(const std::string &a, const std::string &b, std::set<std::s
   CHECK_MESSAGE(only_a.empty(), "only in ", a, ": ", join(only_a));
   CHECK_MESSAGE(only_b.empty(), "only in ", b, ": ", join(only_b));
   CHECK_MESSAGE(differ.empty(), "different: ", join(differ));
-  CHECK(ca.size() > 100); // the walk saw the file (series, events, snapshots, checkpoint)
+  CHECK(ca.size() > min_objects); // the walk saw the file (series, events, snapshots, checkpoint)
 }
 
-template <class T> std::vector<T> read_dataset(const std::string &file, const std::string &name) {
+template <class T> std::vector<T> read_dataset(const std::string& file, const std::string& name) {
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
   const hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
@@ -201,7 +204,7 @@ template <class T> std::vector<T> read_dataset(const std::string &file, const st
   return v;
 }
 
-std::int64_t int_attr(const std::string &file, const std::string &object, const std::string &name) {
+std::int64_t int_attr(const std::string& file, const std::string& object, const std::string& name) {
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
   const hid_t a = H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
@@ -213,7 +216,7 @@ std::int64_t int_attr(const std::string &file, const std::string &object, const 
   return v;
 }
 
-app::RunSummary run_fresh(const std::string &scene, const std::string &out,
+app::RunSummary run_fresh(const std::string& scene, const std::string& out,
                           std::vector<std::string> overrides, int threads = 1) {
   app::RunOptions o = options(out, threads);
   o.scene_path = scene;
@@ -221,7 +224,7 @@ app::RunSummary run_fresh(const std::string &scene, const std::string &out,
   return app::run(o);
 }
 
-app::RunSummary run_restart(const std::string &file, std::vector<std::string> overrides,
+app::RunSummary run_restart(const std::string& file, std::vector<std::string> overrides,
                             int threads = 1) {
   app::RunOptions o = options("", threads);
   o.restart = file;
@@ -231,16 +234,16 @@ app::RunSummary run_restart(const std::string &file, std::vector<std::string> ov
 
 // ---- child processes: the built `avalanche` binary ------------------------------------------
 
-pid_t spawn(const std::vector<std::string> &args, const std::vector<std::string> &env = {}) {
+pid_t spawn(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
-    for (const std::string &e : env)
-      putenv(const_cast<char *>(e.c_str()));
-    std::vector<char *> argv;
-    argv.push_back(const_cast<char *>(AVALANCHE_BIN));
-    for (const std::string &a : args)
-      argv.push_back(const_cast<char *>(a.c_str()));
+    for (const std::string& e : env)
+      putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(AVALANCHE_BIN));
+    for (const std::string& a : args)
+      argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     execv(AVALANCHE_BIN, argv.data());
     _exit(127);
@@ -255,7 +258,7 @@ int wait_status(pid_t pid) {
 }
 
 /// Exit code of a child that must have exited (not been killed).
-int run_binary(const std::vector<std::string> &args, const std::vector<std::string> &env = {}) {
+int run_binary(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
   const int status = wait_status(spawn(args, env));
   REQUIRE_MESSAGE(WIFEXITED(status), "avalanche was killed by signal ", WTERMSIG(status));
   return WEXITSTATUS(status);
@@ -317,7 +320,7 @@ TEST_CASE("a restart may change the run's length, not its physics") {
   auto key_of = [&](std::vector<std::string> ov) -> std::string {
     try {
       run_restart(part, std::move(ov));
-    } catch (const SceneError &e) {
+    } catch (const SceneError& e) {
       return e.key();
     }
     return "no error";
@@ -392,7 +395,7 @@ TEST_CASE("SIGTERM and SIGINT write a checkpoint and stop cleanly") {
 }
 
 TEST_CASE("two-rate protocol: the fast start, then the production strain step") {
-  const char *text = R"(
+  const char* text = R"(
 [particles]
 n = 64
 [contact]
@@ -413,7 +416,7 @@ strain_end = 0.51
   auto key_of = [&](std::vector<std::string> ov) -> std::string {
     try {
       parse_scene(text, ov);
-    } catch (const SceneError &e) {
+    } catch (const SceneError& e) {
       return e.key();
     }
     return "no error";
@@ -434,4 +437,50 @@ strain_end = 0.51
   CHECK(strain[1] == doctest::Approx(0.5).epsilon(1e-12));
   CHECK(strain[2] == doctest::Approx(0.505).epsilon(1e-12));
   CHECK(strain.back() == doctest::Approx(0.51).epsilon(1e-9));
+}
+
+TEST_CASE("checkpoint round trip while particles are re-sorted in cell order at rebuilds") {
+  // The run loop keeps the particle order; neighbor_configure(cells) permutes every column at
+  // rebuilds (tags keep identities). A checkpoint must carry that state too.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  TempDir dir("reorder");
+  const SceneConfig s = test::small_scene(256, 0.1);
+  const Derived d = derive(s);
+  World w;
+  sys::make_packing(s, d, w);
+  sys::prepare_shear(s, d, w);
+  sys::neighbor_configure(w, s.neighbor.skin, sys::ParticleOrder::cells);
+  sys::initial_forces(s, d, w);
+  sys::Plan plan = sys::make_plan(s, d, nullptr);
+  Schedule steps(plan.systems);
+  for (int k = 0; k < 1500; ++k)
+    steps.run_step_sequential(w);
+  REQUIRE(w.neighbor.rebuilds > 2);
+  CHECK_FALSE(std::is_sorted(w.particles.tag.begin(), w.particles.tag.end()));
+
+  auto save = [&](const World& world, const std::string& path) {
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    write_checkpoint(f, "checkpoint", world, CheckpointExtras{});
+    H5Fclose(f);
+  };
+  save(w, dir.file("k.h5"));
+  World r;
+  CheckpointExtras x;
+  {
+    const hid_t f = H5Fopen(dir.file("k.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    read_checkpoint(f, "checkpoint", r, x);
+    H5Fclose(f);
+  }
+  CHECK(r.neighbor.reorder);
+  sys::Plan plan2 = sys::make_plan(s, d, nullptr);
+  Schedule steps2(plan2.systems);
+  for (int k = 0; k < 1500; ++k) {
+    steps.run_step_sequential(w);
+    steps2.run_step_sequential(r);
+  }
+  save(w, dir.file("a.h5"));
+  save(r, dir.file("b.h5"));
+  check_identical(dir.file("a.h5"), dir.file("b.h5"), {}, 60);
 }
