@@ -1,6 +1,8 @@
 // avalanche-bench: particle-steps per second of the whole step on named cases, in the sheared
-// state, one JSON line per case. Example:
+// state, one JSON line per case. Examples:
 //   avalanche-bench --n 8192 --mu 0.1 --threads 2 --simd auto --steps 20000
+//   avalanche-bench --n 8192 --threads 1,2 --simd auto,scalar --repeat 3   (packs once)
+// bench/run_table.py runs the README matrix and prints the Markdown table of medians.
 // The step is the plan `avalanche run` schedules for the scene (avalanche tracking on, no run
 // file), run by Schedule::run_step like the run loop. --profile adds the time of every system
 // (run one after the other, each timed) to the JSON line as ns per particle-step.
@@ -41,48 +43,19 @@ std::size_t bytes_per_particle(const av::World& w) {
   return b / std::max<std::size_t>(1, w.particles.size());
 }
 
-} // namespace
+struct Case {
+  int threads;
+  std::string simd;
+};
 
-int main(int argc, char** argv) {
-  CLI::App app{"avalanche-bench: whole-step throughput in the sheared state"};
-  std::int64_t n = 8192, steps = 20000, warmup = 5000;
-  double mu = 0.1, strain_step = 1e-7;
-  int threads = 1;
-  std::string simd = "auto";
-  bool profile = false;
-  app.add_option("--n", n, "particles")->check(CLI::Range(16, 1 << 24));
-  app.add_option("--mu", mu, "friction coefficient")->check(CLI::NonNegativeNumber);
-  app.add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
-  app.add_option("--simd", simd, "kernel: auto (widest available) or scalar")
-      ->check(CLI::IsMember({"auto", "scalar"}));
-  app.add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
-  app.add_option("--warmup", warmup, "untimed sheared steps before timing");
-  app.add_option("--strain-step", strain_step, "strain per step (the paper: 1e-7)");
-  app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
-  CLI11_PARSE(app, argc, argv);
-
-  av::kern::set_simd(simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
+/// Runs one case from a copy of the packed, sheared world and prints its JSON line.
+void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, std::int64_t n,
+              double mu, std::int64_t warmup, std::int64_t steps, double strain_step,
+              bool profile) {
+  av::kern::set_simd(c.simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
   tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
-                          static_cast<std::size_t>(threads));
-  av::SceneConfig s;
-  s.particles.n = n;
-  s.contact.mu = mu;
-  s.shear.strain_step = strain_step;
-  s.shear.steps = warmup + steps;
-  s.shear.steady_from = 0.0;
-  s.output.series_every = 0;
-  s.packing.grow_steps = 5000;
-  s.packing.relax_steps = 2000;
-  av::validate(s);
-  const av::Derived d = av::derive(s);
-  av::World w;
-  av::sys::make_packing(s, d, w);
-  w.dt = s.shear.dt;
-  w.strain_step = s.shear.strain_step;
-  w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-  av::sys::neighbor_configure(w, s.neighbor.skin, av::sys::ParticleOrder::cells);
-  av::sys::initial_forces(s, d, w);
-  av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
+                          static_cast<std::size_t>(c.threads));
+  av::World w = start;
   av::Schedule sched(plan.systems);
   for (std::int64_t k = 0; k < warmup; ++k)
     sched.run_step(w);
@@ -99,7 +72,7 @@ int main(int argc, char** argv) {
   j["scene"] = "sheared-steady";
   j["n"] = n;
   j["mu"] = mu;
-  j["threads"] = threads;
+  j["threads"] = c.threads;
   j["simd"] = av::kern::simd_name();
   j["steps"] = steps;
   j["seconds"] = sec;
@@ -127,5 +100,70 @@ int main(int argc, char** argv) {
     j["profile_ns_per_particle_step"] = prof;
   }
   std::printf("%s\n", j.dump().c_str());
+  std::fflush(stdout);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"avalanche-bench: whole-step throughput in the sheared state"};
+  std::int64_t n = 8192, steps = 20000, warmup = 5000, grow = 5000, relax = 2000, repeat = 1;
+  double mu = 0.1, strain_step = 1e-7;
+  std::vector<int> threads{1};
+  std::vector<std::string> simd{"auto"};
+  bool profile = false;
+  app.add_option("--n", n, "particles")->check(CLI::Range(16, 1 << 24));
+  app.add_option("--mu", mu, "friction coefficient")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "worker threads (a list runs one case each: 1,2)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 256));
+  app.add_option("--simd", simd, "kernel: auto (widest available) or scalar (a list: auto,scalar)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"auto", "scalar"}));
+  app.add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
+  app.add_option("--warmup", warmup,
+                 "sheared steps after packing, and again (a tenth) before each case");
+  app.add_option("--strain-step", strain_step, "strain per step (the paper: 1e-7)");
+  app.add_option("--grow-steps", grow, "packing: growth steps");
+  app.add_option("--relax-steps", relax, "packing: relaxation steps");
+  app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
+  CLI11_PARSE(app, argc, argv);
+
+  av::SceneConfig s;
+  s.particles.n = n;
+  s.contact.mu = mu;
+  s.shear.strain_step = strain_step;
+  s.shear.steps = warmup + steps;
+  s.shear.steady_from = 0.0;
+  s.output.series_every = 0;
+  s.packing.grow_steps = grow;
+  s.packing.relax_steps = relax;
+  av::validate(s);
+  const av::Derived d = av::derive(s);
+  av::World w;
+  {
+    tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(*std::max_element(threads.begin(),
+                                                                       threads.end())));
+    av::sys::make_packing(s, d, w);
+    w.dt = s.shear.dt;
+    w.strain_step = s.shear.strain_step;
+    w.box.shear_rate = s.shear.strain_step / s.shear.dt;
+    av::sys::neighbor_configure(w, s.neighbor.skin, av::sys::ParticleOrder::cells);
+    av::sys::initial_forces(s, d, w);
+    av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
+    av::Schedule sched(plan.systems);
+    for (std::int64_t k = 0; k < warmup; ++k)
+      sched.run_step(w);
+  }
+  // Every case starts from this sheared state; the plan's trackers carry on across cases,
+  // which only shifts their catalogues.
+  av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
+  for (std::int64_t r = 0; r < repeat; ++r)
+    for (int t : threads)
+      for (const std::string& m : simd)
+        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile);
   return 0;
 }
