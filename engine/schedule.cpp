@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
 namespace av {
@@ -27,7 +28,8 @@ std::string describe(std::uint32_t mask) {
 // threads at N = 1024: about 1 us per node, ~10% of the step). Instead the dependencies are
 // layered once: level(b) = 1 + max level of the systems b waits for. A step runs the levels in
 // order; a level of one system runs inline on the calling thread (its parallel loops still use
-// every thread), and only a level of several independent systems becomes concurrent tasks.
+// every thread), and only several independent systems due in the same step become concurrent
+// tasks.
 struct Schedule::Graph {
   std::vector<SystemEntry> systems;
   std::vector<std::vector<std::size_t>> deps;
@@ -75,14 +77,27 @@ const std::vector<std::vector<std::size_t>>& Schedule::levels() const { return g
 
 void Schedule::run_step(World& w) {
   const Graph& G = *graph_;
+  const bool threads = tbb::this_task_arena::max_concurrency() > 1;
+  std::vector<std::size_t>& active = active_;
   for (const std::vector<std::size_t>& level : G.levels) {
-    if (level.size() == 1) {
-      G.run(level.front(), w);
+    if (level.size() == 1 || !threads) {
+      for (std::size_t k : level)
+        G.run(k, w);
+      continue;
+    }
+    // Conditions first (they read only what the level's systems do not write): a level with a
+    // single system due this step runs inline; tasks only when several are.
+    active.clear();
+    for (std::size_t k : level)
+      if (!G.systems[k].when || G.systems[k].when(w))
+        active.push_back(k);
+    if (active.size() == 1) {
+      G.systems[active.front()].run(w);
       continue;
     }
     tbb::task_group tg;
-    for (std::size_t k : level)
-      tg.run([&G, &w, k] { G.run(k, w); });
+    for (std::size_t k : active)
+      tg.run([&G, &w, k] { G.systems[k].run(w); });
     tg.wait();
   }
 }

@@ -82,6 +82,8 @@ public:
 private:
   struct Graph; // heap-allocated: the schedule moves cheaply
   std::unique_ptr<Graph> graph_;
+  std::vector<std::size_t> active_; // scratch of run_step
+
 };
 
 } // namespace av
