@@ -19,6 +19,7 @@
 
 #include "engine/schedule.hpp"
 #include "kernels/dispatch.hpp"
+#include "systems/contact_force.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/packing.hpp"
 #include "systems/plan.hpp"
@@ -51,7 +52,7 @@ struct Case {
 /// Runs one case from a copy of the packed, sheared world and prints its JSON line.
 void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, std::int64_t n,
               double mu, std::int64_t warmup, std::int64_t steps, double strain_step,
-              bool profile) {
+              bool profile, bool fused) {
   av::kern::set_simd(c.simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
   tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
                           static_cast<std::size_t>(c.threads));
@@ -83,6 +84,7 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
+  j["fused_friction"] = fused;
   if (profile) {
     std::vector<double> t(plan.systems.size(), 0.0);
     for (std::int64_t k = 0; k < steps; ++k)
@@ -111,7 +113,7 @@ int main(int argc, char** argv) {
   double mu = 0.1, strain_step = 1e-7;
   std::vector<int> threads{1};
   std::vector<std::string> simd{"auto"};
-  bool profile = false;
+  bool profile = false, fuse_friction = false;
   app.add_option("--n", n, "particles")->check(CLI::Range(16, 1 << 24));
   app.add_option("--mu", mu, "friction coefficient")->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "worker threads (a list runs one case each: 1,2)")
@@ -129,6 +131,9 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
+  app.add_flag("--fuse-friction", fuse_friction,
+               "experiment: the Coulomb cap inside contact_force (one pass over the pairs) "
+               "instead of the plan's separate friction_projection");
   CLI11_PARSE(app, argc, argv);
 
   av::SceneConfig s;
@@ -161,9 +166,25 @@ int main(int argc, char** argv) {
   // Every case starts from this sheared state; the plan's trackers carry on across cases,
   // which only shifts their catalogues.
   av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
+  if (fuse_friction && plan.effects.friction) {
+    auto& v = plan.systems;
+    auto named = [&](const char* name) {
+      return std::find_if(v.begin(), v.end(), [&](const av::SystemEntry& e) { return e.name == name; });
+    };
+    const av::sys::ContactForceParams cp{
+        .k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = s.contact.clamp_attractive,
+        .tangential = av::kern::TangentialMode::capped, .k_t = d.k_t, .eta_t = d.eta_t,
+        .mu = s.contact.mu};
+    const auto cf = named("contact_force");
+    cf->run = [cp](av::World& x) { av::sys::contact_force(cp, x); };
+    cf->writes |= static_cast<std::uint32_t>(av::Data::tangential_force);
+    cf->note = "geometry + history + normal + tangential + Coulomb cap, one SIMD pass";
+    v.erase(named("friction_projection"));
+  }
   for (std::int64_t r = 0; r < repeat; ++r)
     for (int t : threads)
       for (const std::string& m : simd)
-        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile);
+        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile,
+                 fuse_friction && plan.effects.friction);
   return 0;
 }
