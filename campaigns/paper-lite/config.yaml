@@ -7,10 +7,10 @@
 # to strain 0.5 to reach the steady state fast, then at the paper's strain step 1e-7 (rate
 # 1e-6/t0). Avalanches count from strain 0.52: the 0.02 of slow shear after the switch (2e5
 # steps, 2e4 t0, far beyond the collision time 14 t0) lets the stress relax to the slow rate.
-# Production strain per size is chosen so every run costs about the same, ~3.3e9
-# particle-steps (about 4-5 minutes at the 1.0-1.4e7 particle-steps/s avalanche-bench measures
-# for one thread; frictionless runs are about twice as fast): 20 runs, ~5000 core-seconds, plus
-# the analysis.
+# Production strain per size is chosen so every run costs about the same, ~5.2e9
+# particle-steps: 20 runs, ~1 hour on two cores at the throughput avalanche-bench measured before
+# the SIMD kernels (campaigns/cost.py), ~40 minutes at the 2.2e7 particle-steps/s per core a
+# full run of the current engine reaches (N = 256, mu = 0.1, on-CPU time), plus the analysis.
 base_scene: scenes/paper.toml
 grid:
   mu: [0, 1.0e-4, 1.0e-2, 0.1, 0.2]
@@ -26,12 +26,12 @@ set:
   output.series_every: 100
   output.snapshot_every: 0
   analysis.spectrum_segment: 262144
-# Production strains 1.2, 0.6, 0.3, 0.15 (strain_end - steady_from).
+# Production strains 2.0, 1.0, 0.5, 0.25 (strain_end - steady_from).
 set_by_n:
-  256: {shear.strain_end: 1.72}
-  512: {shear.strain_end: 1.12}
-  1024: {shear.strain_end: 0.82}
-  2048: {shear.strain_end: 0.67}
+  256: {shear.strain_end: 2.52}
+  512: {shear.strain_end: 1.52}
+  1024: {shear.strain_end: 1.02}
+  2048: {shear.strain_end: 0.77}
 analyze_args: []
 figures: true
 runtime_min: {256: 30, 512: 30, 1024: 30, 2048: 30}
