@@ -51,8 +51,8 @@ struct Case {
 
 /// Runs one case from a copy of the packed, sheared world and prints its JSON line.
 void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, std::int64_t n,
-              double mu, std::int64_t warmup, std::int64_t steps, double strain_step,
-              bool profile, bool fused) {
+              double mu, std::int64_t warmup, std::int64_t steps, double strain_step, bool profile,
+              bool fused) {
   av::kern::set_simd(c.simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
   tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
                           static_cast<std::size_t>(c.threads));
@@ -149,9 +149,9 @@ int main(int argc, char** argv) {
   const av::Derived d = av::derive(s);
   av::World w;
   {
-    tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
-                            static_cast<std::size_t>(*std::max_element(threads.begin(),
-                                                                       threads.end())));
+    tbb::global_control ctl(
+        tbb::global_control::max_allowed_parallelism,
+        static_cast<std::size_t>(*std::max_element(threads.begin(), threads.end())));
     av::sys::make_packing(s, d, w);
     w.dt = s.shear.dt;
     w.strain_step = s.shear.strain_step;
@@ -169,12 +169,16 @@ int main(int argc, char** argv) {
   if (fuse_friction && plan.effects.friction) {
     auto& v = plan.systems;
     auto named = [&](const char* name) {
-      return std::find_if(v.begin(), v.end(), [&](const av::SystemEntry& e) { return e.name == name; });
+      return std::find_if(v.begin(), v.end(),
+                          [&](const av::SystemEntry& e) { return e.name == name; });
     };
-    const av::sys::ContactForceParams cp{
-        .k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = s.contact.clamp_attractive,
-        .tangential = av::kern::TangentialMode::capped, .k_t = d.k_t, .eta_t = d.eta_t,
-        .mu = s.contact.mu};
+    const av::sys::ContactForceParams cp{.k_n = d.k_n,
+                                         .eta_n = d.eta_n,
+                                         .clamp_attractive = s.contact.clamp_attractive,
+                                         .tangential = av::kern::TangentialMode::capped,
+                                         .k_t = d.k_t,
+                                         .eta_t = d.eta_t,
+                                         .mu = s.contact.mu};
     const auto cf = named("contact_force");
     cf->run = [cp](av::World& x) { av::sys::contact_force(cp, x); };
     cf->writes |= static_cast<std::uint32_t>(av::Data::tangential_force);

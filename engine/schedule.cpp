@@ -8,11 +8,10 @@
 namespace av {
 
 std::string describe(std::uint32_t mask) {
-  static const char* names[] = {"positions",    "velocities",       "spins",       "forces",
-                                "torques",      "box",              "pairs",       "geometry",
-                                "history",      "normal_force",     "tangential_force",
-                                "observables",  "avalanches",       "spectrum",    "run_file",
-                                "static_props", "last_good"};
+  static const char* names[] = {
+      "positions",  "velocities", "spins",    "forces",       "torques",          "box",
+      "pairs",      "geometry",   "history",  "normal_force", "tangential_force", "observables",
+      "avalanches", "spectrum",   "run_file", "static_props", "last_good"};
   std::string out;
   for (std::uint32_t b = 0; b < std::size(names); ++b)
     if (mask & (1u << b)) {
@@ -69,11 +68,15 @@ Schedule::~Schedule() = default;
 Schedule::Schedule(Schedule&&) noexcept = default;
 Schedule& Schedule::operator=(Schedule&&) noexcept = default;
 
-const std::vector<SystemEntry>& Schedule::systems() const { return graph_->systems; }
+const std::vector<SystemEntry>& Schedule::systems() const {
+  return graph_->systems;
+}
 const std::vector<std::vector<std::size_t>>& Schedule::dependencies() const {
   return graph_->deps;
 }
-const std::vector<std::vector<std::size_t>>& Schedule::levels() const { return graph_->levels; }
+const std::vector<std::vector<std::size_t>>& Schedule::levels() const {
+  return graph_->levels;
+}
 
 void Schedule::run_step(World& w) {
   const Graph& G = *graph_;

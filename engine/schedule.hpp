@@ -22,9 +22,9 @@ enum class Data : std::uint32_t {
   forces = 1u << 3,
   torques = 1u << 4,
   box = 1u << 5,
-  pairs = 1u << 6,        ///< pair list, image shifts, incidence
-  geometry = 1u << 7,     ///< contact normal, overlap, relative velocities
-  history = 1u << 8,      ///< tangential spring history
+  pairs = 1u << 6,    ///< pair list, image shifts, incidence
+  geometry = 1u << 7, ///< contact normal, overlap, relative velocities
+  history = 1u << 8,  ///< tangential spring history
   normal_force = 1u << 9,
   tangential_force = 1u << 10,
   observables = 1u << 11, ///< stress, counts, kinetic energy
@@ -83,7 +83,6 @@ private:
   struct Graph; // heap-allocated: the schedule moves cheaply
   std::unique_ptr<Graph> graph_;
   std::vector<std::size_t> active_; // scratch of run_step
-
 };
 
 } // namespace av

@@ -20,8 +20,8 @@ void ParticleStore::resize(std::size_t n) {
 
 std::size_t ParticleStore::bytes() const {
   std::size_t b = bytes_of(species) + bytes_of(tag);
-  for (const auto* c : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &inv_mass,
-                        &inv_inertia})
+  for (const auto* c :
+       {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia})
     b += bytes_of(*c);
   return b;
 }
@@ -38,8 +38,8 @@ void ContactStore::resize(std::size_t n) {
 }
 
 std::size_t ContactStore::bytes() const {
-  std::size_t b = bytes_of(i) + bytes_of(j) + bytes_of(sliding) + bytes_of(first) +
-                  bytes_of(incident);
+  std::size_t b =
+      bytes_of(i) + bytes_of(j) + bytes_of(sliding) + bytes_of(first) + bytes_of(incident);
   for (const auto* c : {&shift_x, &shift_y, &nx, &ny, &overlap, &dist, &vn, &vt, &xi_t, &fn, &ft})
     b += bytes_of(*c);
   return b;

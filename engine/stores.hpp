@@ -19,22 +19,24 @@ template <class T> void release(Column<T>& c) {
     Column<T>().swap(c);
 }
 /// Bytes a column holds (its capacity, not its size).
-template <class T> std::size_t bytes_of(const Column<T>& c) { return c.capacity() * sizeof(T); }
+template <class T> std::size_t bytes_of(const Column<T>& c) {
+  return c.capacity() * sizeof(T);
+}
 
 /// Disks. Positions are absolute (unwrapped between neighbor rebuilds, wrapped into
 /// [-L/2, L/2)^2 at rebuilds); velocities are peculiar (the streaming part gamma_dot * y is
 /// not included).
 struct ParticleStore {
-  Column<double> x, y;           ///< position (d0)
-  Column<double> vx, vy;         ///< peculiar velocity (d0/t0)
-  Column<double> omega;          ///< spin about z (1/t0)
-  Column<double> fx, fy;         ///< total contact force (m d0/t0^2)
-  Column<double> torque;         ///< total contact torque (m d0^2/t0^2)
-  Column<double> radius;         ///< (d0)
-  Column<double> inv_mass;       ///< 1/m (1/m)
-  Column<double> inv_inertia;    ///< 1/I with I = m d^2/8 (1/(m d0^2))
-  Column<std::uint8_t> species;  ///< 0 small, 1 large
-  Column<std::uint32_t> tag;     ///< stable identity, survives re-sorting
+  Column<double> x, y;          ///< position (d0)
+  Column<double> vx, vy;        ///< peculiar velocity (d0/t0)
+  Column<double> omega;         ///< spin about z (1/t0)
+  Column<double> fx, fy;        ///< total contact force (m d0/t0^2)
+  Column<double> torque;        ///< total contact torque (m d0^2/t0^2)
+  Column<double> radius;        ///< (d0)
+  Column<double> inv_mass;      ///< 1/m (1/m)
+  Column<double> inv_inertia;   ///< 1/I with I = m d^2/8 (1/(m d0^2))
+  Column<std::uint8_t> species; ///< 0 small, 1 large
+  Column<std::uint32_t> tag;    ///< stable identity, survives re-sorting
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
@@ -46,7 +48,7 @@ struct ParticleStore {
 /// The pair list is rebuilt rarely; per-slot geometry is refreshed every step.
 struct ContactStore {
   // ---- identity (written by neighbor rebuild) ----
-  Column<std::uint32_t> i, j;  ///< particle indices, i < j
+  Column<std::uint32_t> i, j; ///< particle indices, i < j
   // r_ij = r_i - r_j + (shift_x + shift_y * offset, shift_y * L): the image of j nearest to i
   // at the last rebuild, with offset the current Lees-Edwards offset.
   Column<double> shift_x; ///< periodic x shift, a multiple of L (d0)
@@ -59,13 +61,13 @@ struct ContactStore {
   // friction_projection); the fused contact_force keeps vn in registers and vt only when the
   // friction projection runs as its own pass, and releases them otherwise. They are sized by
   // the system that writes them; resize() keeps them sized only while they are in use.
-  Column<double> vn;      ///< relative normal velocity (v_i - v_j).n, > 0 separating (d0/t0)
-  Column<double> vt;      ///< relative tangential velocity of the contact points along t (d0/t0)
+  Column<double> vn; ///< relative normal velocity (v_i - v_j).n, > 0 separating (d0/t0)
+  Column<double> vt; ///< relative tangential velocity of the contact points along t (d0/t0)
   // ---- history and forces ----
-  Column<double> xi_t;            ///< tangential spring history along t = (-n_y, n_x) (d0)
-  Column<double> fn;              ///< normal force on i, along n (m d0/t0^2)
-  Column<double> ft;              ///< tangential force on i, along t (m d0/t0^2)
-  Column<std::uint8_t> sliding;   ///< 1 when the Coulomb cap is active
+  Column<double> xi_t;          ///< tangential spring history along t = (-n_y, n_x) (d0)
+  Column<double> fn;            ///< normal force on i, along n (m d0/t0^2)
+  Column<double> ft;            ///< tangential force on i, along t (m d0/t0^2)
+  Column<std::uint8_t> sliding; ///< 1 when the Coulomb cap is active
 
   // ---- per-particle incidence (CSR), rebuilt with the pair list ----
   // Slots are in (i, j) order, so the slots where p is i are the contiguous range

@@ -48,7 +48,7 @@ struct ContactConstants {
   double k_n = 0, eta_n = 0;     ///< normal spring (m/t0^2) and dashpot (m/t0)
   double clamp = 0;              ///< 1: f_n >= 0, 0: the linear law
   double k_t = 0, eta_t = 0, mu = 0;
-  bool advance_history = true;   ///< false for a force evaluation that is not a time step
+  bool advance_history = true; ///< false for a force evaluation that is not a time step
   TangentialMode tangential = TangentialMode::none;
 };
 
@@ -84,10 +84,9 @@ using isa_avx2 = xsimd::fma3<xsimd::avx2>; ///< -mavx2 -mfma
 using isa_sse4_2 = xsimd::sse4_2;          ///< -msse4.2
 using compiled_isas = xsimd::arch_list<isa_avx512, isa_avx2, isa_sse4_2>;
 
-#define AV_KERN_EXTERN(Pass, Arch)                                                                \
-  extern template void Pass::operator()<Arch>(Arch, const ContactColumns&,                        \
-                                              const ContactConstants&, std::size_t, std::size_t)  \
-      const;
+#define AV_KERN_EXTERN(Pass, Arch)                                                                 \
+  extern template void Pass::operator()<Arch>(                                                     \
+      Arch, const ContactColumns&, const ContactConstants&, std::size_t, std::size_t) const;
 AV_KERN_EXTERN(contact_pass, isa_avx512)
 AV_KERN_EXTERN(contact_pass, isa_avx2)
 AV_KERN_EXTERN(contact_pass, isa_sse4_2)

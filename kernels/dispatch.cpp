@@ -25,12 +25,18 @@ struct arch_name {
 
 // xsimd::dispatch walks the list widest first and takes the first one no newer than the CPU's
 // best; `any_runnable` guards the case where the CPU has none of them.
-bool any_runnable() { return cpu_runs<isa_sse4_2>(); }
+bool any_runnable() {
+  return cpu_runs<isa_sse4_2>();
+}
 
 } // namespace
 
-void set_simd(Simd s) { g_simd.store(s); }
-Simd simd() { return g_simd.load(); }
+void set_simd(Simd s) {
+  g_simd.store(s);
+}
+Simd simd() {
+  return g_simd.load();
+}
 
 std::string simd_name() {
   if (simd() == Simd::scalar || !any_runnable())

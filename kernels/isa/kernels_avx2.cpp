@@ -5,10 +5,10 @@
 namespace av::kern {
 
 template void contact_pass::operator()<isa_avx2>(isa_avx2, const ContactColumns&,
-                                             const ContactConstants&, std::size_t,
-                                             std::size_t) const;
+                                                 const ContactConstants&, std::size_t,
+                                                 std::size_t) const;
 template void friction_pass::operator()<isa_avx2>(isa_avx2, const ContactColumns&,
-                                              const ContactConstants&, std::size_t,
-                                              std::size_t) const;
+                                                  const ContactConstants&, std::size_t,
+                                                  std::size_t) const;
 
 } // namespace av::kern

@@ -78,9 +78,12 @@ TEST_CASE("the fused contact_force equals the chain of separate systems") {
 
     if (fr) { // the cap inside the pass as well
       World capped = base;
-      sys::contact_force({.k_n = d.k_n, .eta_n = d.eta_n,
-                          .tangential = kern::TangentialMode::capped, .k_t = d.k_t,
-                          .eta_t = d.eta_t, .mu = mu},
+      sys::contact_force({.k_n = d.k_n,
+                          .eta_n = d.eta_n,
+                          .tangential = kern::TangentialMode::capped,
+                          .k_t = d.k_t,
+                          .eta_t = d.eta_t,
+                          .mu = mu},
                          capped);
       compare(chain.contacts, capped.contacts, true);
       CHECK(capped.contacts.vt.empty());
