@@ -63,8 +63,8 @@ bool neighbor_needs_rebuild(const World& w) {
 namespace {
 
 /// Applies `order` (new index -> old index) to one particle column.
-template <class T> void permute(Column<T>& col, const std::vector<std::uint32_t>& order,
-                                Column<T>& scratch) {
+template <class T>
+void permute(Column<T>& col, const std::vector<std::uint32_t>& order, Column<T>& scratch) {
   scratch.resize(col.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     scratch[k] = col[order[k]];
@@ -133,27 +133,39 @@ void neighbor_rebuild(World& w) {
     c.shift_y.reserve(expect);
   }
   // Candidate (i, j) with j's y image sy: r_ij = r_i - r_j + (sx + sy*offset, sy*L).
-  auto consider = [&](std::uint32_t i, std::uint32_t j, double sy) {
+  struct Pairs {
+    std::vector<std::uint32_t> i, j;
+    std::vector<double> sx, sy;
+  };
+  auto consider = [&](Pairs& out, std::uint32_t i, std::uint32_t j, double sy) {
     double dx = p.x[i] - p.x[j] + sy * box.offset;
     const double dy = p.y[i] - p.y[j] + sy * L;
     const double sx = -std::round(dx / L) * L;
     dx += sx;
     const double cut = p.radius[i] + p.radius[j] + ns.skin;
     if (dx * dx + dy * dy < cut * cut) {
-      c.i.push_back(i);
-      c.j.push_back(j);
-      c.shift_x.push_back(sx);
-      c.shift_y.push_back(sy);
+      out.i.push_back(i);
+      out.j.push_back(j);
+      out.sx.push_back(sx);
+      out.sy.push_back(sy);
     }
+  };
+  auto append = [&](const Pairs& b) {
+    c.i.insert(c.i.end(), b.i.begin(), b.i.end());
+    c.j.insert(c.j.end(), b.j.begin(), b.j.end());
+    c.shift_x.insert(c.shift_x.end(), b.sx.begin(), b.sx.end());
+    c.shift_y.insert(c.shift_y.end(), b.sy.begin(), b.sy.end());
   };
 
   std::vector<std::uint32_t> new_of_old; // empty: particles keep their indices
   if (nc < 3) {
+    Pairs all;
     for (std::uint32_t i = 0; i < n; ++i)
       for (std::uint32_t j = i + 1; j < n; ++j) {
         const double dy = p.y[i] - p.y[j];
-        consider(i, j, -std::round(dy / L));
+        consider(all, i, j, -std::round(dy / L));
       }
+    append(all);
   } else {
     const double cw = L / nc;
     // Counting sort of particles into cells (row-major).
@@ -186,42 +198,52 @@ void neighbor_rebuild(World& w) {
         }
       cell_of.swap(cell_new);
     }
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const int cy = static_cast<int>(cell_of[i]) / nc;
-      const std::size_t group = c.i.size();
-      for (int dyc = -1; dyc <= 1; ++dyc) {
-        int row = cy + dyc;
-        double sy = 0;
-        if (row < 0) {
-          row += nc;
-          sy = 1; // j seen one box below: its image is at (x_j - offset, y_j - L)
-        } else if (row >= nc) {
-          row -= nc;
-          sy = -1;
-        }
-        // x window of j's image: x_j - sy*offset within cut_max of x_i.
-        const double xc = p.x[i] + sy * box.offset;
-        const int lo = static_cast<int>(std::floor((xc - cut_max + half) / cw));
-        const int hi = static_cast<int>(std::floor((xc + cut_max + half) / cw));
-        for (int q = lo; q <= hi; ++q) {
-          const int col = ((q % nc) + nc) % nc;
-          const std::uint32_t cell = static_cast<std::uint32_t>(row * nc + col);
-          for (std::uint32_t s = start[cell]; s < start[cell + 1]; ++s) {
-            const std::uint32_t j = members[s];
-            if (j > i)
-              consider(i, j, sy);
+    // The search is independent per particle i: blocks of i run in parallel, each into its
+    // own list, and the lists are joined in block order (the same list for any thread count).
+    const std::size_t nblocks = (n + block_size - 1) / block_size;
+    std::vector<Pairs> found(nblocks);
+    parallel_blocks(n, [&](std::size_t bb, std::size_t be) {
+      Pairs& out = found[bb / block_size];
+      out.i.reserve((be - bb) * (previous_pairs ? previous_pairs / n + 1 : 3));
+      for (std::uint32_t i = static_cast<std::uint32_t>(bb); i < be; ++i) {
+        const int cy = static_cast<int>(cell_of[i]) / nc;
+        const std::size_t group = out.i.size();
+        for (int dyc = -1; dyc <= 1; ++dyc) {
+          int row = cy + dyc;
+          double sy = 0;
+          if (row < 0) {
+            row += nc;
+            sy = 1; // j seen one box below: its image is at (x_j - offset, y_j - L)
+          } else if (row >= nc) {
+            row -= nc;
+            sy = -1;
+          }
+          // x window of j's image: x_j - sy*offset within cut_max of x_i.
+          const double xc = p.x[i] + sy * box.offset;
+          const int lo = static_cast<int>(std::floor((xc - cut_max + half) / cw));
+          const int hi = static_cast<int>(std::floor((xc + cut_max + half) / cw));
+          for (int q = lo; q <= hi; ++q) {
+            const int col = ((q % nc) + nc) % nc;
+            const std::uint32_t cell = static_cast<std::uint32_t>(row * nc + col);
+            for (std::uint32_t s = start[cell]; s < start[cell + 1]; ++s) {
+              const std::uint32_t j = members[s];
+              if (j > i)
+                consider(out, i, j, sy);
+            }
           }
         }
+        // Sort i's pairs by j (insertion sort: a handful each), so the list is ordered by
+        // (i, j) and histories are found by search.
+        for (std::size_t a = group + 1; a < out.i.size(); ++a)
+          for (std::size_t b = a; b > group && out.j[b - 1] > out.j[b]; --b) {
+            std::swap(out.j[b - 1], out.j[b]);
+            std::swap(out.sx[b - 1], out.sx[b]);
+            std::swap(out.sy[b - 1], out.sy[b]);
+          }
       }
-      // Sort i's pairs by j (insertion sort: a handful each), so the list is ordered by
-      // (i, j) and histories are found by search.
-      for (std::size_t a = group + 1; a < c.i.size(); ++a)
-        for (std::size_t b = a; b > group && c.j[b - 1] > c.j[b]; --b) {
-          std::swap(c.j[b - 1], c.j[b]);
-          std::swap(c.shift_x[b - 1], c.shift_x[b]);
-          std::swap(c.shift_y[b - 1], c.shift_y[b]);
-        }
-    }
+    });
+    for (const Pairs& f : found)
+      append(f);
   }
 
   const std::size_t m = c.i.size();
