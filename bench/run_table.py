@@ -23,7 +23,7 @@ PLAN = {
     1024: dict(steps=20000, warmup=5000, grow=5000, relax=2000),
     8192: dict(steps=5000, warmup=5000, grow=5000, relax=2000),
     65536: dict(steps=800, warmup=1000, grow=2000, relax=500),
-    1048576: dict(steps=60, warmup=100, grow=300, relax=100),
+    1048576: dict(steps=60, warmup=60, grow=40, relax=20),
 }
 
 
