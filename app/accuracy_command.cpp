@@ -102,7 +102,7 @@ Outcome run_rung(const Rung& r, const World& start, const AccuracyOptions& opt) 
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string file_path;
   if (file) {
-    sys::flush_events(*plan.state, *file);
+    sys::flush_online(*plan.state, *file);
     file->flush(w.box.strain);
     file_path = file->path();
     file.reset();

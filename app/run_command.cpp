@@ -206,12 +206,6 @@ RunSummary run(const RunOptions& opt) {
 
 namespace {
 
-/// Sets the strain step of the phase the next step belongs to (two-rate protocol).
-void set_rate(const SceneConfig& scene, World& w) {
-  const bool fast = w.box.step < transient_steps(scene);
-  w.strain_step = fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
-  w.box.shear_rate = w.strain_step / w.dt;
-}
 
 /// Shears from the world's current step to the scene's end (or a stop request), then writes the
 /// end of the run: the shared tail of a fresh run and a restart.
@@ -233,7 +227,7 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
   sum.first_step = first;
 
   auto checkpoint = [&] {
-    sys::flush_events(*plan.state, out);
+    sys::flush_online(*plan.state, out);
     CheckpointExtras x = capture(*plan.state);
     out.write_checkpoint(w, x);
     last_ckpt = last_flush = Clock::now();
@@ -243,7 +237,7 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
   try {
     for (std::int64_t s = first; s < steps; ++s) {
       if (s == fast && fast > 0)
-        set_rate(scene, w); // the fast start is over
+        sys::set_shear_rate(scene, w); // the fast start is over
       if (use_graph)
         schedule.run_step(w);
       else
@@ -261,6 +255,7 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
           checkpoint();
         } else if (std::chrono::duration<double>(now - last_flush).count() >
                    scene.output.flush_seconds) {
+          sys::flush_online(*plan.state, out);
           out.flush(w.box.strain);
           last_flush = now;
         }
@@ -276,7 +271,7 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
     if (tty)
       std::fprintf(stderr, "\n");
     // Keep what is trustworthy: the events so far, and the state at the last passing check.
-    sys::flush_events(*plan.state, out);
+    sys::flush_online(*plan.state, out);
     std::string where = "no good state was recorded";
     if (plan.state->last_good.valid) {
       World good;
@@ -298,7 +293,7 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
   checkpoint();
   if (!stopped) {
     sys::stress({.frictional = plan.effects.friction}, w);
-    sys::flush_events(*plan.state, out);
+    sys::flush_online(*plan.state, out);
     out.write_snapshot(w);
     out.mark_complete(w.box.strain);
   }
@@ -362,7 +357,7 @@ RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
                  pack.final_overlap_ratio);
 
   w.dt = scene.shear.dt;
-  set_rate(scene, w);
+  sys::set_shear_rate(scene, w);
   sys::neighbor_configure(w, scene.neighbor.skin);
   sys::initial_forces(scene, d, w);
 
@@ -420,7 +415,7 @@ RunSummary restart_run(const RunOptions& opt) {
   out.write_header(scene, d);
   sys::Plan plan = sys::make_plan(scene, d, &out);
   restore(*plan.state, x, out);
-  set_rate(scene, w);
+  sys::set_shear_rate(scene, w);
   if (!opt.quiet)
     std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n",
                  opt.restart.c_str(), static_cast<long long>(w.box.step), w.box.strain,

@@ -177,10 +177,15 @@ std::string describe_plan(const Plan& plan) {
   return os.str();
 }
 
+void set_shear_rate(const SceneConfig& scene, World& w) {
+  const bool fast = w.box.step < transient_steps(scene);
+  w.strain_step = fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
+  w.box.shear_rate = w.strain_step / w.dt;
+}
+
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
   w.dt = scene.shear.dt;
-  w.strain_step = scene.shear.strain_step;
-  w.box.shear_rate = scene.shear.strain_step / scene.shear.dt;
+  set_shear_rate(scene, w);
   neighbor_configure(w, scene.neighbor.skin);
   initial_forces(scene, d, w);
 }
@@ -202,6 +207,10 @@ void flush_events(PlanState& st, RunFile& out) {
     out.append_avalanches(Observable::normal, st.trackers->normal.take());
     out.append_avalanches(Observable::tangential, st.trackers->tangential.take());
   }
+}
+
+void flush_online(PlanState& st, RunFile& out) {
+  flush_events(st, out);
   if (st.spectrum && st.spectrum->accumulator.segments() > 0) {
     const SpectrumAccumulator& a = st.spectrum->accumulator;
     out.write_spectrum(a.omega(), a.power(), static_cast<std::int64_t>(a.segments()),

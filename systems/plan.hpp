@@ -58,15 +58,23 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out);
 /// Human-readable plan: one line per system with its reads, writes and cadence.
 std::string describe_plan(const Plan& plan);
 
-/// Readies a packed world for the scene's shear: time step, strain step, streaming rate, the
+/// Readies a packed world for the scene's shear: time step, strain step of the current phase
+/// and streaming rate (set_shear_rate), the
 /// neighbor list at the scene's skin, and the forces of the current state.
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w);
 
 /// A force evaluation without advancing the history: call once before the first step.
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w);
 
-/// Moves the trackers' completed events into the run file and rewrites /spectrum.
+/// Moves the trackers' completed events into the run file (cheap: called as events complete).
 void flush_events(PlanState& st, RunFile& out);
+/// flush_events, and rewrites /spectrum (its size is the segment length: call at flushes,
+/// checkpoints and the end only).
+void flush_online(PlanState& st, RunFile& out);
+
+/// Sets the strain step of the phase the world's next step belongs to (the two-rate protocol:
+/// shear.transient_strain_step until shear.transient_strain, then shear.strain_step).
+void set_shear_rate(const SceneConfig& scene, World& w);
 
 /// Feeds the spectrum with this step's drop rate once the steady state is reached.
 /// Reads observables and box; writes the spectrum state.
