@@ -85,7 +85,9 @@ def main():
         v, a = fss(mu, "tau_pred")
         if a is None:
             return "n/a"
-        return f"{fmt(v if not isinstance(v, dict) else v.get('value'))} (fitted: {a.get('tau_fit')})"
+        fit = a.get("tau_fit")
+        fitted = exponent(fit) if isinstance(fit, dict) else fmt(fit)
+        return f"{fmt(v if not isinstance(v, dict) else v.get('value'))} (fitted tau: {fitted})"
 
     print("| quantity | paper, mu = 0 | here, mu = 0 | paper, frictional | here, frictional |")
     print("|---|---|---|---|---|")

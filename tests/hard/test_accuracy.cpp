@@ -32,8 +32,10 @@ TEST_CASE("accuracy ladders on a tiny scene") {
     CAPTURE(r.setting);
     CHECK(r.particle_steps_per_second > 0);
     CHECK(std::isfinite(r.sigma));
-    if (r.ladder == "skin") // the skin changes which pairs are listed, never a force
-      CHECK(r.err_sigma == 0.0);
+    // The skin changes which pairs are listed and when positions are wrapped, never a force:
+    // only round-off (wrapped coordinates round differently), here far below the noise.
+    if (r.ladder == "skin")
+      CHECK(r.err_sigma < 1e-6);
     if (r.setting.find("lean") != std::string::npos) // the lean mu = 0 plan: same trajectory
       CHECK(r.err_sigma == 0.0);
     if (r.setting == "dt=0.05")
