@@ -190,9 +190,6 @@ std::vector<Rung> ladder_rungs(const std::string& name, const SceneConfig& base)
     forced.effects.force_all = true;
     add("mu=0, every system forced on", forced, true);
     add("mu=0, lean plan (no friction, no rotation)", lean, false);
-    SceneConfig fr = base;
-    fr.contact.mu = base.contact.mu > 0 ? base.contact.mu : 0.1;
-    add("mu=" + num(fr.contact.mu) + " (frictional plan)", fr, false);
   } else {
     throw std::runtime_error("accuracy: unknown ladder '" + name +
                              "' (dt, rate, skin, effects, mu0)");
