@@ -2,9 +2,6 @@
 
 #include <algorithm>
 
-#include <tbb/task_arena.h>
-#include <tbb/task_group.h>
-
 namespace av {
 
 std::string describe(std::uint32_t mask) {
@@ -22,13 +19,15 @@ std::string describe(std::uint32_t mask) {
   return out.empty() ? "-" : out;
 }
 
-// The plan's systems form (nearly) a chain: each one reads what the previous wrote, so a flow
-// graph per step bought no concurrency and cost a task per system per step (measured with 2
-// threads at N = 1024: about 1 us per node, ~10% of the step). Instead the dependencies are
-// layered once: level(b) = 1 + max level of the systems b waits for. A step runs the levels in
-// order; a level of one system runs inline on the calling thread (its parallel loops still use
-// every thread), and only several independent systems due in the same step become concurrent
-// tasks.
+// Why no flow graph per step: the plan's systems form a chain through the contact pipeline
+// (each reads what the previous one wrote), and what is independent of it (the clock, the
+// trackers, the spectrum, the health check) costs well under a microsecond per step. A flow
+// graph bought no concurrency there and cost a task spawn and a join per node per step; the
+// levelled version that replaced it still ran e.g. advance_clock beside friction_projection as
+// two tasks every step. So a step runs the systems in plan order on the calling thread and
+// each system's own parallel loops (engine/parallel.hpp) use the threads; results are those of
+// run_step_sequential bit for bit. The dependency levels are still derived (levels()) for
+// `avalanche plan`-style descriptions and tests.
 struct Schedule::Graph {
   std::vector<SystemEntry> systems;
   std::vector<std::vector<std::size_t>> deps;
@@ -79,30 +78,7 @@ const std::vector<std::vector<std::size_t>>& Schedule::levels() const {
 }
 
 void Schedule::run_step(World& w) {
-  const Graph& G = *graph_;
-  const bool threads = tbb::this_task_arena::max_concurrency() > 1;
-  std::vector<std::size_t>& active = active_;
-  for (const std::vector<std::size_t>& level : G.levels) {
-    if (level.size() == 1 || !threads) {
-      for (std::size_t k : level)
-        G.run(k, w);
-      continue;
-    }
-    // Conditions first (they read only what the level's systems do not write): a level with a
-    // single system due this step runs inline; tasks only when several are.
-    active.clear();
-    for (std::size_t k : level)
-      if (!G.systems[k].when || G.systems[k].when(w))
-        active.push_back(k);
-    if (active.size() == 1) {
-      G.systems[active.front()].run(w);
-      continue;
-    }
-    tbb::task_group tg;
-    for (std::size_t k : active)
-      tg.run([&G, &w, k] { G.systems[k].run(w); });
-    tg.wait();
-  }
+  run_step_sequential(w);
 }
 
 void Schedule::run_step_sequential(World& w) {

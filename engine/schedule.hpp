@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// Systems as plain callables with declared data access, and a scheduler that derives a
-/// dependency graph from those declarations (EnTT-organizer style) and runs it once per step:
-/// level by level, systems of one level concurrently as TBB tasks, a level of a single system
-/// inline (its own parallel loops use the threads). The scheduler knows no system by name.
+/// dependency graph from those declarations (EnTT-organizer style). A step runs the systems in
+/// order on the calling thread; each system's own parallel loops use the threads (the plan is a
+/// chain, see schedule.cpp). The scheduler knows no system by name.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -66,8 +66,7 @@ public:
   Schedule(Schedule&&) noexcept;
   Schedule& operator=(Schedule&&) noexcept;
 
-  /// Runs one step: every system whose `when` allows it, honoring dependencies (level by level;
-  /// results are those of run_step_sequential).
+  /// Runs one step: every system whose `when` allows it, in order (systems parallelize inside).
   void run_step(World& w);
   /// Runs the systems strictly in order, one at a time (reference for tests).
   void run_step_sequential(World& w);
@@ -82,7 +81,6 @@ public:
 private:
   struct Graph; // heap-allocated: the schedule moves cheaply
   std::unique_ptr<Graph> graph_;
-  std::vector<std::size_t> active_; // scratch of run_step
 };
 
 } // namespace av

@@ -2,6 +2,7 @@
 // avalanche catalogues over 10^4 steps, on a scene whose parallel loops really split (N = 4608:
 // three particle blocks and seven pair blocks of engine/parallel.hpp's 2048), with the
 // particles re-sorted at every rebuild.
+#include <string>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -87,4 +88,46 @@ TEST_CASE("1 and 2 threads give bitwise identical positions, stress series and a
     CHECK(same(one.normal, two.normal));
     CHECK(same(one.tangential, two.tangential));
   }
+}
+
+TEST_CASE("the schedule's levels: the contact pipeline is a chain; run_step == sequential") {
+  SceneConfig s = test::small_scene(300, 0.1, 1e-4);
+  s.analysis.spectrum = true; // tracker and spectrum both read observables: one level of two
+  validate(s);
+  const sys::Plan plan = sys::make_plan(s, derive(s), nullptr);
+  Schedule sched(plan.systems);
+  std::size_t multi = 0;
+  for (const auto& level : sched.levels()) {
+    multi += level.size() > 1;
+    for (std::size_t k : level)
+      for (std::size_t a : sched.dependencies()[k]) // every dependency sits in an earlier level
+        for (const auto& same : level)
+          CHECK(same != a);
+  }
+  CHECK(multi >= 1);
+  // The contact pipeline is a chain: each of its systems in a level after the previous one.
+  std::vector<std::size_t> level_of(plan.systems.size());
+  for (std::size_t l = 0; l < sched.levels().size(); ++l)
+    for (std::size_t k : sched.levels()[l])
+      level_of[k] = l;
+  std::vector<std::size_t> chain;
+  for (std::size_t k = 0; k < plan.systems.size(); ++k)
+    for (const char* name : {"contact_force", "friction_projection", "force_accumulate"})
+      if (plan.systems[k].name == name)
+        chain.push_back(level_of[k]);
+  REQUIRE(chain.size() == 3);
+  CHECK(chain[0] < chain[1]);
+  CHECK(chain[1] < chain[2]);
+  tbb::global_control ctl(tbb::global_control::max_allowed_parallelism, 2);
+  World a = test::packed(s), b = a;
+  sys::Plan pa = sys::make_plan(s, derive(s), nullptr), pb = sys::make_plan(s, derive(s), nullptr);
+  Schedule sa(pa.systems), sb(pb.systems);
+  for (int k = 0; k < 300; ++k) {
+    sa.run_step(a);
+    sb.run_step_sequential(b);
+  }
+  bool same = a.obs.sigma == b.obs.sigma;
+  for (std::size_t k = 0; k < a.particles.size(); ++k)
+    same = same && a.particles.x[k] == b.particles.x[k] && a.particles.vy[k] == b.particles.vy[k];
+  CHECK(same);
 }
