@@ -356,10 +356,7 @@ RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
                  static_cast<long long>(pack.steps), sum.packing_seconds, pack.max_overlap_ratio,
                  pack.final_overlap_ratio);
 
-  w.dt = scene.shear.dt;
-  sys::set_shear_rate(scene, w);
-  sys::neighbor_configure(w, scene.neighbor.skin);
-  sys::initial_forces(scene, d, w);
+  sys::prepare_shear(scene, d, w);
 
   sys::Plan plan = sys::make_plan(scene, d, &out);
   // Step 0: the observables of the sheared-from state, the trackers' reference value.

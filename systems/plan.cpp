@@ -62,10 +62,12 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   if (e.shear)
     v.push_back({"affine_shear", bits(D::positions), D::positions | D::box,
                  [](World& w) { affine_shear(w); }, {}, "x += dgamma y, LE offset += dgamma L"});
+  // A rebuild re-sorts every particle column into cell order, so it writes them all.
   v.push_back({"neighbor_rebuild", D::positions | D::box | D::static_props,
-               D::pairs | D::positions | D::box | D::history,
+               D::pairs | D::positions | D::velocities | D::spins | D::forces | D::torques |
+                   D::static_props | D::box | D::history,
                [](World& w) { neighbor_update(w); }, {},
-               "when a pair may have closed the skin"});
+               "when a pair may have closed the skin; re-sorts particles in cell order"});
   v.push_back({"contact_force",
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
                    spin_rw | (e.friction ? bits(D::history) : 0u),
@@ -186,7 +188,9 @@ void set_shear_rate(const SceneConfig& scene, World& w) {
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
   w.dt = scene.shear.dt;
   set_shear_rate(scene, w);
-  neighbor_configure(w, scene.neighbor.skin);
+  // Cell-order re-sorting at rebuilds keeps neighbours close in memory (histories follow by
+  // identity; snapshots are written in tag order).
+  neighbor_configure(w, scene.neighbor.skin, ParticleOrder::cells);
   initial_forces(scene, d, w);
 }
 

@@ -1,5 +1,7 @@
 #include "systems/stress.hpp"
 
+#include <vector>
+
 #include "engine/parallel.hpp"
 
 namespace av::sys {
@@ -22,6 +24,14 @@ struct Energy {
   }
 };
 
+// A column of zeros as long as the contact store, for frictionless plans (ft is not kept).
+const double* zeros_for(const ContactStore& c) {
+  thread_local std::vector<double> z;
+  if (z.size() < c.size())
+    z.assign(c.size(), 0.0);
+  return z.data();
+}
+
 } // namespace
 
 void stress(const StressParams& prm, World& w) {
@@ -29,22 +39,32 @@ void stress(const StressParams& prm, World& w) {
   const ParticleStore& p = w.particles;
   const Sums s = deterministic_reduce<Sums>(c.size(), [&](std::size_t b, std::size_t e) {
     Sums r;
+    // Branch-free: pairs apart carry fn = ft = 0 exactly, so they add exact zeros to the sums
+    // and only the counts need the overlap test. The simd reduction reorders the additions
+    // within a block (round-off only); blocks still combine in a fixed order.
+    const double* ft_col = prm.frictional ? c.ft.data() : zeros_for(c);
+    const double *nxc = c.nx.data(), *nyc = c.ny.data(), *dc = c.dist.data(), *fnc = c.fn.data();
+    const double* ov = c.overlap.data();
+    const std::uint8_t* sl = c.sliding.data();
+    // Counts kept in doubles (exact below 2^53) so the whole loop vectorizes.
+    double sxx = 0, sxy = 0, syx = 0, syy = 0, sn = 0, st = 0, contacts = 0, sliding = 0;
+#pragma omp simd reduction(+ : sxx, sxy, syx, syy, sn, st, contacts, sliding)
     for (std::size_t k = b; k < e; ++k) {
-      if (!(c.overlap[k] > 0.0))
-        continue;
-      const double nx = c.nx[k], ny = c.ny[k], d = c.dist[k], fn = c.fn[k];
-      const double ft = prm.frictional ? c.ft[k] : 0.0;
+      const double nx = nxc[k], ny = nyc[k], d = dc[k], fn = fnc[k], ft = ft_col[k];
       // f = fn n + ft t, t = (-ny, nx); r = d n.
       const double fx = fn * nx - ft * ny, fy = fn * ny + ft * nx;
-      r.sxx += fx * d * nx;
-      r.sxy += fx * d * ny;
-      r.syx += fy * d * nx;
-      r.syy += fy * d * ny;
-      r.sn += fn * d * nx * ny;                       // (n_x r_y + n_y r_x)/2 = d nx ny
-      r.st += ft * d * 0.5 * (nx * nx - ny * ny);     // (t_x r_y + t_y r_x)/2
-      ++r.contacts;
-      r.sliding += c.sliding[k];
+      sxx += fx * d * nx;
+      sxy += fx * d * ny;
+      syx += fy * d * nx;
+      syy += fy * d * ny;
+      sn += fn * d * nx * ny;                   // (n_x r_y + n_y r_x)/2 = d nx ny
+      st += ft * d * 0.5 * (nx * nx - ny * ny); // (t_x r_y + t_y r_x)/2
+      contacts += ov[k] > 0.0 ? 1.0 : 0.0;
+      sliding += static_cast<double>(sl[k]);
     }
+    r.sxx = sxx, r.sxy = sxy, r.syx = syx, r.syy = syy, r.sn = sn, r.st = st;
+    r.contacts = static_cast<std::int64_t>(contacts);
+    r.sliding = static_cast<std::int64_t>(sliding);
     return r;
   });
   const double a = -1.0 / (w.box.length * w.box.length);
