@@ -14,25 +14,25 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-bool ignored(const std::string &key, const std::vector<std::string> &ignore) {
-  for (const auto &k : ignore) {
+bool ignored(const std::string& key, const std::vector<std::string>& ignore) {
+  for (const auto& k : ignore) {
     if (!k.empty() && k.back() == '.' ? key.starts_with(k) : key == k)
       return true;
   }
   return false;
 }
 
-std::string value_string(const AttrValue &v) {
+std::string value_string(const AttrValue& v) {
   std::ostringstream os;
   os.precision(17);
-  std::visit([&](const auto &x) { os << x; }, v);
+  std::visit([&](const auto& x) { os << x; }, v);
   return os.str();
 }
 
 /// The scene identity of a run: every root attribute that is not ignored.
-std::string scene_key(const Run &r, const AnalyzeOptions &opt) {
+std::string scene_key(const Run& r, const AnalyzeOptions& opt) {
   std::string key;
-  for (const auto &[k, v] : r.attrs)
+  for (const auto& [k, v] : r.attrs)
     if (!ignored(k, opt.ignore_keys))
       key += k + "=" + value_string(v) + ";";
   return key;
@@ -44,7 +44,7 @@ struct Pooled {
   std::size_t events = 0;
 };
 
-void append(Pooled &p, const Catalog &c, std::optional<double> steady_from) {
+void append(Pooled& p, const Catalog& c, std::optional<double> steady_from) {
   for (std::size_t i = 0; i < c.size.size(); ++i) {
     if (steady_from && !c.start_strain.empty() && !(c.start_strain[i] > *steady_from))
       continue;
@@ -56,8 +56,8 @@ void append(Pooled &p, const Catalog &c, std::optional<double> steady_from) {
   }
 }
 
-ExponentFit fit_pdf(const std::string &law, const LogPdf &pdf, const std::vector<double> &x,
-                    Window w, const MleOptions &mle) {
+ExponentFit fit_pdf(const std::string& law, const LogPdf& pdf, const std::vector<double>& x,
+                    Window w, const MleOptions& mle) {
   ExponentFit f;
   f.law = law;
   f.window = w;
@@ -72,11 +72,11 @@ double correlation(double sxy, double sxx, double syy) {
 }
 
 // Block averages over the steady state of each run, pooled over the runs of a group.
-std::map<std::string, BlockMean> steady_means(const std::vector<const Run *> &runs,
-                                              const AnalyzeOptions &opt) {
+std::map<std::string, BlockMean> steady_means(const std::vector<const Run*>& runs,
+                                              const AnalyzeOptions& opt) {
   std::map<std::string, std::vector<double>> blocks;
-  for (const Run *r : runs) {
-    const Series &s = r->series;
+  for (const Run* r : runs) {
+    const Series& s = r->series;
     if (!s.present || s.strain.empty())
       continue;
     const double from = opt.steady_from.value_or(r->total.present ? r->total.steady_from : 1.0);
@@ -95,26 +95,26 @@ std::map<std::string, BlockMean> steady_means(const std::vector<const Run *> &ru
       if (i < s.sliding.size() && i < s.contacts.size() && s.contacts[i] > 0)
         x["sliding_fraction"].push_back(s.sliding[i] / s.contacts[i]);
     }
-    for (const auto &[k, v] : x) {
+    for (const auto& [k, v] : x) {
       const auto b = block_means(v, default_blocks);
       blocks[k].insert(blocks[k].end(), b.begin(), b.end());
     }
   }
   std::map<std::string, BlockMean> out;
-  for (const auto &[k, b] : blocks)
+  for (const auto& [k, b] : blocks)
     if (!b.empty())
       out[k] = pool_blocks(b);
   return out;
 }
 
-Fluctuations fluctuations(const std::vector<const Run *> &runs, const AnalyzeOptions &opt) {
+Fluctuations fluctuations(const std::vector<const Run*>& runs, const AnalyzeOptions& opt) {
   Fluctuations fl;
   double sum_s = 0, sum_sn = 0, sum_st = 0;
   double suu = 0, snn = 0, stt = 0, sun = 0, sut = 0, snt = 0;
   double var_s = 0, var_n = 0, var_t = 0;
   bool first = true;
-  for (const Run *r : runs) {
-    const Series &s = r->series;
+  for (const Run* r : runs) {
+    const Series& s = r->series;
     if (!s.present || s.sigma.empty() || s.sigma_n.size() != s.sigma.size() ||
         s.sigma_t.size() != s.sigma.size() || s.strain.size() != s.sigma.size())
       continue;
@@ -208,16 +208,16 @@ std::vector<std::size_t> subsample(std::size_t n, std::size_t max) {
   return idx;
 }
 
-GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOptions &opt) {
+GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptions& opt) {
   GroupStats g;
-  const Run &r0 = *runs.front();
+  const Run& r0 = *runs.front();
   g.mu = r0.mu;
   g.n = r0.n;
   g.box_length = r0.box_length;
   g.dt = r0.total.dt;
   g.strain_step = r0.total.strain_step;
   Pooled tot, nor, tan;
-  for (const Run *r : runs) {
+  for (const Run* r : runs) {
     g.runs.push_back(r->path);
     g.all_complete = g.all_complete && r->complete;
     append(tot, r->total, opt.steady_from);
@@ -276,8 +276,8 @@ GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOpti
     g.notes.push_back("no usable /series: stress fluctuations n/a");
 
   // Spectrum: segment-weighted mean over runs with the same segmentation.
-  for (const Run *r : runs) {
-    const SpectrumData &s = r->spectrum;
+  for (const Run* r : runs) {
+    const SpectrumData& s = r->spectrum;
     if (!s.present)
       continue;
     if (!g.has_spectrum) {
@@ -293,7 +293,7 @@ GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOpti
     g.segments += s.segments;
   }
   if (g.has_spectrum) {
-    for (double &p : g.power)
+    for (double& p : g.power)
       p /= g.segments;
     g.spectrum_binned = bin_spectrum(g.omega, g.power, opt.spectrum_bins_per_decade);
     g.spectrum_fit = fit_spectrum(g.spectrum_binned, opt.spectrum.lo, opt.spectrum.hi);
@@ -305,7 +305,7 @@ GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOpti
   }
 
   // The last snapshot of the first run that has one, for the force-network figure.
-  for (const Run *r : runs) {
+  for (const Run* r : runs) {
     if (r->snapshots.empty())
       continue;
     H5Id f = open_file_read(r->path);
@@ -318,7 +318,7 @@ GroupStats analyze_group(const std::vector<const Run *> &runs, const AnalyzeOpti
   return g;
 }
 
-void interval_from(const PowerFit &f, double scale, double &v, double &lo, double &hi) {
+void interval_from(const PowerFit& f, double scale, double& v, double& lo, double& hi) {
   v = scale * f.exponent;
   lo = std::min(scale * f.ci_lo, scale * f.ci_hi);
   hi = std::max(scale * f.ci_lo, scale * f.ci_hi);
@@ -326,27 +326,27 @@ void interval_from(const PowerFit &f, double scale, double &v, double &lo, doubl
 
 } // namespace
 
-AnalysisResult analyze_runs(const std::vector<std::string> &paths, const AnalyzeOptions &opt) {
+AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt) {
   AnalysisResult res;
   res.options = opt;
   if (paths.empty())
     throw std::runtime_error("no run files given");
   std::vector<Run> runs;
   runs.reserve(paths.size());
-  for (const auto &p : paths)
+  for (const auto& p : paths)
     runs.push_back(read_run(p));
 
   // Group by scene identity, keeping the order of first appearance, then sort by (mu, N).
-  std::vector<std::pair<std::string, std::vector<const Run *>>> groups;
-  for (const Run &r : runs) {
+  std::vector<std::pair<std::string, std::vector<const Run*>>> groups;
+  for (const Run& r : runs) {
     const std::string key = scene_key(r, opt);
-    auto it = std::find_if(groups.begin(), groups.end(), [&](auto &g) { return g.first == key; });
+    auto it = std::find_if(groups.begin(), groups.end(), [&](auto& g) { return g.first == key; });
     if (it == groups.end())
       groups.push_back({key, {&r}});
     else
       it->second.push_back(&r);
   }
-  std::stable_sort(groups.begin(), groups.end(), [](const auto &a, const auto &b) {
+  std::stable_sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) {
     const Run &x = *a.second.front(), &y = *b.second.front();
     return x.mu != y.mu ? x.mu < y.mu : x.n < y.n;
   });
@@ -361,19 +361,19 @@ AnalysisResult analyze_runs(const std::vector<std::string> &paths, const Analyze
 
   // Finite-size scaling at every mu with at least two system sizes.
   std::set<double> mus;
-  for (const auto &g : res.groups)
+  for (const auto& g : res.groups)
     mus.insert(g.mu);
   for (double mu : mus) {
-    std::vector<const GroupStats *> at;
+    std::vector<const GroupStats*> at;
     std::set<std::int64_t> seen;
-    for (const auto &g : res.groups)
+    for (const auto& g : res.groups)
       if (g.mu == mu && seen.insert(g.n).second && std::isfinite(g.means.at("S").mean))
         at.push_back(&g);
     if (at.size() < 2)
       continue;
     FssResult f;
     f.mu = mu;
-    for (const auto *g : at) {
+    for (const auto* g : at) {
       f.n.push_back(static_cast<double>(g->n));
       f.mean_s.push_back(g->means.at("S").mean);
       f.se_s.push_back(g->means.at("S").se);
@@ -402,8 +402,8 @@ AnalysisResult analyze_runs(const std::vector<std::string> &paths, const Analyze
     } else {
       f.tau_pred = f.tau_pred_lo = f.tau_pred_hi = kNaN;
     }
-    const GroupStats *big = at.back();
-    const ExponentFit &fs = big->fits.at("S");
+    const GroupStats* big = at.back();
+    const ExponentFit& fs = big->fits.at("S");
     f.tau_fit_n = big->n;
     f.tau_fit_lsq = fs.lsq.ok ? fs.lsq.tau : kNaN;
     f.tau_fit_mle = fs.mle.ok ? fs.mle.tau : kNaN;

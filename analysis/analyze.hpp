@@ -120,14 +120,14 @@ struct AnalysisResult {
 };
 
 /// Reads and analyses the runs; throws std::runtime_error on unreadable input.
-AnalysisResult analyze_runs(const std::vector<std::string> &paths, const AnalyzeOptions &opt);
+AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt);
 
 /// Writes STATS.h5 (layout in docs/ANALYSIS.md).
-void write_stats(const AnalysisResult &r, const std::string &path);
+void write_stats(const AnalysisResult& r, const std::string& path);
 /// The JSON summary: per group `fits` and per mu `across`, each fitted quantity with
 /// exponent_lsq, exponent_mle (or null), ci95, window.
-nlohmann::json summary_json(const AnalysisResult &r);
+nlohmann::json summary_json(const AnalysisResult& r);
 /// The readable table printed by `avalanche analyze`.
-void print_summary(const AnalysisResult &r, std::ostream &os);
+void print_summary(const AnalysisResult& r, std::ostream& os);
 
 } // namespace av::analysis

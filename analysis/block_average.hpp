@@ -10,8 +10,8 @@
 namespace av::analysis {
 
 struct BlockMean {
-  double mean = 0;   ///< mean of the block means
-  double se = 0;     ///< standard deviation of the block means / sqrt(blocks)
+  double mean = 0; ///< mean of the block means
+  double se = 0;   ///< standard deviation of the block means / sqrt(blocks)
   std::size_t blocks = 0;
 };
 

@@ -13,7 +13,7 @@
 #include <iostream>
 #include <memory>
 
-extern char **environ;
+extern char** environ;
 
 namespace av::analysis {
 
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Window window_from(const std::vector<double> &v, Window fallback, const char *what) {
+Window window_from(const std::vector<double>& v, Window fallback, const char* what) {
   if (v.empty())
     return fallback;
   if (v.size() != 2 || !(v[0] > 0) || !(v[1] > v[0]))
@@ -52,12 +52,12 @@ struct ExportArgs {
   std::vector<std::string> species{"H", "He"};
 };
 
-[[noreturn]] void fail(const std::string &cmd, const std::exception &e) {
+[[noreturn]] void fail(const std::string& cmd, const std::exception& e) {
   std::cerr << "avalanche " << cmd << ": error: " << e.what() << "\n";
   throw CLI::RuntimeError(1);
 }
 
-void do_analyze(const AnalyzeArgs &a) {
+void do_analyze(const AnalyzeArgs& a) {
   AnalyzeOptions o;
   o.s = window_from(a.s_window, o.s, "--s-window");
   o.t = window_from(a.t_window, o.t, "--t-window");
@@ -90,8 +90,8 @@ fs::path exe_dir() {
 
 } // namespace
 
-std::string script_path(const std::string &name, const char *env_override) {
-  if (const char *env = env_override ? std::getenv(env_override) : nullptr; env && *env)
+std::string script_path(const std::string& name, const char* env_override) {
+  if (const char* env = env_override ? std::getenv(env_override) : nullptr; env && *env)
     return fs::exists(env) ? std::string(env) : std::string();
 #ifdef AVALANCHE_ANALYSIS_SOURCE_DIR
   if (const fs::path p = fs::path(AVALANCHE_ANALYSIS_SOURCE_DIR) / name; fs::exists(p))
@@ -102,16 +102,18 @@ std::string script_path(const std::string &name, const char *env_override) {
   return {};
 }
 
-std::string figures_script_path() { return script_path("figures.py", "AVALANCHE_FIGURES_SCRIPT"); }
+std::string figures_script_path() {
+  return script_path("figures.py", "AVALANCHE_FIGURES_SCRIPT");
+}
 
-int run_python(const std::string &script, const std::vector<std::string> &script_args) {
-  const char *py_env = std::getenv("AVALANCHE_PYTHON");
+int run_python(const std::string& script, const std::vector<std::string>& script_args) {
+  const char* py_env = std::getenv("AVALANCHE_PYTHON");
   // Debian's interpreter has matplotlib/h5py/numpy; the python3 on PATH may not.
   const std::string python = py_env && *py_env ? py_env : "/usr/bin/python3";
   std::vector<std::string> args{python, script};
   args.insert(args.end(), script_args.begin(), script_args.end());
-  std::vector<char *> argv;
-  for (auto &s : args)
+  std::vector<char*> argv;
+  for (auto& s : args)
     argv.push_back(s.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
@@ -123,7 +125,7 @@ int run_python(const std::string &script, const std::vector<std::string> &script
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
-int run_figures(const std::vector<std::string> &stats, const std::string &out_dir, int dpi) {
+int run_figures(const std::vector<std::string>& stats, const std::string& out_dir, int dpi) {
   const std::string script = figures_script_path();
   if (script.empty())
     throw std::runtime_error("figures.py not found (set AVALANCHE_FIGURES_SCRIPT)");
@@ -132,10 +134,10 @@ int run_figures(const std::vector<std::string> &stats, const std::string &out_di
   return run_python(script, args);
 }
 
-void register_commands(CLI::App &app) {
+void register_commands(CLI::App& app) {
   // The argument structs outlive parsing: the callbacks run after app.parse().
   auto aa = std::make_shared<AnalyzeArgs>();
-  CLI::App *an = app.add_subcommand("analyze", "Statistics of one or many runs into STATS.h5");
+  CLI::App* an = app.add_subcommand("analyze", "Statistics of one or many runs into STATS.h5");
   an->add_option("runs", aa->runs, "run files (HDF5)")->required()->check(CLI::ExistingFile);
   an->add_option("-o,--output", aa->out, "output STATS.h5")->required();
   an->add_option("--json", aa->json, "also write a JSON summary here");
@@ -161,15 +163,15 @@ void register_commands(CLI::App &app) {
   an->callback([aa] {
     try {
       do_analyze(*aa);
-    } catch (const CLI::Error &) {
+    } catch (const CLI::Error&) {
       throw;
-    } catch (const std::exception &e) {
+    } catch (const std::exception& e) {
       fail("analyze", e);
     }
   });
 
   auto fa = std::make_shared<FiguresArgs>();
-  CLI::App *fi = app.add_subcommand("figures", "PNG figures 1-7 and a snapshot from STATS.h5");
+  CLI::App* fi = app.add_subcommand("figures", "PNG figures 1-7 and a snapshot from STATS.h5");
   fi->add_option("stats", fa->stats, "STATS.h5 files")->required()->check(CLI::ExistingFile);
   fi->add_option("-o,--output", fa->out_dir, "output directory")->required();
   fi->add_option("--dpi", fa->dpi, "resolution (default 150)")->check(CLI::Range(30, 1200));
@@ -179,15 +181,15 @@ void register_commands(CLI::App &app) {
       const int rc = run_figures(fa->stats, fa->out_dir, fa->dpi);
       if (rc != 0)
         throw std::runtime_error("figures.py exited with status " + std::to_string(rc));
-    } catch (const CLI::Error &) {
+    } catch (const CLI::Error&) {
       throw;
-    } catch (const std::exception &e) {
+    } catch (const std::exception& e) {
       fail("figures", e);
     }
   });
 
   auto ea = std::make_shared<ExportArgs>();
-  CLI::App *ex = app.add_subcommand("export", "Write run snapshots in another format");
+  CLI::App* ex = app.add_subcommand("export", "Write run snapshots in another format");
   ex->add_option("run", ea->run, "run file")->required()->check(CLI::ExistingFile);
   ex->add_option("--format", ea->format, "output format")->check(CLI::IsMember({"xyz"}));
   ex->add_option("-o,--output", ea->out, "output file (default RUN with .xyz)");
@@ -201,9 +203,9 @@ void register_commands(CLI::App &app) {
           ea->out.empty() ? fs::path(ea->run).replace_extension(".xyz").string() : ea->out;
       const std::size_t n = export_xyz(ea->run, out, ea->indices, ea->species);
       std::cout << "wrote " << n << " frame(s) to " << out << "\n";
-    } catch (const CLI::Error &) {
+    } catch (const CLI::Error&) {
       throw;
-    } catch (const std::exception &e) {
+    } catch (const std::exception& e) {
       fail("export", e);
     }
   });

@@ -11,20 +11,20 @@ namespace av::analysis {
 
 /// Adds `analyze`, `figures` and `export` to the app. Each callback prints a clear message on
 /// stderr and throws CLI::RuntimeError(1) on failure.
-void register_commands(CLI::App &app);
+void register_commands(CLI::App& app);
 
 /// Runs analysis/figures.py on the stats files with `/usr/bin/python3`; returns its exit status.
 /// The script is $AVALANCHE_FIGURES_SCRIPT if set, else the source tree's copy (compile
 /// definition), else <exe dir>/../share/avalanche/figures.py; the interpreter is
 /// $AVALANCHE_PYTHON if set.
-int run_figures(const std::vector<std::string> &stats, const std::string &out_dir, int dpi);
+int run_figures(const std::vector<std::string>& stats, const std::string& out_dir, int dpi);
 
 /// A helper script shipped in analysis/ (`name`), or the file named by the environment variable
 /// `env_override` when set; empty if none is found.
-std::string script_path(const std::string &name, const char *env_override = nullptr);
+std::string script_path(const std::string& name, const char* env_override = nullptr);
 /// Runs `script` with the figures interpreter (AVALANCHE_PYTHON, else /usr/bin/python3);
 /// returns its exit status.
-int run_python(const std::string &script, const std::vector<std::string> &args);
+int run_python(const std::string& script, const std::vector<std::string>& args);
 /// The figures script that run_figures() would use (empty if none is found).
 std::string figures_script_path();
 

@@ -6,7 +6,7 @@
 
 namespace av::analysis {
 
-void write_xyz_frame(std::ostream &os, const Snapshot &s, const std::vector<std::string> &names) {
+void write_xyz_frame(std::ostream& os, const Snapshot& s, const std::vector<std::string>& names) {
   const double l = s.box_length;
   os << s.x.size() << "\n";
   os << std::setprecision(17);
@@ -16,15 +16,15 @@ void write_xyz_frame(std::ostream &os, const Snapshot &s, const std::vector<std:
   os << std::setprecision(10);
   for (std::size_t i = 0; i < s.x.size(); ++i) {
     const auto sp = static_cast<std::size_t>(s.species[i]);
-    const std::string &name = sp < names.size() ? names[sp] : names.back();
+    const std::string& name = sp < names.size() ? names[sp] : names.back();
     os << name << ' ' << s.x[i] + 0.5 * l << ' ' << s.y[i] + 0.5 * l << " 0 " << s.vx[i] << ' '
        << s.vy[i] << " 0 " << s.radius[i] << ' ' << s.omega[i] << '\n';
   }
 }
 
-std::size_t export_xyz(const std::string &run_path, const std::string &out_path,
-                       const std::vector<std::size_t> &indices,
-                       const std::vector<std::string> &names) {
+std::size_t export_xyz(const std::string& run_path, const std::string& out_path,
+                       const std::vector<std::size_t>& indices,
+                       const std::vector<std::string>& names) {
   if (names.empty())
     throw std::runtime_error("export: no species names");
   const Run run = read_run(run_path);

@@ -33,9 +33,11 @@ void close_any(hid_t id) {
   }
 }
 
-[[noreturn]] void fail(const std::string &what) { throw std::runtime_error(what); }
+[[noreturn]] void fail(const std::string& what) {
+  throw std::runtime_error(what);
+}
 
-template <class T> std::vector<T> read_numeric(hid_t loc, const std::string &path, hid_t mem) {
+template <class T> std::vector<T> read_numeric(hid_t loc, const std::string& path, hid_t mem) {
   if (!h5_exists(loc, path))
     return {};
   H5Id ds(H5Dopen2(loc, path.c_str(), H5P_DEFAULT));
@@ -50,8 +52,8 @@ template <class T> std::vector<T> read_numeric(hid_t loc, const std::string &pat
 }
 
 template <class T>
-void write_numeric(hid_t loc, const std::string &name, const std::vector<T> &v, hid_t mem,
-                   hid_t file_type, const std::string &units) {
+void write_numeric(hid_t loc, const std::string& name, const std::vector<T>& v, hid_t mem,
+                   hid_t file_type, const std::string& units) {
   const hsize_t n = v.size();
   H5Id sp(H5Screate_simple(1, &n, nullptr));
   H5Id ds(
@@ -71,7 +73,7 @@ std::optional<std::string> read_string_attr(hid_t attr) {
     H5Id mem(H5Tcopy(H5T_C_S1));
     H5Tset_size(mem.get(), H5T_VARIABLE);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
-    char *buf = nullptr;
+    char* buf = nullptr;
     if (H5Aread(attr, mem.get(), &buf) < 0)
       return std::nullopt;
     std::string s = buf ? buf : "";
@@ -90,8 +92,8 @@ std::optional<std::string> read_string_attr(hid_t attr) {
   return s;
 }
 
-herr_t collect_attr(hid_t obj, const char *name, const H5A_info_t *, void *op) {
-  auto &out = *static_cast<std::map<std::string, AttrValue> *>(op);
+herr_t collect_attr(hid_t obj, const char* name, const H5A_info_t*, void* op) {
+  auto& out = *static_cast<std::map<std::string, AttrValue>*>(op);
   H5Id attr(H5Aopen(obj, name, H5P_DEFAULT));
   H5Id type(H5Aget_type(attr.get()));
   H5Id sp(H5Aget_space(attr.get()));
@@ -122,7 +124,7 @@ herr_t collect_attr(hid_t obj, const char *name, const H5A_info_t *, void *op) {
 
 } // namespace
 
-H5Id &H5Id::operator=(H5Id &&o) noexcept {
+H5Id& H5Id::operator=(H5Id&& o) noexcept {
   if (this != &o) {
     close_any(id_);
     id_ = o.id_;
@@ -131,25 +133,29 @@ H5Id &H5Id::operator=(H5Id &&o) noexcept {
   return *this;
 }
 
-H5Id::~H5Id() { close_any(id_); }
+H5Id::~H5Id() {
+  close_any(id_);
+}
 
-H5Id open_file_read(const std::string &path) {
+H5Id open_file_read(const std::string& path) {
   H5Id f;
-  H5E_BEGIN_TRY { f = H5Id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)); }
+  H5E_BEGIN_TRY {
+    f = H5Id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  }
   H5E_END_TRY;
   if (!f.valid())
     fail("cannot open HDF5 file '" + path + "'");
   return f;
 }
 
-H5Id create_file(const std::string &path) {
+H5Id create_file(const std::string& path) {
   H5Id f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
   if (!f.valid())
     fail("cannot create HDF5 file '" + path + "'");
   return f;
 }
 
-bool h5_exists(hid_t loc, const std::string &path) {
+bool h5_exists(hid_t loc, const std::string& path) {
   // H5Lexists needs every intermediate link checked, from the top.
   std::size_t pos = path.starts_with('/') ? 1 : 0;
   while (pos <= path.size()) {
@@ -159,7 +165,9 @@ bool h5_exists(hid_t loc, const std::string &path) {
     if (end > pos) {
       const std::string prefix = path.substr(0, end);
       htri_t ok = 0;
-      H5E_BEGIN_TRY { ok = H5Lexists(loc, prefix.c_str(), H5P_DEFAULT); }
+      H5E_BEGIN_TRY {
+        ok = H5Lexists(loc, prefix.c_str(), H5P_DEFAULT);
+      }
       H5E_END_TRY;
       if (ok <= 0)
         return false;
@@ -169,14 +177,14 @@ bool h5_exists(hid_t loc, const std::string &path) {
   return true;
 }
 
-H5Id open_group(hid_t loc, const std::string &path) {
+H5Id open_group(hid_t loc, const std::string& path) {
   H5Id g(H5Gopen2(loc, path.c_str(), H5P_DEFAULT));
   if (!g.valid())
     fail("cannot open group " + path);
   return g;
 }
 
-H5Id create_group(hid_t loc, const std::string &path) {
+H5Id create_group(hid_t loc, const std::string& path) {
   H5Id lcpl(H5Pcreate(H5P_LINK_CREATE));
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   H5Id g(H5Gcreate2(loc, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT));
@@ -185,11 +193,11 @@ H5Id create_group(hid_t loc, const std::string &path) {
   return g;
 }
 
-std::vector<double> read_doubles(hid_t loc, const std::string &path) {
+std::vector<double> read_doubles(hid_t loc, const std::string& path) {
   return read_numeric<double>(loc, path, H5T_NATIVE_DOUBLE);
 }
 
-std::vector<std::int64_t> read_int64(hid_t loc, const std::string &path) {
+std::vector<std::int64_t> read_int64(hid_t loc, const std::string& path) {
   return read_numeric<std::int64_t>(loc, path, H5T_NATIVE_INT64);
 }
 
@@ -200,7 +208,7 @@ std::map<std::string, AttrValue> read_attributes(hid_t obj) {
   return out;
 }
 
-std::optional<double> attr_double(hid_t obj, const std::string &name) {
+std::optional<double> attr_double(hid_t obj, const std::string& name) {
   if (H5Aexists(obj, name.c_str()) <= 0)
     return std::nullopt;
   H5Id attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT));
@@ -214,24 +222,24 @@ std::optional<double> attr_double(hid_t obj, const std::string &name) {
   return v;
 }
 
-std::optional<std::string> attr_string(hid_t obj, const std::string &name) {
+std::optional<std::string> attr_string(hid_t obj, const std::string& name) {
   if (H5Aexists(obj, name.c_str()) <= 0)
     return std::nullopt;
   H5Id attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT));
   return read_string_attr(attr.get());
 }
 
-void write_doubles(hid_t loc, const std::string &name, const std::vector<double> &v,
-                   const std::string &units) {
+void write_doubles(hid_t loc, const std::string& name, const std::vector<double>& v,
+                   const std::string& units) {
   write_numeric(loc, name, v, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, units);
 }
 
-void write_int64(hid_t loc, const std::string &name, const std::vector<std::int64_t> &v,
-                 const std::string &units) {
+void write_int64(hid_t loc, const std::string& name, const std::vector<std::int64_t>& v,
+                 const std::string& units) {
   write_numeric(loc, name, v, H5T_NATIVE_INT64, H5T_STD_I64LE, units);
 }
 
-void write_scalar(hid_t loc, const std::string &name, double v, const std::string &units) {
+void write_scalar(hid_t loc, const std::string& name, double v, const std::string& units) {
   H5Id sp(H5Screate(H5S_SCALAR));
   H5Id ds(H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, sp.get(), H5P_DEFAULT, H5P_DEFAULT,
                      H5P_DEFAULT));
@@ -241,19 +249,19 @@ void write_scalar(hid_t loc, const std::string &name, double v, const std::strin
   write_attr(ds.get(), "units", units);
 }
 
-void write_attr(hid_t obj, const std::string &name, double v) {
+void write_attr(hid_t obj, const std::string& name, double v) {
   H5Id sp(H5Screate(H5S_SCALAR));
   H5Id a(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, sp.get(), H5P_DEFAULT, H5P_DEFAULT));
   H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &v);
 }
 
-void write_attr(hid_t obj, const std::string &name, std::int64_t v) {
+void write_attr(hid_t obj, const std::string& name, std::int64_t v) {
   H5Id sp(H5Screate(H5S_SCALAR));
   H5Id a(H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, sp.get(), H5P_DEFAULT, H5P_DEFAULT));
   H5Awrite(a.get(), H5T_NATIVE_INT64, &v);
 }
 
-void write_attr(hid_t obj, const std::string &name, const std::string &v) {
+void write_attr(hid_t obj, const std::string& name, const std::string& v) {
   H5Id type(H5Tcopy(H5T_C_S1));
   H5Tset_size(type.get(), v.size() + 1); // room for the terminator
   H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
@@ -263,7 +271,7 @@ void write_attr(hid_t obj, const std::string &name, const std::string &v) {
   H5Awrite(a.get(), type.get(), v.c_str());
 }
 
-void write_attr(hid_t obj, const std::string &name, const std::vector<double> &v) {
+void write_attr(hid_t obj, const std::string& name, const std::vector<double>& v) {
   const hsize_t n = v.size();
   H5Id sp(H5Screate_simple(1, &n, nullptr));
   H5Id a(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, sp.get(), H5P_DEFAULT, H5P_DEFAULT));

@@ -150,7 +150,7 @@ LogPdf log_pdf(std::span<const double> samples, int bins_per_decade) {
   return pdf;
 }
 
-LsqExponent fit_pdf_lsq(const LogPdf &pdf, double lo, double hi) {
+LsqExponent fit_pdf_lsq(const LogPdf& pdf, double lo, double hi) {
   LsqExponent e;
   std::vector<double> x, y;
   const double tol = 1e-9; // edges computed by pow() may miss a decade boundary by an ulp
@@ -251,7 +251,7 @@ std::vector<VuongTest> vuong_tests(std::span<const double> x, double tau, double
                                : ln_pl(v); // the sigma -> infinity limit is the power law
   };
 
-  auto vuong = [&](const std::string &name, auto &&ln_alt, std::vector<double> params) {
+  auto vuong = [&](const std::string& name, auto&& ln_alt, std::vector<double> params) {
     VuongTest t;
     t.alternative = name;
     t.alt_params = std::move(params);
@@ -275,7 +275,7 @@ std::vector<VuongTest> vuong_tests(std::span<const double> x, double tau, double
 }
 
 MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double hi,
-                              const MleOptions &opt) {
+                              const MleOptions& opt) {
   MleExponent e;
   std::vector<double> x;
   for (double v : samples)

@@ -36,7 +36,7 @@ struct LsqExponent {
 };
 
 /// Least squares of log10 density on log10 center over bins lying fully in [lo, hi], count > 0.
-LsqExponent fit_pdf_lsq(const LogPdf &pdf, double lo, double hi);
+LsqExponent fit_pdf_lsq(const LogPdf& pdf, double lo, double hi);
 
 /// Log-likelihood per sample of a truncated power law on [lo, hi] given mean(ln x).
 double truncated_power_law_loglik(double tau, double mean_log, double lo, double hi);
@@ -84,7 +84,7 @@ struct MleExponent {
 };
 
 MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double hi,
-                              const MleOptions &opt = {});
+                              const MleOptions& opt = {});
 
 /// Vuong tests against a truncated exponential and a truncated lognormal on [lo, hi].
 std::vector<VuongTest> vuong_tests(std::span<const double> in_window, double tau, double lo,

@@ -7,7 +7,7 @@ namespace av::analysis {
 
 namespace {
 
-Catalog read_catalog(hid_t file, const std::string &path) {
+Catalog read_catalog(hid_t file, const std::string& path) {
   Catalog c;
   if (!h5_exists(file, path))
     return c;
@@ -26,10 +26,10 @@ Catalog read_catalog(hid_t file, const std::string &path) {
   c.interval = read_doubles(g.get(), "interval");
   // A truncated write can leave datasets of unequal length: keep the common prefix.
   std::size_t n = c.size.size();
-  for (auto *v : {&c.start_strain, &c.duration, &c.max_drop_rate, &c.interval})
+  for (auto* v : {&c.start_strain, &c.duration, &c.max_drop_rate, &c.interval})
     if (!v->empty())
       n = std::min(n, v->size());
-  for (auto *v : {&c.start_strain, &c.size, &c.duration, &c.max_drop_rate, &c.interval})
+  for (auto* v : {&c.start_strain, &c.size, &c.duration, &c.max_drop_rate, &c.interval})
     if (v->size() > n)
       v->resize(n);
   return c;
@@ -37,18 +37,18 @@ Catalog read_catalog(hid_t file, const std::string &path) {
 
 } // namespace
 
-double attr_number(const Run &run, const std::string &key, double fallback) {
+double attr_number(const Run& run, const std::string& key, double fallback) {
   auto it = run.attrs.find(key);
   if (it == run.attrs.end())
     return fallback;
-  if (auto *d = std::get_if<double>(&it->second))
+  if (auto* d = std::get_if<double>(&it->second))
     return *d;
-  if (auto *i = std::get_if<std::int64_t>(&it->second))
+  if (auto* i = std::get_if<std::int64_t>(&it->second))
     return static_cast<double>(*i);
   return fallback;
 }
 
-Run read_run(const std::string &path) {
+Run read_run(const std::string& path) {
   Run r;
   r.path = path;
   H5Id f = open_file_read(path);
@@ -109,19 +109,19 @@ Run read_run(const std::string &path) {
       long idx = 0;
       try {
         idx = std::stol(name);
-      } catch (const std::exception &) {
+      } catch (const std::exception&) {
         continue; // not a snapshot index
       }
       names.emplace_back(idx, name);
     }
     std::sort(names.begin(), names.end());
-    for (auto &[i, n] : names)
+    for (auto& [i, n] : names)
       r.snapshots.push_back(n);
   }
   return r;
 }
 
-Snapshot read_snapshot(hid_t file, const std::string &name) {
+Snapshot read_snapshot(hid_t file, const std::string& name) {
   Snapshot s;
   const std::string p = "/snapshots/" + name;
   H5Id g = open_group(file, p);
@@ -140,7 +140,7 @@ Snapshot read_snapshot(hid_t file, const std::string &name) {
   const std::size_t n = s.x.size();
   if (s.y.size() != n || s.radius.size() != n)
     throw std::runtime_error("snapshot " + name + ": x, y and radius differ in length");
-  for (auto *v : {&s.vx, &s.vy, &s.omega})
+  for (auto* v : {&s.vx, &s.vy, &s.omega})
     v->resize(n, 0.0); // mu = 0 runs may not need omega; zeros are the honest value
   s.species.resize(n, 0);
   if (h5_exists(g.get(), "contacts/i")) {

@@ -60,12 +60,12 @@ struct Run {
 
 /// Reads everything but the snapshots; throws std::runtime_error on an unreadable file or a
 /// file whose `format` is not "avalanche-run".
-Run read_run(const std::string &path);
+Run read_run(const std::string& path);
 
 /// Reads /snapshots/<name> of an open run file.
-Snapshot read_snapshot(hid_t file, const std::string &name);
+Snapshot read_snapshot(hid_t file, const std::string& name);
 
 /// Numeric value of a root attribute (ints converted), or `fallback`.
-double attr_number(const Run &run, const std::string &key, double fallback);
+double attr_number(const Run& run, const std::string& key, double fallback);
 
 } // namespace av::analysis

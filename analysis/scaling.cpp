@@ -12,7 +12,7 @@ namespace av::analysis {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-PowerFit from_line(const LineFit &f) {
+PowerFit from_line(const LineFit& f) {
   PowerFit p;
   p.points = f.points;
   if (!f.ok)
@@ -80,7 +80,7 @@ BinnedAverage binned_average(std::span<const double> x, std::span<const double> 
   return b;
 }
 
-PowerFit fit_binned(const BinnedAverage &b, double lo, double hi) {
+PowerFit fit_binned(const BinnedAverage& b, double lo, double hi) {
   std::vector<double> x, y, sy;
   const double tol = 1e-9;
   for (std::size_t i = 0; i < b.count.size(); ++i) {

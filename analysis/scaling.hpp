@@ -31,7 +31,7 @@ struct PowerFit {
 
 /// Weighted fit of log10 mean_y on log10 center over bins lying fully in [lo, hi] with at least
 /// two events; the weights come from the standard errors (relative error / ln 10).
-PowerFit fit_binned(const BinnedAverage &b, double lo, double hi);
+PowerFit fit_binned(const BinnedAverage& b, double lo, double hi);
 
 /// A mean with its standard error of the mean.
 struct MeanSe {

@@ -23,7 +23,7 @@ BinnedSpectrum bin_spectrum(std::span<const double> omega, std::span<const doubl
     count[b] += 1;
   }
   BinnedSpectrum s;
-  for (const auto &[b, v] : acc) {
+  for (const auto& [b, v] : acc) {
     const double n = count[b];
     s.omega.push_back(std::exp(v.first / n));
     s.power.push_back(v.second / n);
@@ -31,7 +31,7 @@ BinnedSpectrum bin_spectrum(std::span<const double> omega, std::span<const doubl
   return s;
 }
 
-SpectrumFit fit_spectrum(const BinnedSpectrum &s, double w_lo, double w_hi) {
+SpectrumFit fit_spectrum(const BinnedSpectrum& s, double w_lo, double w_hi) {
   SpectrumFit f;
   std::vector<double> x, y, lx, ly;
   for (std::size_t i = 0; i < s.omega.size(); ++i) {

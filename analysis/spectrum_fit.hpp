@@ -29,6 +29,6 @@ struct SpectrumFit {
   bool corner_ok = false;
 };
 
-SpectrumFit fit_spectrum(const BinnedSpectrum &s, double w_lo, double w_hi);
+SpectrumFit fit_spectrum(const BinnedSpectrum& s, double w_lo, double w_hi);
 
 } // namespace av::analysis

@@ -13,11 +13,11 @@ namespace {
 
 using nlohmann::json;
 
-const char *kSizeUnits = "m d0^2/t0^2";
-const char *kRateUnits = "m/t0^3";
+const char* kSizeUnits = "m d0^2/t0^2";
+const char* kRateUnits = "m/t0^3";
 
 /// Units of each PDF's abscissa.
-std::string pdf_units(const std::string &name) {
+std::string pdf_units(const std::string& name) {
   if (name == "S" || name == "S_n" || name == "S_t")
     return kSizeUnits;
   if (name == "M")
@@ -25,10 +25,14 @@ std::string pdf_units(const std::string &name) {
   return "1"; // T and dgamma are strains
 }
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json pair(double a, double b) { return json::array({num(a), num(b)}); }
+json num(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+json pair(double a, double b) {
+  return json::array({num(a), num(b)});
+}
 
-void write_pdf(hid_t loc, const std::string &name, const LogPdf &p) {
+void write_pdf(hid_t loc, const std::string& name, const LogPdf& p) {
   H5Id g = create_group(loc, name);
   const std::string u = pdf_units(name);
   write_doubles(g.get(), "edges", p.edges, u);
@@ -38,7 +42,7 @@ void write_pdf(hid_t loc, const std::string &name, const LogPdf &p) {
   write_attr(g.get(), "total", static_cast<std::int64_t>(p.total));
 }
 
-void write_fit(hid_t loc, const std::string &name, const ExponentFit &f) {
+void write_fit(hid_t loc, const std::string& name, const ExponentFit& f) {
   H5Id g = create_group(loc, name);
   write_attr(g.get(), "law", f.law);
   write_attr(g.get(), "window", std::vector<double>{f.window.lo, f.window.hi});
@@ -61,7 +65,7 @@ void write_fit(hid_t loc, const std::string &name, const ExponentFit &f) {
     write_attr(g.get(), "scan_ks", f.mle.scan_ks);
     write_attr(g.get(), "scan_n", static_cast<std::int64_t>(f.mle.scan_n));
   }
-  for (const auto &t : f.mle.tests) {
+  for (const auto& t : f.mle.tests) {
     const std::string p = t.alternative == "truncated_exponential" ? "lr_exp_" : "lr_lognormal_";
     write_attr(g.get(), p + "R", t.log_ratio);
     write_attr(g.get(), p + "z", t.z);
@@ -71,8 +75,8 @@ void write_fit(hid_t loc, const std::string &name, const ExponentFit &f) {
   }
 }
 
-void write_binned(hid_t loc, const std::string &name, const BinnedAverage &b,
-                  const std::string &yunits) {
+void write_binned(hid_t loc, const std::string& name, const BinnedAverage& b,
+                  const std::string& yunits) {
   H5Id g = create_group(loc, name);
   write_doubles(g.get(), "edges", b.edges, kSizeUnits);
   write_doubles(g.get(), "centers", b.centers, kSizeUnits);
@@ -81,7 +85,7 @@ void write_binned(hid_t loc, const std::string &name, const BinnedAverage &b,
   write_doubles(g.get(), "count", b.count, "1");
 }
 
-void write_power_fit(hid_t obj, const PowerFit &f, Window w) {
+void write_power_fit(hid_t obj, const PowerFit& f, Window w) {
   write_attr(obj, "fit_ok", static_cast<std::int64_t>(f.ok));
   write_attr(obj, "exponent", f.ok ? f.exponent : std::nan(""));
   write_attr(obj, "prefactor", f.ok ? f.prefactor : std::nan(""));
@@ -90,7 +94,7 @@ void write_power_fit(hid_t obj, const PowerFit &f, Window w) {
   write_attr(obj, "points", static_cast<std::int64_t>(f.points));
 }
 
-std::string mean_units(const std::string &k) {
+std::string mean_units(const std::string& k) {
   if (k.starts_with("S"))
     return kSizeUnits;
   if (k == "M")
@@ -101,7 +105,7 @@ std::string mean_units(const std::string &k) {
 const std::vector<std::string> kMeanKeys = {"S",        "S_n", "S_t", "dgamma", "dgamma_n",
                                             "dgamma_t", "T",   "M",   "S_c"};
 
-void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
+void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
   H5Id h = create_group(root, "groups/" + g.id);
   write_attr(h.get(), "mu", g.mu);
   write_attr(h.get(), "n", g.n);
@@ -112,20 +116,20 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
   write_attr(h.get(), "complete", static_cast<std::int64_t>(g.all_complete));
   write_attr(h.get(), "scene_key", g.key);
   std::string runs;
-  for (const auto &r : g.runs)
+  for (const auto& r : g.runs)
     runs += (runs.empty() ? "" : "\n") + r;
   write_attr(h.get(), "runs", runs);
   write_attr(h.get(), "run_count", static_cast<std::int64_t>(g.runs.size()));
   std::string notes;
-  for (const auto &n : g.notes)
+  for (const auto& n : g.notes)
     notes += (notes.empty() ? "" : "\n") + n;
   write_attr(h.get(), "notes", notes);
-  for (const auto &[k, v] : g.events)
+  for (const auto& [k, v] : g.events)
     write_attr(h.get(), "events_" + k, static_cast<std::int64_t>(v));
 
-  for (const auto &[name, p] : g.pdfs)
+  for (const auto& [name, p] : g.pdfs)
     write_pdf(h.get(), "pdf/" + name, p);
-  for (const auto &[name, f] : g.fits)
+  for (const auto& [name, f] : g.fits)
     write_fit(h.get(), "fits/" + name, f);
 
   H5Id sc = create_group(h.get(), "scaling");
@@ -145,8 +149,8 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
   write_doubles(ev.get(), "M", g.scatter_m, kRateUnits);
 
   H5Id me = create_group(h.get(), "means");
-  for (const auto &k : kMeanKeys) {
-    const MeanSe &m = g.means.at(k);
+  for (const auto& k : kMeanKeys) {
+    const MeanSe& m = g.means.at(k);
     write_scalar(me.get(), k, m.mean, mean_units(k));
     H5Id ds(H5Dopen2(me.get(), k.c_str(), H5P_DEFAULT));
     write_attr(ds.get(), "se", m.se);
@@ -155,7 +159,7 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
 
   if (!g.steady.empty()) {
     H5Id st = create_group(h.get(), "steady_state");
-    for (const auto &[k, b] : g.steady) {
+    for (const auto& [k, b] : g.steady) {
       const bool stress = k.rfind("sigma", 0) == 0 || k == "pressure";
       write_scalar(st.get(), k, b.mean, stress ? "m/t0^2" : "1");
       H5Id ds(H5Dopen2(st.get(), k.c_str(), H5P_DEFAULT));
@@ -164,7 +168,7 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
     }
   }
   if (g.fluct.present) {
-    const Fluctuations &f = g.fluct;
+    const Fluctuations& f = g.fluct;
     H5Id fl = create_group(h.get(), "fluctuations");
     write_doubles(fl.get(), "strain", f.strain, "1");
     write_doubles(fl.get(), "u", f.u, "1");
@@ -190,7 +194,7 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
     write_doubles(sp.get(), "power", g.power, "(m/t0^3)^2 t0^2");
     write_doubles(sp.get(), "omega_binned", g.spectrum_binned.omega, "1/t0");
     write_doubles(sp.get(), "power_binned", g.spectrum_binned.power, "(m/t0^3)^2 t0^2");
-    const SpectrumFit &f = g.spectrum_fit;
+    const SpectrumFit& f = g.spectrum_fit;
     write_attr(sp.get(), "segments", g.segments);
     write_attr(sp.get(), "fit_ok", static_cast<std::int64_t>(f.ok));
     write_attr(sp.get(), "beta", f.ok ? f.beta : std::nan(""));
@@ -202,7 +206,7 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
   }
 
   if (g.has_snapshot) {
-    const Snapshot &s = g.snapshot;
+    const Snapshot& s = g.snapshot;
     H5Id sn = create_group(h.get(), "snapshot");
     write_attr(sn.get(), "strain", s.strain);
     write_attr(sn.get(), "box_length", s.box_length);
@@ -222,20 +226,20 @@ void write_group(hid_t root, const GroupStats &g, const AnalyzeOptions &opt) {
   }
 }
 
-void write_across(hid_t root, const AnalysisResult &r) {
+void write_across(hid_t root, const AnalysisResult& r) {
   H5Id a = create_group(root, "across");
   H5Id t = create_group(a.get(), "mu_table");
   std::vector<double> mu, n;
   std::vector<std::string> ids;
-  for (const auto &g : r.groups) {
+  for (const auto& g : r.groups) {
     mu.push_back(g.mu);
     n.push_back(static_cast<double>(g.n));
   }
   write_doubles(t.get(), "mu", mu, "1");
   write_doubles(t.get(), "n", n, "1");
-  for (const auto &k : kMeanKeys) {
+  for (const auto& k : kMeanKeys) {
     std::vector<double> m, se;
-    for (const auto &g : r.groups) {
+    for (const auto& g : r.groups) {
       m.push_back(g.means.at(k).mean);
       se.push_back(g.means.at(k).se);
     }
@@ -243,12 +247,12 @@ void write_across(hid_t root, const AnalysisResult &r) {
     write_doubles(t.get(), "se_" + k, se, mean_units(k));
   }
   std::string gid;
-  for (const auto &g : r.groups)
+  for (const auto& g : r.groups)
     gid += (gid.empty() ? "" : "\n") + g.id;
   write_attr(t.get(), "groups", gid);
 
   for (std::size_t i = 0; i < r.fss.size(); ++i) {
-    const FssResult &f = r.fss[i];
+    const FssResult& f = r.fss[i];
     char name[32];
     std::snprintf(name, sizeof name, "fss/f%03zu", i);
     H5Id g = create_group(a.get(), name);
@@ -279,7 +283,7 @@ void write_across(hid_t root, const AnalysisResult &r) {
   }
 }
 
-json fit_json(const ExponentFit &f) {
+json fit_json(const ExponentFit& f) {
   json j;
   j["law"] = f.law;
   j["window"] = pair(f.window.lo, f.window.hi);
@@ -298,14 +302,14 @@ json fit_json(const ExponentFit &f) {
                         {"ks", num(f.mle.scan_ks)},
                         {"samples", f.mle.scan_n}};
   json lr = json::object();
-  for (const auto &t : f.mle.tests)
+  for (const auto& t : f.mle.tests)
     lr[t.alternative] = {
         {"R", num(t.log_ratio)}, {"z", num(t.z)}, {"p", num(t.p_value)}, {"favoured", t.favoured}};
   j["likelihood_ratio"] = lr;
   return j;
 }
 
-json power_json(const std::string &law, const PowerFit &f, Window w) {
+json power_json(const std::string& law, const PowerFit& f, Window w) {
   return {{"law", law},
           {"window", pair(w.lo, w.hi)},
           {"exponent_lsq", f.ok ? num(f.exponent) : json(nullptr)},
@@ -339,12 +343,12 @@ std::string fmt_ci(double v, double lo, double hi, bool ok) {
 
 } // namespace
 
-void write_stats(const AnalysisResult &r, const std::string &path) {
+void write_stats(const AnalysisResult& r, const std::string& path) {
   H5Id f = create_file(path);
   H5Id root = open_group(f.get(), "/");
   write_attr(root.get(), "format", std::string("avalanche-stats"));
   write_attr(root.get(), "format_version", std::int64_t{1});
-  const AnalyzeOptions &o = r.options;
+  const AnalyzeOptions& o = r.options;
   write_attr(root.get(), "window_S", std::vector<double>{o.s.lo, o.s.hi});
   write_attr(root.get(), "window_T", std::vector<double>{o.t.lo, o.t.hi});
   write_attr(root.get(), "window_scaling", std::vector<double>{o.scaling.lo, o.scaling.hi});
@@ -352,21 +356,21 @@ void write_stats(const AnalysisResult &r, const std::string &path) {
   write_attr(root.get(), "bootstrap", static_cast<std::int64_t>(o.mle.bootstrap));
   write_attr(root.get(), "bootstrap_seed", static_cast<std::int64_t>(o.mle.seed));
   std::string notes;
-  for (const auto &n : r.notes)
+  for (const auto& n : r.notes)
     notes += (notes.empty() ? "" : "\n") + n;
   write_attr(root.get(), "notes", notes);
   create_group(root.get(), "groups");
-  for (const auto &g : r.groups)
+  for (const auto& g : r.groups)
     write_group(root.get(), g, o);
   write_across(root.get(), r);
 }
 
-json summary_json(const AnalysisResult &r) {
+json summary_json(const AnalysisResult& r) {
   json out;
   out["format"] = "avalanche-summary";
   out["format_version"] = 1;
   json groups = json::array();
-  for (const auto &g : r.groups) {
+  for (const auto& g : r.groups) {
     json j;
     j["id"] = g.id;
     j["mu"] = g.mu;
@@ -376,9 +380,9 @@ json summary_json(const AnalysisResult &r) {
     j["events"] = g.events;
     j["steady_strain"] = num(g.steady_strain);
     json fits;
-    for (const auto &[name, f] : g.fits)
+    for (const auto& [name, f] : g.fits)
       fits[name] = fit_json(f);
-    const SpectrumFit &s = g.spectrum_fit;
+    const SpectrumFit& s = g.spectrum_fit;
     fits["spectrum"] = {
         {"law", "F(omega) ~ omega^-beta"},
         {"window", pair(r.options.spectrum.lo, r.options.spectrum.hi)},
@@ -391,10 +395,10 @@ json summary_json(const AnalysisResult &r) {
     fits["M_vs_S"] = power_json("<M>(S) ~ S^x", g.m_fit, r.options.scaling);
     j["fits"] = fits;
     json means;
-    for (const auto &[k, m] : g.means)
+    for (const auto& [k, m] : g.means)
       means[k] = {{"mean", num(m.mean)}, {"se", num(m.se)}, {"count", m.n}};
     j["means"] = means;
-    const Fluctuations &f = g.fluct;
+    const Fluctuations& f = g.fluct;
     j["fluctuations"] = f.present ? json{{"corr_u_un", num(f.corr_u_un)},
                                          {"corr_u_ut", num(f.corr_u_ut)},
                                          {"corr_un_ut", num(f.corr_un_ut)},
@@ -405,14 +409,14 @@ json summary_json(const AnalysisResult &r) {
                                   : json(nullptr);
     j["notes"] = g.notes;
     json steady = json::object();
-    for (const auto &[k, b] : g.steady)
+    for (const auto& [k, b] : g.steady)
       steady[k] = {{"mean", num(b.mean)}, {"se", num(b.se)}, {"blocks", b.blocks}};
     j["steady_state"] = steady;
     groups.push_back(j);
   }
   out["groups"] = groups;
   json across = json::array();
-  for (const auto &f : r.fss) {
+  for (const auto& f : r.fss) {
     const json win = pair(f.n.front(), f.n.back());
     across.push_back({{"mu", f.mu},
                       {"n", f.n},
@@ -449,8 +453,8 @@ json summary_json(const AnalysisResult &r) {
   return out;
 }
 
-void print_summary(const AnalysisResult &r, std::ostream &os) {
-  for (const auto &g : r.groups) {
+void print_summary(const AnalysisResult& r, std::ostream& os) {
+  for (const auto& g : r.groups) {
     os << "== " << g.id << "  mu = " << fmt(g.mu, 4) << "  N = " << g.n
        << "  runs = " << g.runs.size()
        << "  events (total/normal/tangential) = " << g.events.at("total") << "/"
@@ -459,8 +463,8 @@ void print_summary(const AnalysisResult &r, std::ostream &os) {
     os << std::left << std::setw(10) << "quantity" << std::setw(24) << "LSQ [95%]" << std::setw(24)
        << "MLE [95% bootstrap]" << std::setw(8) << "KS" << std::setw(20) << "window"
        << "LR vs exp / lognormal\n";
-    for (const char *k : {"S", "T", "S_n", "S_t"}) {
-      const ExponentFit &f = g.fits.at(k);
+    for (const char* k : {"S", "T", "S_n", "S_t"}) {
+      const ExponentFit& f = g.fits.at(k);
       std::string lr = "n/a";
       if (f.mle.tests.size() == 2)
         lr = f.mle.tests[0].favoured + " / " + f.mle.tests[1].favoured;
@@ -470,7 +474,7 @@ void print_summary(const AnalysisResult &r, std::ostream &os) {
          << (f.mle.ok ? fmt(f.mle.ks, 2) : "n/a") << std::setw(20)
          << bracket(f.window.lo, f.window.hi) << lr << "\n";
     }
-    const SpectrumFit &s = g.spectrum_fit;
+    const SpectrumFit& s = g.spectrum_fit;
     os << std::setw(10) << "spectrum" << std::setw(24)
        << (g.has_spectrum ? fmt_ci(s.beta, s.ci_lo, s.ci_hi, s.ok) : "n/a") << std::setw(24) << "-"
        << std::setw(8) << "-" << std::setw(20)
@@ -485,7 +489,7 @@ void print_summary(const AnalysisResult &r, std::ostream &os) {
        << fmt_ci(g.m_fit.exponent, g.m_fit.ci_lo, g.m_fit.ci_hi, g.m_fit.ok) << std::setw(24) << "-"
        << std::setw(8) << "-" << std::setw(20) << ws << "\n";
     os << "  means: ";
-    for (const char *k : {"S", "S_n", "S_t", "dgamma", "dgamma_n", "dgamma_t", "T", "M", "S_c"})
+    for (const char* k : {"S", "S_n", "S_t", "dgamma", "dgamma_n", "dgamma_t", "T", "M", "S_c"})
       os << "<" << k << ">=" << fmt(g.means.at(k).mean) << " ";
     os << "\n";
     if (g.fluct.present)
@@ -497,14 +501,14 @@ void print_summary(const AnalysisResult &r, std::ostream &os) {
       os << "  fluctuations: n/a\n";
     if (!g.steady.empty()) {
       os << "  steady state (block averages):";
-      for (const auto &[k, b] : g.steady)
+      for (const auto& [k, b] : g.steady)
         os << " " << k << " = " << fmt(b.mean) << " +- " << fmt(b.se);
       os << "\n";
     }
-    for (const auto &n : g.notes)
+    for (const auto& n : g.notes)
       os << "  note: " << n << "\n";
   }
-  for (const auto &f : r.fss) {
+  for (const auto& f : r.fss) {
     os << "== finite-size scaling, mu = " << fmt(f.mu, 4) << ", N = " << fmt(f.n.front(), 6) << ".."
        << fmt(f.n.back(), 6) << " (" << f.n.size() << " sizes)\n";
     os << "  alpha = " << fmt_ci(f.alpha, f.alpha_lo, f.alpha_hi, f.s_fit.ok)
@@ -515,7 +519,7 @@ void print_summary(const AnalysisResult &r, std::ostream &os) {
        << fmt_ci(f.tau_fit_mle, f.tau_fit_mle_lo, f.tau_fit_mle_hi, std::isfinite(f.tau_fit_mle))
        << "\n";
   }
-  for (const auto &n : r.notes)
+  for (const auto& n : r.notes)
     os << "note: " << n << "\n";
 }
 

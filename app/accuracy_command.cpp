@@ -98,8 +98,7 @@ Outcome run_rung(const Rung& r, const World& start, const AccuracyOptions& opt) 
                                        : 0.0);
     }
   }
-  const double sec =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string file_path;
   if (file) {
     sys::flush_online(*plan.state, *file);
@@ -197,7 +196,9 @@ std::vector<Rung> ladder_rungs(const std::string& name, const SceneConfig& base)
   return v;
 }
 
-double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+double rel(double a, double b) {
+  return std::abs(a - b) / std::abs(b);
+}
 
 void write_tables(const std::vector<AccuracyRow>& rows, const std::string& dir,
                   const SceneConfig& base, const AccuracyOptions& opt) {
@@ -208,9 +209,9 @@ void write_tables(const std::vector<AccuracyRow>& rows, const std::string& dir,
   csv << std::setprecision(8);
   for (const auto& r : rows)
     csv << r.ladder << ",\"" << r.setting << "\"," << r.reference << "," << r.steps << ","
-        << r.seconds << "," << r.particle_steps_per_second << "," << r.sigma << ","
-        << r.sigma_se << "," << r.pressure << "," << r.pressure_se << "," << r.coordination
-        << "," << r.sliding_fraction << "," << r.events << "," << r.tau << "," << r.tau_lo << ","
+        << r.seconds << "," << r.particle_steps_per_second << "," << r.sigma << "," << r.sigma_se
+        << "," << r.pressure << "," << r.pressure_se << "," << r.coordination << ","
+        << r.sliding_fraction << "," << r.events << "," << r.tau << "," << r.tau_lo << ","
         << r.tau_hi << "," << r.ks_vs_reference << "," << r.err_sigma << "," << r.err_pressure
         << "," << r.err_coordination << "," << r.err_sliding << "," << r.err_tau << "\n";
   std::ofstream md(fs::path(dir) / "accuracy.md");
@@ -231,12 +232,11 @@ void write_tables(const std::vector<AccuracyRow>& rows, const std::string& dir,
     }
     md << "| " << r.setting << (r.reference ? " (ref)" : "") << " | "
        << num(r.particle_steps_per_second) << " | " << num(r.seconds) << " | " << num(r.sigma)
-       << " ± " << num(r.sigma_se) << " | " << num(r.err_sigma) << " | " << num(r.pressure)
-       << " | " << num(r.err_pressure) << " | " << num(r.coordination) << " | "
-       << num(r.err_coordination) << " | " << num(r.sliding_fraction) << " | "
-       << num(r.err_sliding) << " | " << r.events << " | " << num(r.tau) << " [" << num(r.tau_lo)
-       << ", " << num(r.tau_hi) << "] | " << num(r.err_tau) << " | " << num(r.ks_vs_reference)
-       << " |\n";
+       << " ± " << num(r.sigma_se) << " | " << num(r.err_sigma) << " | " << num(r.pressure) << " | "
+       << num(r.err_pressure) << " | " << num(r.coordination) << " | " << num(r.err_coordination)
+       << " | " << num(r.sliding_fraction) << " | " << num(r.err_sliding) << " | " << r.events
+       << " | " << num(r.tau) << " [" << num(r.tau_lo) << ", " << num(r.tau_hi) << "] | "
+       << num(r.err_tau) << " | " << num(r.ks_vs_reference) << " |\n";
   }
 }
 

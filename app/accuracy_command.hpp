@@ -13,9 +13,9 @@ struct AccuracyOptions {
   std::string scene_path;
   std::vector<std::string> overrides;
   std::string out_dir;
-  double window = 0.01;      ///< strain sheared per rung (the first quarter is discarded)
-  double prep_strain = 0.5;  ///< pre-shear of the common start state
-  double prep_rate = 1e-4;   ///< strain per step of the pre-shear
+  double window = 0.01;     ///< strain sheared per rung (the first quarter is discarded)
+  double prep_strain = 0.5; ///< pre-shear of the common start state
+  double prep_rate = 1e-4;  ///< strain per step of the pre-shear
   std::vector<std::string> ladders = {"dt", "rate", "skin", "effects"};
   double s_lo = 1e-6, s_hi = 1e-1; ///< window of the MLE fit of P(S)
   int threads = 1;

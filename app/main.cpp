@@ -26,8 +26,7 @@ int main(int argc, char** argv) {
           ->check(CLI::ExistingFile)
           ->excludes(scene_opt);
   auto* output_opt = run->add_option("-o,--output", ro.output, "run file (overrides output.path)");
-  run->add_option("--set", ro.overrides, "override a scene key: section.key=value")
-      ->take_all();
+  run->add_option("--set", ro.overrides, "override a scene key: section.key=value")->take_all();
   run->add_option("--threads", ro.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
   auto* overwrite_opt = run->add_flag("--overwrite", ro.overwrite, "replace an existing run file");
@@ -48,8 +47,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> plan_overrides;
   auto* plan = app.add_subcommand("plan", "print the systems a scene schedules, in order");
   plan->add_option("scene", plan_scene, "scene TOML file")->required()->check(CLI::ExistingFile);
-  plan->add_option("--set", plan_overrides, "override a scene key: section.key=value")
-      ->take_all();
+  plan->add_option("--set", plan_overrides, "override a scene key: section.key=value")->take_all();
   plan->callback([&] {
     const av::SceneConfig s = av::load_scene(plan_scene, plan_overrides);
     std::cout << av::app::plan_text(s);

@@ -206,7 +206,6 @@ RunSummary run(const RunOptions& opt) {
 
 namespace {
 
-
 /// Shears from the world's current step to the scene's end (or a stop request), then writes the
 /// end of the run: the shared tail of a fresh run and a restart.
 RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& plan,

@@ -10,10 +10,10 @@ namespace av {
 /// +offset in x; offset grows by strain_step * L per step and is reduced modulo L at neighbor
 /// rebuilds (pair image shifts are recomputed then), so it never grows with total strain.
 struct Box {
-  double length = 0;  ///< L (d0)
-  double offset = 0;  ///< Lees-Edwards offset of the upper image (d0)
-  double strain = 0;  ///< accumulated shear strain gamma
-  double time = 0;    ///< time since the start of shear (t0)
+  double length = 0; ///< L (d0)
+  double offset = 0; ///< Lees-Edwards offset of the upper image (d0)
+  double strain = 0; ///< accumulated shear strain gamma
+  double time = 0;   ///< time since the start of shear (t0)
   std::int64_t step = 0;
   double shear_rate = 0; ///< gamma_dot = strain_step / dt (1/t0), used by streaming velocities
 

@@ -51,7 +51,8 @@ struct RunFile::Impl {
   }
 };
 
-RunFile::RunFile(const std::string& path, bool overwrite) : impl_(std::make_unique<Impl>()), path_(path) {
+RunFile::RunFile(const std::string& path, bool overwrite)
+    : impl_(std::make_unique<Impl>()), path_(path) {
   namespace fs = std::filesystem;
   if (fs::exists(path) && !overwrite)
     throw std::runtime_error(path + ": output file exists (pass --overwrite to replace it)");
@@ -65,8 +66,7 @@ RunFile::RunFile(const std::string& path, bool overwrite) : impl_(std::make_uniq
   H5E_END_TRY;
 }
 
-RunFile::RunFile(const std::string& path, Reopen)
-    : impl_(std::make_unique<Impl>()), path_(path) {
+RunFile::RunFile(const std::string& path, Reopen) : impl_(std::make_unique<Impl>()), path_(path) {
   if (!std::filesystem::exists(path))
     throw std::runtime_error(path + ": no such run file");
   H5E_BEGIN_TRY {
@@ -85,8 +85,9 @@ void RunFile::write_header(const SceneConfig& scene, const Derived& d) {
   h5::write_attr(f, "engine_version", std::string(engine_version));
   h5::write_attr(f, "complete", std::int64_t{0});
   h5::write_attr(f, "scene_toml", to_toml(scene));
-  h5::write_attr(f, "units", std::string("mass m=1, time t0=eta_n/k_n, length d0=mean diameter; "
-                                         "2D stress in m/t0^2"));
+  h5::write_attr(f, "units",
+                 std::string("mass m=1, time t0=eta_n/k_n, length d0=mean diameter; "
+                             "2D stress in m/t0^2"));
   for (const auto& [key, value] : scene_values(scene)) {
     const std::string name = std::string(key.section) + "." + key.key;
     std::visit(
@@ -223,8 +224,7 @@ void RunFile::write_snapshot(const World& w) {
 }
 
 void RunFile::write_spectrum(std::span<const double> omega, std::span<const double> power,
-                             std::int64_t segments, std::int64_t segment_length,
-                             double sample_dt) {
+                             std::int64_t segments, std::int64_t segment_length, double sample_dt) {
   const hid_t f = impl_->file.get();
   if (h5::exists(f, "spectrum"))
     H5Ldelete(f, "spectrum", H5P_DEFAULT);
@@ -255,8 +255,8 @@ void RunFile::flush(double strain_now) {
     m.series.kinetic_energy.append(m.b_ke);
     for (auto* v : {&m.b_step, &m.b_contacts, &m.b_sliding})
       v->clear();
-    for (auto* v : {&m.b_strain, &m.b_time, &m.b_sigma, &m.b_sigma_n, &m.b_sigma_t, &m.b_pressure,
-                    &m.b_ke})
+    for (auto* v :
+         {&m.b_strain, &m.b_time, &m.b_sigma, &m.b_sigma_n, &m.b_sigma_t, &m.b_pressure, &m.b_ke})
       v->clear();
   }
   if (m.has_events) {
@@ -300,7 +300,8 @@ void RunFile::mark_failed(double strain_now, const std::string& cause) {
 void RunFile::label_last_snapshot(const std::string& label) {
   if (snapshot_count_ == 0)
     return;
-  h5::Handle g = h5::open_group(impl_->file.get(), "snapshots/" + std::to_string(snapshot_count_ - 1));
+  h5::Handle g =
+      h5::open_group(impl_->file.get(), "snapshots/" + std::to_string(snapshot_count_ - 1));
   h5::write_attr(g.get(), "label", label);
   H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
 }
@@ -312,9 +313,9 @@ namespace {
 
 constexpr const char* checkpoint_name = "checkpoint";
 constexpr const char* checkpoint_next = "checkpoint_new";
-constexpr const char* series_names[] = {"step",     "strain",   "time",    "sigma",
-                                        "sigma_n",  "sigma_t",  "pressure", "contacts",
-                                        "sliding",  "kinetic_energy"};
+constexpr const char* series_names[] = {"step",    "strain",        "time",     "sigma",
+                                        "sigma_n", "sigma_t",       "pressure", "contacts",
+                                        "sliding", "kinetic_energy"};
 constexpr const char* event_names[] = {"start_strain", "size", "duration", "max_drop_rate",
                                        "interval"};
 
@@ -371,8 +372,8 @@ bool RunFile::has_checkpoint() const {
 
 std::int64_t RunFile::checkpoint_step() const {
   const hid_t f = impl_->file.get();
-  h5::Handle g = h5::open_group(
-      f, checkpoint_complete(f, checkpoint_name) ? checkpoint_name : checkpoint_next);
+  h5::Handle g = h5::open_group(f, checkpoint_complete(f, checkpoint_name) ? checkpoint_name
+                                                                           : checkpoint_next);
   return read_int_attr(g.get(), "box.step");
 }
 

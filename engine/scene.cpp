@@ -62,7 +62,9 @@ const std::vector<Entry>& table() {
       {{"contact", "eta_n", "m/t0", "normal damping; 0 with k_n > 0 = undamped"},
        DRef{AV_D(contact.eta_n)},
        non_negative},
-      {{"contact", "mu", "1", "Coulomb friction coefficient"}, DRef{AV_D(contact.mu)}, non_negative},
+      {{"contact", "mu", "1", "Coulomb friction coefficient"},
+       DRef{AV_D(contact.mu)},
+       non_negative},
       {{"contact", "kt_over_kn", "1", "tangential / normal stiffness"},
        DRef{AV_D(contact.kt_over_kn)},
        positive},
@@ -118,12 +120,12 @@ const std::vector<Entry>& table() {
       {{"output", "checkpoint_every", "steps", "steps between checkpoints; 0 = by time only"},
        IRef{AV_I(output.checkpoint_every)},
        non_negative},
-      {{"output", "checkpoint_seconds", "s", "wall-clock seconds between checkpoints; 0 = by "
-                                             "steps only"},
+      {{"output", "checkpoint_seconds", "s",
+        "wall-clock seconds between checkpoints; 0 = by "
+        "steps only"},
        DRef{AV_D(output.checkpoint_seconds)},
        non_negative},
-      {{"analysis", "avalanches", "-", "track avalanches online"},
-       BRef{AV_B(analysis.avalanches)}},
+      {{"analysis", "avalanches", "-", "track avalanches online"}, BRef{AV_B(analysis.avalanches)}},
       {{"analysis", "spectrum", "-", "accumulate the drop-rate spectrum online"},
        BRef{AV_B(analysis.spectrum)}},
       {{"analysis", "spectrum_segment", "steps", "Welch segment length"},
@@ -140,7 +142,9 @@ const std::vector<Entry>& table() {
 #undef AV_B
 #undef AV_S
 
-std::string full_key(const SceneKey& k) { return std::string(k.section) + "." + k.key; }
+std::string full_key(const SceneKey& k) {
+  return std::string(k.section) + "." + k.key;
+}
 
 std::string format_number(double v) {
   std::ostringstream os;
@@ -154,10 +158,10 @@ void check_range(const Entry& e, double v) {
   if (!std::isfinite(v))
     throw SceneError(key, "must be a finite number, got " + format_number(v));
   const Range& r = e.range;
-  const bool lo_bad = (r.lo_kind == Bound::closed && v < r.lo) ||
-                      (r.lo_kind == Bound::open && v <= r.lo);
-  const bool hi_bad = (r.hi_kind == Bound::closed && v > r.hi) ||
-                      (r.hi_kind == Bound::open && v >= r.hi);
+  const bool lo_bad =
+      (r.lo_kind == Bound::closed && v < r.lo) || (r.lo_kind == Bound::open && v <= r.lo);
+  const bool hi_bad =
+      (r.hi_kind == Bound::closed && v > r.hi) || (r.hi_kind == Bound::open && v >= r.hi);
   if (lo_bad || hi_bad) {
     std::string want = "must be";
     if (r.lo_kind != Bound::none)
@@ -172,13 +176,20 @@ void check_range(const Entry& e, double v) {
 
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
-  case toml::node_type::string: return "a string";
-  case toml::node_type::integer: return "an integer";
-  case toml::node_type::floating_point: return "a float";
-  case toml::node_type::boolean: return "a boolean";
-  case toml::node_type::table: return "a table";
-  case toml::node_type::array: return "an array";
-  default: return "a date/time";
+  case toml::node_type::string:
+    return "a string";
+  case toml::node_type::integer:
+    return "an integer";
+  case toml::node_type::floating_point:
+    return "a float";
+  case toml::node_type::boolean:
+    return "a boolean";
+  case toml::node_type::table:
+    return "a table";
+  case toml::node_type::array:
+    return "an array";
+  default:
+    return "a date/time";
   }
 }
 
@@ -285,8 +296,8 @@ Derived derive(const SceneConfig& s) {
                            (8.0 * s.particles.phi));
   // Reduced mass m/2 with m = 1: omega_d^2 = 2 k_n - eta_n^2.
   const double w2 = 2.0 * d.k_n - d.eta_n * d.eta_n;
-  d.collision_time = w2 > 0 ? std::numbers::pi / std::sqrt(w2)
-                            : std::numeric_limits<double>::infinity();
+  d.collision_time =
+      w2 > 0 ? std::numbers::pi / std::sqrt(w2) : std::numeric_limits<double>::infinity();
   return d;
 }
 
@@ -358,11 +369,11 @@ void validate(const SceneConfig& s) {
   // Stability of the explicit integrator: dt well below the contact period.
   const double w = std::sqrt(2.0 * d.k_n);
   if (s.shear.dt * w > 2.0)
-    throw SceneError("shear.dt", "exceeds the stability limit 2/sqrt(2 k_n) = " +
-                                     format_number(2.0 / w));
+    throw SceneError("shear.dt",
+                     "exceeds the stability limit 2/sqrt(2 k_n) = " + format_number(2.0 / w));
   if (s.packing.dt * w > 2.0)
-    throw SceneError("packing.dt", "exceeds the stability limit 2/sqrt(2 k_n) = " +
-                                       format_number(2.0 / w));
+    throw SceneError("packing.dt",
+                     "exceeds the stability limit 2/sqrt(2 k_n) = " + format_number(2.0 / w));
 }
 
 SceneConfig parse_scene(const std::string& text, std::span<const std::string> overrides,

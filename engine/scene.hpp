@@ -21,27 +21,27 @@ struct SceneConfig {
     std::int64_t seed = 1;       ///< RNG seed of the packing generator
   } particles;
   struct Contact {
-    double restitution = 0.7; ///< normal restitution e; sets k_n = eta_n (t0 = eta_n/k_n = 1)
-    double k_n = 0;           ///< normal stiffness (m/t0^2); 0 = derive from restitution
-    double eta_n = 0;         ///< normal damping (m/t0); 0 = derive from restitution
-    double mu = 0.1;          ///< Coulomb friction coefficient
-    double kt_over_kn = 1.0;  ///< k_t / k_n
+    double restitution = 0.7;      ///< normal restitution e; sets k_n = eta_n (t0 = eta_n/k_n = 1)
+    double k_n = 0;                ///< normal stiffness (m/t0^2); 0 = derive from restitution
+    double eta_n = 0;              ///< normal damping (m/t0); 0 = derive from restitution
+    double mu = 0.1;               ///< Coulomb friction coefficient
+    double kt_over_kn = 1.0;       ///< k_t / k_n
     double etat_over_etan = 1.0;   ///< eta_t / eta_n
     bool clamp_attractive = false; ///< clamp f_n >= 0 (the paper's e and t_c assume no clamp)
   } contact;
   struct Packing {
-    double phi_start = 0.4;        ///< area fraction of the dilute random start
-    std::int64_t grow_steps = 20000; ///< steps over which diameters grow to their final size
+    double phi_start = 0.4;           ///< area fraction of the dilute random start
+    std::int64_t grow_steps = 20000;  ///< steps over which diameters grow to their final size
     std::int64_t relax_steps = 20000; ///< maximum steps of damped relaxation at final phi
-    double damping = 0.1;          ///< background viscous damping rate during packing (1/t0)
-    double dt = 0.1;               ///< time step during packing (t0)
+    double damping = 0.1;             ///< background viscous damping rate during packing (1/t0)
+    double dt = 0.1;                  ///< time step during packing (t0)
   } packing;
   struct Shear {
-    double dt = 0.1;            ///< time step (t0)
-    double strain_step = 1e-7;  ///< strain increment per step; shear rate = strain_step/dt
-    double strain_end = 2.0;    ///< total strain of the run
-    double steady_from = 1.0;   ///< avalanches count only when they start at strain > this
-    std::int64_t steps = 0;     ///< steps to run; 0 = strain_end / strain_step
+    double dt = 0.1;           ///< time step (t0)
+    double strain_step = 1e-7; ///< strain increment per step; shear rate = strain_step/dt
+    double strain_end = 2.0;   ///< total strain of the run
+    double steady_from = 1.0;  ///< avalanches count only when they start at strain > this
+    std::int64_t steps = 0;    ///< steps to run; 0 = strain_end / strain_step
     /// Two-rate protocol: strain per step while the strain is below transient_strain (a fast
     /// start to the steady state); 0 = one rate throughout.
     double transient_strain_step = 0.0;
@@ -51,16 +51,16 @@ struct SceneConfig {
     double skin = 0.3; ///< Verlet skin (d0); rebuild when a pair may have moved skin closer
   } neighbor;
   struct Output {
-    std::string path = "run.h5";  ///< run file (HDF5)
-    std::int64_t series_every = 1000; ///< steps between /series samples (0 = no series)
-    double snapshot_every = 0.0;  ///< strain between snapshots (0 = only the final one)
-    double flush_seconds = 30.0;  ///< wall seconds between flushes to disk
+    std::string path = "run.h5";             ///< run file (HDF5)
+    std::int64_t series_every = 1000;        ///< steps between /series samples (0 = no series)
+    double snapshot_every = 0.0;             ///< strain between snapshots (0 = only the final one)
+    double flush_seconds = 30.0;             ///< wall seconds between flushes to disk
     std::int64_t checkpoint_every = 1000000; ///< steps between checkpoints (0 = by time only)
     double checkpoint_seconds = 300.0;       ///< wall seconds between checkpoints (0 = by steps)
   } output;
   struct Analysis {
-    bool avalanches = true;          ///< track avalanches online (every step)
-    bool spectrum = false;           ///< accumulate the drop-rate power spectrum online
+    bool avalanches = true;                ///< track avalanches online (every step)
+    bool spectrum = false;                 ///< accumulate the drop-rate power spectrum online
     std::int64_t spectrum_segment = 65536; ///< Welch segment length (steps)
   } analysis;
   struct Effects {

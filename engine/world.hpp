@@ -14,8 +14,8 @@ struct Observables {
   double sxx = 0, sxy = 0, syx = 0, syy = 0;
   double sigma = 0, sigma_n = 0, sigma_t = 0, pressure = 0;
   std::int64_t contacts = 0, sliding = 0;
-  double kinetic_energy = 0;   ///< peculiar translational + rotational (m d0^2/t0^2)
-  std::int64_t at_step = -1;   ///< step these values belong to
+  double kinetic_energy = 0; ///< peculiar translational + rotational (m d0^2/t0^2)
+  std::int64_t at_step = -1; ///< step these values belong to
 };
 
 /// Neighbor-list bookkeeping: reference state at the last rebuild.
@@ -26,7 +26,7 @@ struct NeighborState {
   double range = 0;            ///< largest contact distance d_i + d_j over 2 (d0)
   double skin = 0.3;           ///< (d0)
   std::int64_t rebuilds = 0;
-  bool valid = false;          ///< false forces a rebuild
+  bool valid = false; ///< false forces a rebuild
   /// Re-sort the particles in cell order at every rebuild (memory locality of the pair passes;
   /// `tag` keeps identities). Off by default: callers that index particles across rebuilds
   /// (the packing generator, hand-built test worlds) must not see them move.

@@ -11,11 +11,11 @@ namespace av::kern {
 
 /// Geometry and relative motion of a pair at separation r_ij = (dx, dy).
 template <class T> struct PairGeometry {
-  T nx, ny;    ///< unit normal from j to i
-  T dist;      ///< |r_ij| (d0)
-  T overlap;   ///< (d_i + d_j)/2 - |r_ij|; > 0 means touching (d0)
-  T vn;        ///< (v_i - v_j).n, > 0 when separating (d0/t0)
-  T vt;        ///< tangential velocity of i's contact point relative to j's, along t (d0/t0)
+  T nx, ny;  ///< unit normal from j to i
+  T dist;    ///< |r_ij| (d0)
+  T overlap; ///< (d_i + d_j)/2 - |r_ij|; > 0 means touching (d0)
+  T vn;      ///< (v_i - v_j).n, > 0 when separating (d0/t0)
+  T vt;      ///< tangential velocity of i's contact point relative to j's, along t (d0/t0)
 };
 
 /// dvx, dvy: peculiar relative velocity v_i - v_j; the streaming part shear_rate * dy is added

@@ -9,16 +9,28 @@
 
 namespace av::kern {
 
-inline double choose(bool c, double a, double b) { return c ? a : b; }
-inline double vsqrt(double a) { return std::sqrt(a); }
-inline double vabs(double a) { return std::abs(a); }
-inline double vmax(double a, double b) { return std::max(a, b); }
-inline double vcopysign(double mag, double sgn) { return std::copysign(mag, sgn); }
-inline double as_value(bool c) { return c ? 1.0 : 0.0; }
+inline double choose(bool c, double a, double b) {
+  return c ? a : b;
+}
+inline double vsqrt(double a) {
+  return std::sqrt(a);
+}
+inline double vabs(double a) {
+  return std::abs(a);
+}
+inline double vmax(double a, double b) {
+  return std::max(a, b);
+}
+inline double vcopysign(double mag, double sgn) {
+  return std::copysign(mag, sgn);
+}
+inline double as_value(bool c) {
+  return c ? 1.0 : 0.0;
+}
 
 template <class A>
-xsimd::batch<double, A> choose(const xsimd::batch_bool<double, A>& c, const xsimd::batch<double, A>& a,
-                               const xsimd::batch<double, A>& b) {
+xsimd::batch<double, A> choose(const xsimd::batch_bool<double, A>& c,
+                               const xsimd::batch<double, A>& a, const xsimd::batch<double, A>& b) {
   return xsimd::select(c, a, b);
 }
 template <class A> xsimd::batch<double, A> vsqrt(const xsimd::batch<double, A>& a) {

@@ -24,8 +24,8 @@ void AvalancheTracker::push(double strain, double value) {
       s_.start_value = s_.prev_value;
       s_.drop_steps = 0;
       s_.max_rate = 0.0;
-      s_.interval = s_.had_drop ? s_.prev_strain - s_.load_start
-                                : std::numeric_limits<double>::quiet_NaN();
+      s_.interval =
+          s_.had_drop ? s_.prev_strain - s_.load_start : std::numeric_limits<double>::quiet_NaN();
     }
     ++s_.drop_steps;
     s_.max_rate = std::max(s_.max_rate, -change / dt_);

@@ -17,17 +17,16 @@ void contact_update(const ContactUpdateParams& prm, World& w) {
       const std::uint32_t i = c.i[k], j = c.j[k];
       const double dx = p.x[i] - p.x[j] + c.shift_x[k] + c.shift_y[k] * off;
       const double dy = p.y[i] - p.y[j] + c.shift_y[k] * L;
-      const double dvx = (p.vx[i] + h * p.fx[i] * p.inv_mass[i]) -
-                         (p.vx[j] + h * p.fx[j] * p.inv_mass[j]);
-      const double dvy = (p.vy[i] + h * p.fy[i] * p.inv_mass[i]) -
-                         (p.vy[j] + h * p.fy[j] * p.inv_mass[j]);
+      const double dvx =
+          (p.vx[i] + h * p.fx[i] * p.inv_mass[i]) - (p.vx[j] + h * p.fx[j] * p.inv_mass[j]);
+      const double dvy =
+          (p.vy[i] + h * p.fy[i] * p.inv_mass[i]) - (p.vy[j] + h * p.fy[j] * p.inv_mass[j]);
       double wi = 0, wj = 0;
       if (prm.frictional) {
         wi = p.omega[i] + h * p.torque[i] * p.inv_inertia[i];
         wj = p.omega[j] + h * p.torque[j] * p.inv_inertia[j];
       }
-      const auto g =
-          kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], dvx, dvy, wi, wj, rate);
+      const auto g = kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], dvx, dvy, wi, wj, rate);
       c.nx[k] = g.nx;
       c.ny[k] = g.ny;
       c.dist[k] = g.dist;

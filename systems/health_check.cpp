@@ -57,8 +57,8 @@ void health_check(const HealthParams& prm, const World& w, LastGood& good) {
       if (!std::isfinite(c.fn[k]) || !std::isfinite(c.ft[k]))
         ++r.non_finite;
       if (c.overlap[k] > 0)
-        r.overlap = std::max(r.overlap, c.overlap[k] / (2.0 * std::min(p.radius[c.i[k]],
-                                                                      p.radius[c.j[k]])));
+        r.overlap = std::max(r.overlap,
+                             c.overlap[k] / (2.0 * std::min(p.radius[c.i[k]], p.radius[c.j[k]])));
     }
     return r;
   });

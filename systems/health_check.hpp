@@ -8,8 +8,8 @@
 namespace av::sys {
 
 struct HealthParams {
-  double max_overlap = 0.4;  ///< largest overlap / smaller diameter accepted
-  double max_jump = 0.25;    ///< largest |v| dt / smaller diameter accepted
+  double max_overlap = 0.4; ///< largest overlap / smaller diameter accepted
+  double max_jump = 0.25;   ///< largest |v| dt / smaller diameter accepted
 };
 
 /// The state at the last passing check.

@@ -6,8 +6,8 @@
 namespace av::sys {
 
 struct NormalForceParams {
-  double k_n;   ///< (m/t0^2)
-  double eta_n; ///< (m/t0)
+  double k_n;                    ///< (m/t0^2)
+  double eta_n;                  ///< (m/t0)
   bool clamp_attractive = false; ///< f_n >= 0 when true
 };
 

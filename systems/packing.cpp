@@ -26,14 +26,16 @@ struct MaxRatio {
 double max_overlap_ratio(const World& w) {
   const ContactStore& c = w.contacts;
   const ParticleStore& p = w.particles;
-  return deterministic_reduce<MaxRatio>(c.size(), [&](std::size_t b, std::size_t e) {
-           MaxRatio r;
-           for (std::size_t k = b; k < e; ++k)
-             if (c.overlap[k] > 0)
-               r.v = std::max(r.v, c.overlap[k] / (2.0 * std::min(p.radius[c.i[k]],
-                                                                  p.radius[c.j[k]])));
-           return r;
-         })
+  return deterministic_reduce<MaxRatio>(
+             c.size(),
+             [&](std::size_t b, std::size_t e) {
+               MaxRatio r;
+               for (std::size_t k = b; k < e; ++k)
+                 if (c.overlap[k] > 0)
+                   r.v = std::max(r.v, c.overlap[k] /
+                                           (2.0 * std::min(p.radius[c.i[k]], p.radius[c.j[k]])));
+               return r;
+             })
       .v;
 }
 
@@ -100,7 +102,7 @@ void random_start(const SceneConfig& scene, const Derived& d, double scale, Worl
     const double diam = species[k] ? d.d_large : d.d_small;
     p.species[k] = species[k];
     p.tag[k] = static_cast<std::uint32_t>(k);
-    p.inv_mass[k] = 1.0;                   // m = 1 for every disk
+    p.inv_mass[k] = 1.0;                    // m = 1 for every disk
     p.inv_inertia[k] = 8.0 / (diam * diam); // I = m d^2 / 8
     p.vx[k] = p.vy[k] = p.omega[k] = 0.0;
     p.fx[k] = p.fy[k] = p.torque[k] = 0.0;

@@ -11,10 +11,10 @@
 namespace av::sys {
 
 struct PackingReport {
-  double max_overlap_ratio = 0; ///< largest overlap / smaller diameter seen while packing
+  double max_overlap_ratio = 0;   ///< largest overlap / smaller diameter seen while packing
   double final_overlap_ratio = 0; ///< same, in the final state
-  std::int64_t steps = 0;       ///< dynamics steps taken
-  double kinetic_energy = 0;    ///< before velocities are zeroed
+  std::int64_t steps = 0;         ///< dynamics steps taken
+  double kinetic_energy = 0;      ///< before velocities are zeroed
 };
 
 /// Fills `w` (particles, box, neighbor list) with a packing of the scene. Velocities and spins

@@ -31,7 +31,9 @@ Effects effects_of(const SceneConfig& s) {
 
 namespace {
 using D = Data;
-constexpr std::uint32_t bits(D d) { return static_cast<std::uint32_t>(d); }
+constexpr std::uint32_t bits(D d) {
+  return static_cast<std::uint32_t>(d);
+}
 } // namespace
 
 Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
@@ -45,7 +47,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   const IntegrateParams ip{.rotation = e.rotation};
   // Geometry, history and normal force in one vectorized pass (contact_force, equal to
   // contact_update + normal_force); the Coulomb cap stays its own system.
-  const ContactForceParams cf{.k_n = d.k_n, .eta_n = d.eta_n,
+  const ContactForceParams cf{.k_n = d.k_n,
+                              .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
                               .tangential = e.friction ? kern::TangentialMode::history
                                                        : kern::TangentialMode::none};
@@ -55,45 +58,64 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
   const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
-  v.push_back({"integrate_first_half", D::forces | D::static_props | spin_rw,
+  v.push_back({"integrate_first_half",
+               D::forces | D::static_props | spin_rw,
                D::velocities | D::positions | spin_w,
-               [ip](World& w) { integrate_first_half(ip, w); }, {},
+               [ip](World& w) { integrate_first_half(ip, w); },
+               {},
                "velocity Verlet: half kick + drift"});
   if (e.shear)
-    v.push_back({"affine_shear", bits(D::positions), D::positions | D::box,
-                 [](World& w) { affine_shear(w); }, {}, "x += dgamma y, LE offset += dgamma L"});
+    v.push_back({"affine_shear",
+                 bits(D::positions),
+                 D::positions | D::box,
+                 [](World& w) { affine_shear(w); },
+                 {},
+                 "x += dgamma y, LE offset += dgamma L"});
   // A rebuild re-sorts every particle column into cell order, so it writes them all.
-  v.push_back({"neighbor_rebuild", D::positions | D::box | D::static_props,
+  v.push_back({"neighbor_rebuild",
+               D::positions | D::box | D::static_props,
                D::pairs | D::positions | D::velocities | D::spins | D::forces | D::torques |
                    D::static_props | D::box | D::history,
-               [](World& w) { neighbor_update(w); }, {},
+               [](World& w) { neighbor_update(w); },
+               {},
                "when a pair may have closed the skin; re-sorts particles in cell order"});
   v.push_back({"contact_force",
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
                    spin_rw | (e.friction ? bits(D::history) : 0u),
                D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u),
-               [cf](World& w) { contact_force(cf, w); }, {},
+               [cf](World& w) { contact_force(cf, w); },
+               {},
                e.friction ? "geometry + history + normal spring-dashpot, one SIMD pass"
                           : "geometry + normal spring-dashpot, one SIMD pass"});
   if (e.friction)
-    v.push_back({"friction_projection", D::geometry | D::normal_force | D::history,
+    v.push_back({"friction_projection",
+                 D::geometry | D::normal_force | D::history,
                  D::tangential_force | D::history,
-                 [fp](World& w) { friction_projection(fp, w); }, {},
+                 [fp](World& w) { friction_projection(fp, w); },
+                 {},
                  "tangential spring-dashpot + Coulomb cap, SIMD"});
   v.push_back({"force_accumulate",
                D::geometry | D::normal_force | D::pairs | D::static_props |
                    (e.friction ? bits(D::tangential_force) : 0u),
                bits(D::forces) | (e.rotation ? bits(D::torques) : 0u),
-               [fa](World& w) { force_accumulate(fa, w); }, {}, "per-particle gather"});
-  v.push_back({"integrate_second_half", D::forces | D::static_props | spin_rw,
-               D::velocities | spin_w, [ip](World& w) { integrate_second_half(ip, w); }, {},
+               [fa](World& w) { force_accumulate(fa, w); },
+               {},
+               "per-particle gather"});
+  v.push_back({"integrate_second_half",
+               D::forces | D::static_props | spin_rw,
+               D::velocities | spin_w,
+               [ip](World& w) { integrate_second_half(ip, w); },
+               {},
                "half kick"});
-  v.push_back({"advance_clock", bits(D::box), bits(D::box),
+  v.push_back({"advance_clock",
+               bits(D::box),
+               bits(D::box),
                [](World& w) {
                  ++w.box.step;
                  w.box.time += w.dt;
                },
-               {}, "step, time"});
+               {},
+               "step, time"});
 
   v.push_back({"health_check",
                D::positions | D::velocities | D::spins | D::geometry | D::normal_force |
@@ -119,19 +141,25 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                bits(D::observables), [sp](World& w) { stress(sp, w); }, stress_when,
                e.stress_every_step ? "every step" : "at output steps"});
   if (e.avalanches) {
-    st->trackers = std::make_unique<AvalancheTrackers>(
-        d.box_length * d.box_length, scene.shear.strain_step, scene.shear.dt,
-        scene.shear.steady_from);
-    v.push_back({"avalanche_tracker", D::observables | D::box, bits(D::avalanches),
-                 [st](World& w) { track_avalanches(*st->trackers, w); }, {},
+    st->trackers =
+        std::make_unique<AvalancheTrackers>(d.box_length * d.box_length, scene.shear.strain_step,
+                                            scene.shear.dt, scene.shear.steady_from);
+    v.push_back({"avalanche_tracker",
+                 D::observables | D::box,
+                 bits(D::avalanches),
+                 [st](World& w) { track_avalanches(*st->trackers, w); },
+                 {},
                  "sigma, sigma_n, sigma_t every step"});
   }
   if (e.spectrum) {
     const auto seg = static_cast<std::size_t>(scene.analysis.spectrum_segment);
     st->spectrum = std::make_unique<SpectrumState>(seg + seg % 2, scene.shear.dt);
     const double from = scene.shear.steady_from;
-    v.push_back({"spectrum", D::observables | D::box, bits(D::spectrum),
-                 [st, from](World& w) { accumulate_spectrum(*st->spectrum, from, w); }, {},
+    v.push_back({"spectrum",
+                 D::observables | D::box,
+                 bits(D::spectrum),
+                 [st, from](World& w) { accumulate_spectrum(*st->spectrum, from, w); },
+                 {},
                  "Welch segments of " + std::to_string(seg) + " steps, steady state"});
   }
   if (out) {
@@ -144,15 +172,17 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                               d.box_length);
       v.push_back({"avalanche_output", bits(D::avalanches), bits(D::run_file),
                    [st, out](World&) { flush_events(*st, *out); },
-                   [st](const World&) { return !st->trackers->total.pending().empty() ||
-                                               !st->trackers->normal.pending().empty() ||
-                                               !st->trackers->tangential.pending().empty(); },
+                   [st](const World&) {
+                     return !st->trackers->total.pending().empty() ||
+                            !st->trackers->normal.pending().empty() ||
+                            !st->trackers->tangential.pending().empty();
+                   },
                    "when events complete"});
     }
     if (snap_every > 0)
       v.push_back({"snapshot_output",
-                   D::positions | D::velocities | D::spins | D::static_props | D::box |
-                       D::pairs | D::geometry | D::normal_force | D::tangential_force,
+                   D::positions | D::velocities | D::spins | D::static_props | D::box | D::pairs |
+                       D::geometry | D::normal_force | D::tangential_force,
                    bits(D::run_file),
                    [st, out, snap_every](World& w) {
                      out->write_snapshot(w);

@@ -14,15 +14,15 @@ namespace av {
 
 namespace {
 // FFTW's planner is not thread-safe; plans are made and destroyed under this lock.
-std::mutex &planner_mutex() {
+std::mutex& planner_mutex() {
   static std::mutex m;
   return m;
 }
 } // namespace
 
 struct SpectrumAccumulator::Fft {
-  double *in = nullptr;
-  fftw_complex *out = nullptr;
+  double* in = nullptr;
+  fftw_complex* out = nullptr;
   fftw_plan plan = nullptr;
   explicit Fft(std::size_t n) {
     std::lock_guard lock(planner_mutex());
@@ -37,8 +37,8 @@ struct SpectrumAccumulator::Fft {
     fftw_free(in);
     fftw_free(out);
   }
-  Fft(const Fft &) = delete;
-  Fft &operator=(const Fft &) = delete;
+  Fft(const Fft&) = delete;
+  Fft& operator=(const Fft&) = delete;
 };
 
 SpectrumAccumulator::SpectrumAccumulator(std::size_t segment_length, double sample_dt)
@@ -55,14 +55,14 @@ SpectrumAccumulator::SpectrumAccumulator(std::size_t segment_length, double samp
   for (std::size_t j = 0; j < segment_length_; ++j)
     window_[j] = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(j) / n));
   const double ms = std::inner_product(window_.begin(), window_.end(), window_.begin(), 0.0) / n;
-  for (double &w : window_)
+  for (double& w : window_)
     w /= std::sqrt(ms);
   fft_ = std::make_unique<Fft>(segment_length_);
 }
 
 SpectrumAccumulator::~SpectrumAccumulator() = default;
-SpectrumAccumulator::SpectrumAccumulator(SpectrumAccumulator &&) noexcept = default;
-SpectrumAccumulator &SpectrumAccumulator::operator=(SpectrumAccumulator &&) noexcept = default;
+SpectrumAccumulator::SpectrumAccumulator(SpectrumAccumulator&&) noexcept = default;
+SpectrumAccumulator& SpectrumAccumulator::operator=(SpectrumAccumulator&&) noexcept = default;
 
 void SpectrumAccumulator::process_segment() {
   const std::size_t n = segment_length_;
@@ -103,8 +103,8 @@ std::vector<double> SpectrumAccumulator::partial_buffer() const {
   return {buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(fill_)};
 }
 
-void SpectrumAccumulator::restore(const std::vector<double> &partial,
-                                  const std::vector<double> &power_sum, std::size_t segments,
+void SpectrumAccumulator::restore(const std::vector<double>& partial,
+                                  const std::vector<double>& power_sum, std::size_t segments,
                                   std::uint64_t pushed) {
   if (partial.size() >= segment_length_ || power_sum.size() != power_sum_.size())
     throw std::invalid_argument("SpectrumAccumulator::restore: state does not match the size");

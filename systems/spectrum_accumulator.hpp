@@ -23,10 +23,10 @@ public:
   /// `segment_length` must be even and >= 4; `sample_dt` > 0 (t0 between pushes).
   SpectrumAccumulator(std::size_t segment_length, double sample_dt);
   ~SpectrumAccumulator();
-  SpectrumAccumulator(SpectrumAccumulator &&) noexcept;
-  SpectrumAccumulator &operator=(SpectrumAccumulator &&) noexcept;
-  SpectrumAccumulator(const SpectrumAccumulator &) = delete;
-  SpectrumAccumulator &operator=(const SpectrumAccumulator &) = delete;
+  SpectrumAccumulator(SpectrumAccumulator&&) noexcept;
+  SpectrumAccumulator& operator=(SpectrumAccumulator&&) noexcept;
+  SpectrumAccumulator(const SpectrumAccumulator&) = delete;
+  SpectrumAccumulator& operator=(const SpectrumAccumulator&) = delete;
 
   /// Appends one sample; O(1) amortized, never allocates.
   void push(double drop_rate) {
@@ -49,12 +49,12 @@ public:
   /// Samples of the current partial segment (the first `fill` entries of the buffer).
   std::vector<double> partial_buffer() const;
   /// Sum over segments of |f_hat|^2 (not yet divided by segments()).
-  const std::vector<double> &power_sum() const { return power_sum_; }
+  const std::vector<double>& power_sum() const { return power_sum_; }
   /// Total number of pushes since construction.
   std::uint64_t pushed() const { return pushed_; }
   /// Restores a state saved with partial_buffer(), power_sum(), segments(), pushed().
   /// Throws std::invalid_argument if the sizes do not match this accumulator.
-  void restore(const std::vector<double> &partial, const std::vector<double> &power_sum,
+  void restore(const std::vector<double>& partial, const std::vector<double>& power_sum,
                std::size_t segments, std::uint64_t pushed);
 
 private:

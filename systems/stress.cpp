@@ -79,16 +79,15 @@ void stress(const StressParams& prm, World& w) {
   o.pressure = -0.5 * (o.sxx + o.syy);
   o.contacts = s.contacts;
   o.sliding = s.sliding;
-  o.kinetic_energy =
-      deterministic_reduce<Energy>(p.size(), [&](std::size_t b, std::size_t e) {
-        Energy r;
-        for (std::size_t k = b; k < e; ++k) {
-          r.v += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
-          if (prm.frictional)
-            r.v += 0.5 * p.omega[k] * p.omega[k] / p.inv_inertia[k];
-        }
-        return r;
-      }).v;
+  o.kinetic_energy = deterministic_reduce<Energy>(p.size(), [&](std::size_t b, std::size_t e) {
+                       Energy r;
+                       for (std::size_t k = b; k < e; ++k) {
+                         r.v += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
+                         if (prm.frictional)
+                           r.v += 0.5 * p.omega[k] * p.omega[k] / p.inv_inertia[k];
+                       }
+                       return r;
+                     }).v;
   o.at_step = w.box.step;
 }
 

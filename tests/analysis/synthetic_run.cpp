@@ -15,7 +15,7 @@ std::vector<double> sample_truncated_power_law(std::size_t n, double tau, double
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<double> x(n);
   const double c = 1.0 - tau;
-  for (auto &v : x) {
+  for (auto& v : x) {
     const double r = u(rng);
     v = std::abs(c) < 1e-12
             ? lo * std::pow(hi / lo, r)
@@ -26,8 +26,8 @@ std::vector<double> sample_truncated_power_law(std::size_t n, double tau, double
 
 namespace {
 
-void write_catalog(hid_t file, const std::string &name, const std::string &observable,
-                   const std::vector<double> &s, double box, double c, double mean_interval,
+void write_catalog(hid_t file, const std::string& name, const std::string& observable,
+                   const std::vector<double>& s, double box, double c, double mean_interval,
                    std::uint64_t seed) {
   const double dgamma = 1e-7, dt = 0.1;
   std::mt19937_64 rng(seed);
@@ -65,7 +65,7 @@ void write_catalog(hid_t file, const std::string &name, const std::string &obser
 
 } // namespace
 
-std::string write_synthetic_run(const std::string &path, const SyntheticRun &cfg) {
+std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg) {
   const double ds = 2.0 / 2.4, dl = 1.4 * ds;
   const double box =
       std::sqrt(static_cast<double>(cfg.n) * std::numbers::pi * (ds * ds + dl * dl) / (8 * 0.9));

@@ -27,7 +27,7 @@ struct SyntheticRun {
 };
 
 /// Writes the run; returns the path.
-std::string write_synthetic_run(const std::string &path, const SyntheticRun &cfg);
+std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg);
 
 /// n samples of a truncated power law x^-tau on [lo, hi] by inverse CDF.
 std::vector<double> sample_truncated_power_law(std::size_t n, double tau, double lo, double hi,

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string &name) {
+fs::path scratch(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("avalanche-analysis-test-" + name);
   fs::remove_all(d);
   fs::create_directories(d);
@@ -26,8 +26,8 @@ fs::path scratch(const std::string &name) {
 }
 
 /// Counts NaN/null leaves of a JSON document under the keys that must be filled.
-void collect_nulls(const nlohmann::json &j, const std::string &path,
-                   std::vector<std::string> &out) {
+void collect_nulls(const nlohmann::json& j, const std::string& path,
+                   std::vector<std::string>& out) {
   if (j.is_null())
     out.push_back(path);
   else if (j.is_object())
@@ -79,7 +79,7 @@ TEST_CASE("end to end: runs -> STATS.h5 + JSON + figures + extxyz") {
   CHECK(r.groups[0].events.at("tangential") == 0);
   CHECK_FALSE(r.groups[0].fits.at("S_t").mle.ok); // empty: n/a, not a crash
 
-  const GroupStats &g = r.groups[2];
+  const GroupStats& g = r.groups[2];
   MESSAGE("mu=0.1: tau_mle = " << g.fits.at("S").mle.tau << " tau_lsq = " << g.fits.at("S").lsq.tau
                                << " T~S^" << g.t_fit.exponent << " beta = " << g.spectrum_fit.beta
                                << " corner = " << g.spectrum_fit.corner);
@@ -102,19 +102,19 @@ TEST_CASE("end to end: runs -> STATS.h5 + JSON + figures + extxyz") {
   CHECK(fs::file_size(stats) > 0);
 
   const nlohmann::json j = summary_json(r);
-  for (const auto &grp : j["groups"])
-    for (const char *k : {"S", "T", "S_n", "S_t", "spectrum", "T_vs_S", "M_vs_S"}) {
+  for (const auto& grp : j["groups"])
+    for (const char* k : {"S", "T", "S_n", "S_t", "spectrum", "T_vs_S", "M_vs_S"}) {
       REQUIRE(grp["fits"].contains(k));
-      for (const char *f : {"exponent_lsq", "exponent_mle", "ci95", "window"})
+      for (const char* f : {"exponent_lsq", "exponent_mle", "ci95", "window"})
         CHECK(grp["fits"][k].contains(f));
     }
-  for (const char *k : {"alpha", "chi", "d_f"})
-    for (const char *f : {"exponent_lsq", "exponent_mle", "ci95", "window"})
+  for (const char* k : {"alpha", "chi", "d_f"})
+    for (const char* f : {"exponent_lsq", "exponent_mle", "ci95", "window"})
       CHECK(j["across"][0][k].contains(f));
   // Complete for the frictional group: every fitted exponent and interval is a number.
-  for (const char *k : {"S", "T", "S_n", "S_t", "spectrum", "T_vs_S", "M_vs_S"}) {
+  for (const char* k : {"S", "T", "S_n", "S_t", "spectrum", "T_vs_S", "M_vs_S"}) {
     std::vector<std::string> nulls;
-    const auto &fit = j["groups"][2]["fits"][k];
+    const auto& fit = j["groups"][2]["fits"][k];
     collect_nulls(fit["exponent_lsq"], k, nulls);
     collect_nulls(fit["ci95"], k, nulls);
     collect_nulls(fit["window"], k, nulls);
@@ -131,7 +131,7 @@ TEST_CASE("end to end: runs -> STATS.h5 + JSON + figures + extxyz") {
   fs::create_directories(figs);
   REQUIRE_FALSE(figures_script_path().empty());
   CHECK(run_figures({stats.string()}, figs.string(), 60) == 0);
-  for (const char *png :
+  for (const char* png :
        {"fig1_stress.png", "fig2_pdf_spectrum.png", "fig3_scaling.png", "fig4_fss.png",
         "fig5_mean_vs_mu.png", "fig6_pdf_parts.png", "fig7_mean_vs_mu_n.png", "snapshot.png"}) {
     CHECK_MESSAGE(fs::exists(figs / png), png);
@@ -227,7 +227,7 @@ TEST_CASE("a run with no events, series, spectrum or snapshots is reported as n/
   opt.mle.bootstrap = 10;
   const AnalysisResult r = analyze_runs({run}, opt);
   REQUIRE(r.groups.size() == 1);
-  const GroupStats &g = r.groups[0];
+  const GroupStats& g = r.groups[0];
   CHECK(g.events.at("total") == 0);
   CHECK_FALSE(g.fits.at("S").mle.ok);
   CHECK_FALSE(g.fits.at("S").lsq.ok);

@@ -36,7 +36,7 @@ TEST_CASE("MLE and LSQ recover tau = 1.33 of a truncated power law on [1e-4, 1]"
   // Power law against its alternatives on its own data: the exponential loses clearly; the
   // lognormal nests the power law as sigma -> infinity, so at best it ties (Clauset et al.).
   REQUIRE(mle.tests.size() == 2);
-  for (const auto &t : mle.tests)
+  for (const auto& t : mle.tests)
     MESSAGE(t.alternative << ": R = " << t.log_ratio << " z = " << t.z << " p = " << t.p_value);
   CHECK(mle.tests[0].log_ratio > 0);
   CHECK(mle.tests[0].favoured == "power_law");

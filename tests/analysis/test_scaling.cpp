@@ -64,14 +64,14 @@ TEST_CASE("S_c and its delta-method error agree with a direct resampling") {
   std::mt19937_64 rng(3);
   std::exponential_distribution<double> e(1.0);
   std::vector<double> s(20000);
-  for (auto &v : s)
+  for (auto& v : s)
     v = e(rng);
   const MeanSe sc = cutoff_size(s);
   CHECK(sc.mean == doctest::Approx(2.0).epsilon(0.05)); // <S^2>/<S> = 2 for Exp(1)
   // Spread of S_c over independent samples of the same size.
   std::vector<double> reps;
   for (int r = 0; r < 200; ++r) {
-    for (auto &v : s)
+    for (auto& v : s)
       v = e(rng);
     reps.push_back(cutoff_size(s).mean);
   }

@@ -75,7 +75,7 @@ TEST_CASE("restore() reproduces the accumulator bitwise") {
   std::mt19937_64 rng(4);
   std::normal_distribution<double> z(0.0, 1.0);
   std::vector<double> xs(1000);
-  for (auto &v : xs)
+  for (auto& v : xs)
     v = z(rng);
   for (std::size_t i = 0; i < 517; ++i)
     a.push(xs[i]);

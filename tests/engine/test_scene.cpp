@@ -87,6 +87,6 @@ TEST_CASE("bad scenes name the key and the problem") {
   CHECK(error_key(base, {"contact.friction=0.1"}) == "contact.friction");
   CHECK(error_key("[particles]\nn = 10\n[shear]\ndt = 0.1\n") == "contact");
   CHECK(error_key("[particles\nn = 10\n") == "test.toml");
-  CHECK(error_key(base, {"shear.dt=20"}) == "shear.dt"); // beyond the stability limit
+  CHECK(error_key(base, {"shear.dt=20"}) == "shear.dt");      // beyond the stability limit
   CHECK(error_key(base, {"particles.n=4"}) == "particles.n"); // box under two ranges
 }

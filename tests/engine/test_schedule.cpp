@@ -25,9 +25,9 @@ TEST_CASE("dependencies follow the read/write declarations") {
   Schedule s(std::move(v));
   const auto& deps = s.dependencies();
   CHECK(deps[0].empty());
-  CHECK(deps[1] == std::vector<std::size_t>{0});          // reads what drift writes
-  CHECK(deps[2] == std::vector<std::size_t>{0, 1});       // writes what drift reads
-  CHECK(deps[3] == std::vector<std::size_t>{1});          // independent of kick
+  CHECK(deps[1] == std::vector<std::size_t>{0});    // reads what drift writes
+  CHECK(deps[2] == std::vector<std::size_t>{0, 1}); // writes what drift reads
+  CHECK(deps[3] == std::vector<std::size_t>{1});    // independent of kick
   World w;
   s.run_step_sequential(w);
   CHECK(log == std::vector<int>{0, 1, 2, 3});
@@ -43,11 +43,10 @@ TEST_CASE("a system runs only when its condition holds") {
   std::vector<SystemEntry> v;
   // Its condition reads the clock, so it declares box as read and runs before the clock.
   v.push_back({"every_third", static_cast<std::uint32_t>(Data::box),
-               static_cast<std::uint32_t>(Data::observables),
-               [&runs](World&) { ++runs; },
+               static_cast<std::uint32_t>(Data::observables), [&runs](World&) { ++runs; },
                [](const World& w) { return w.box.step % 3 == 0; }, ""});
-  v.push_back({"clock", 0, static_cast<std::uint32_t>(Data::box), [](World& w) { ++w.box.step; },
-               {}, ""});
+  v.push_back(
+      {"clock", 0, static_cast<std::uint32_t>(Data::box), [](World& w) { ++w.box.step; }, {}, ""});
   Schedule s(std::move(v));
   World w;
   for (int k = 0; k < 9; ++k)

@@ -44,7 +44,8 @@ struct Cli {
 // Runs the avalanche binary with `args`, capturing stderr.
 Cli cli(const std::string& args) {
   const fs::path err = temp_dir() / "stderr.txt";
-  const std::string cmd = std::string(AVALANCHE_BIN) + " " + args + " 2> " + err.string() + " > /dev/null";
+  const std::string cmd =
+      std::string(AVALANCHE_BIN) + " " + args + " 2> " + err.string() + " > /dev/null";
   const int raw = std::system(cmd.c_str());
   std::ifstream in(err);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -125,9 +126,9 @@ TEST_CASE("the CLI: bad scenes exit 2 naming the key and leave no run file") {
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1); // one clear line
     CHECK_FALSE(fs::exists(out));
   }
-  for (const std::string ov : {"particles.phi=1.0", "particles.phi=0", "shear.dt=0",
-                                "shear.dt=-1", "contact.restitution=1.5", "contact.restitution=0",
-                                "particles.n=-5", "shear.dt=nan"}) {
+  for (const std::string ov :
+       {"particles.phi=1.0", "particles.phi=0", "shear.dt=0", "shear.dt=-1",
+        "contact.restitution=1.5", "contact.restitution=0", "particles.n=-5", "shear.dt=nan"}) {
     CAPTURE(ov);
     fs::remove(out);
     const fs::path scene = write("good.toml", good_scene);

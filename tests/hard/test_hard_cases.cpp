@@ -131,7 +131,7 @@ TEST_CASE("mu over decades runs clean and approaches the frictionless path conti
   INFO("relative distance to mu = 0: mu=1e-7 " << d7 << ", mu=1e-3 " << d3);
   CHECK(d7 < 1e-4);
   CHECK(d7 < d3);
-  CHECK(sliding[1] > 0.9); // at mu = 1e-7 nearly every contact slides
+  CHECK(sliding[1] > 0.9);  // at mu = 1e-7 nearly every contact slides
   CHECK(sliding[5] < 0.02); // at mu = 10 nearly none does
   CHECK(sliding[1] >= sliding[3]);
 }
@@ -255,7 +255,7 @@ TEST_CASE("long strain: 100 units at a large strain step, no drift") {
   });
   CHECK(w.box.strain == doctest::Approx(100.0).epsilon(1e-9));
   CHECK(all_finite(w));
-  CHECK(max_offset < 1.1 * L);     // kept modulo L
+  CHECK(max_offset < 1.1 * L);      // kept modulo L
   CHECK(max_coord < 0.5 * L + 1.0); // positions stay in the box (plus drift between rebuilds)
   CHECK(worst_history < 1e-12);
   m1 /= static_cast<double>(n1);

@@ -17,8 +17,7 @@ struct Outcome {
 };
 
 Outcome collide(const Derived& d, double dt, double v0) {
-  World w = test::tiny_world(20.0, {{-0.6, 0.0, 0.5, v0, 0.0}, {0.6, 0.0, 0.5, -v0, 0.0}}, 0.3,
-                             dt);
+  World w = test::tiny_world(20.0, {{-0.6, 0.0, 0.5, v0, 0.0}, {0.6, 0.0, 0.5, -v0, 0.0}}, 0.3, dt);
   const auto st = test::stepper(d, 0.0);
   st.forces(w, false);
   const double ke0 = 0.5 * (2 * v0 * v0);

@@ -23,8 +23,8 @@ PairForce pair_force(World w, double xi0) {
   w.contacts.xi_t[0] = xi0;
   test::stepper(d, 0.5).forces(w, true);
   const auto& p = w.particles;
-  return {p.fx[0], p.fy[0], p.torque[0], p.torque[1], w.contacts.xi_t[0], w.contacts.fn[0],
-          w.contacts.ft[0]};
+  return {p.fx[0],          p.fy[0],         p.torque[0], p.torque[1], w.contacts.xi_t[0],
+          w.contacts.fn[0], w.contacts.ft[0]};
 }
 
 } // namespace
@@ -39,13 +39,13 @@ TEST_CASE("a pair straddling the Lees-Edwards boundary feels the unwrapped pair'
     const double xj_img = xi_ + 0.35, yj_img = 0.5 * L + 0.6;
     double xj = xj_img - offset, yj = yj_img - L;
     xj -= std::floor(xj / L + 0.5) * L;
-    World wrapped = test::tiny_world(L, {{xi_, yi, 0.5, 1e-3, -2e-3, 0.01},
-                                         {xj, yj, 0.45, -1e-3, 3e-3, -0.02}});
+    World wrapped = test::tiny_world(
+        L, {{xi_, yi, 0.5, 1e-3, -2e-3, 0.01}, {xj, yj, 0.45, -1e-3, 3e-3, -0.02}});
     wrapped.box.offset = offset;
     wrapped.box.shear_rate = rate;
     // The same pair in a box big enough that no image is involved.
-    World open = test::tiny_world(4 * L, {{xi_, yi, 0.5, 1e-3, -2e-3, 0.01},
-                                          {xj_img, yj_img, 0.45, -1e-3, 3e-3, -0.02}});
+    World open = test::tiny_world(
+        4 * L, {{xi_, yi, 0.5, 1e-3, -2e-3, 0.01}, {xj_img, yj_img, 0.45, -1e-3, 3e-3, -0.02}});
     open.box.shear_rate = rate;
     // The peculiar velocity of an image equals the particle's: the streaming part is added
     // from the image separation, the same in both worlds.
@@ -67,7 +67,8 @@ TEST_CASE("contact history survives Lees-Edwards crossings and neighbor rebuilds
   const double L = 8.0, dg = 2e-3;
   const Derived d = test::paper_constants();
   auto make = [&](double box, double y0) {
-    World w = test::tiny_world(box, {{0.0, y0, 0.5, 0.0, -0.105}, {0.2, y0 - 0.979, 0.5, 0.0, -0.095}});
+    World w =
+        test::tiny_world(box, {{0.0, y0, 0.5, 0.0, -0.105}, {0.2, y0 - 0.979, 0.5, 0.0, -0.095}});
     w.strain_step = dg;
     w.box.shear_rate = dg / w.dt;
     return w;
