@@ -2,6 +2,7 @@
 /// \file
 /// Deterministic data-parallel loops over TBB: fixed block boundaries, so per-element results
 /// and block-ordered reductions are bitwise identical for any thread count.
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -30,6 +31,15 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
       },
       tbb::simple_partitioner());
 }
+
+/// A maximum as a reduction partial (`+=` keeps the larger), for deterministic_reduce.
+struct MaxValue {
+  double v = 0;
+  MaxValue& operator+=(const MaxValue& o) {
+    v = std::max(v, o.v);
+    return *this;
+  }
+};
 
 /// Reduction with a fixed tree: fn(begin, end) returns a partial T per block, partials are
 /// summed in block order with T::operator+=.

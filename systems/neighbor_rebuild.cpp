@@ -10,14 +10,6 @@
 namespace av::sys {
 namespace {
 
-struct MaxD2 {
-  double v = 0;
-  MaxD2& operator+=(const MaxD2& o) {
-    v = std::max(v, o.v);
-    return *this;
-  }
-};
-
 // Key of a pair for carrying history across rebuilds.
 struct OldContact {
   std::uint32_t i, j;
@@ -48,8 +40,8 @@ bool neighbor_needs_rebuild(const World& w) {
     return true;
   const ParticleStore& p = w.particles;
   const double dg = w.box.strain - ns.strain_ref;
-  const MaxD2 m = deterministic_reduce<MaxD2>(p.size(), [&](std::size_t b, std::size_t e) {
-    MaxD2 r;
+  const MaxValue m = deterministic_reduce<MaxValue>(p.size(), [&](std::size_t b, std::size_t e) {
+    MaxValue r;
     for (std::size_t k = b; k < e; ++k) {
       const double dx = p.x[k] - ns.x_ref[k] - dg * p.y[k];
       const double dy = p.y[k] - ns.y_ref[k];

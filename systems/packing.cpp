@@ -15,21 +15,13 @@
 namespace av::sys {
 namespace {
 
-struct MaxRatio {
-  double v = 0;
-  MaxRatio& operator+=(const MaxRatio& o) {
-    v = std::max(v, o.v);
-    return *this;
-  }
-};
-
 double max_overlap_ratio(const World& w) {
   const ContactStore& c = w.contacts;
   const ParticleStore& p = w.particles;
-  return deterministic_reduce<MaxRatio>(
+  return deterministic_reduce<MaxValue>(
              c.size(),
              [&](std::size_t b, std::size_t e) {
-               MaxRatio r;
+               MaxValue r;
                for (std::size_t k = b; k < e; ++k)
                  if (c.overlap[k] > 0)
                    r.v = std::max(r.v, c.overlap[k] /
