@@ -6,7 +6,6 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libxsimd-dev xtl-dev libtbb-dev libhdf5-dev doctest-dev
   libcli11-dev libtomlplusplus-dev libfftw3-dev nlohmann-json3-dev libboost-dev
-  libbenchmark-dev
   python3-matplotlib python3-h5py python3-numpy
   snakemake
   clang-format
