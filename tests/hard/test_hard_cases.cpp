@@ -64,6 +64,17 @@ bool list_covers_contacts(const World& w) {
   return true;
 }
 
+// Shears `w` for `steps`, checking every `every` steps that the list holds every touching pair.
+bool covered_along_run(const SceneConfig& s, World& w, std::int64_t steps, std::int64_t every) {
+  bool covered = true;
+  std::int64_t k = 0;
+  test::advance(s, w, steps, [&](const World& x) {
+    if (++k % every == 0)
+      covered = covered && list_covers_contacts(x);
+  });
+  return covered;
+}
+
 } // namespace
 
 TEST_CASE("time step beyond the stability limit: blow-up detected, named, last good state kept") {
@@ -273,9 +284,7 @@ TEST_CASE("tiny boxes: refused clearly below two interaction ranges, correct jus
   SceneConfig s = test::small_scene(10, 0.1); // L = 2.99, just above 2 (d_large + skin)
   validate(s);
   World w = test::packed(s);
-  bool covered = true;
-  test::advance(s, w, 3000, [&](const World& x) { covered = covered && list_covers_contacts(x); });
-  CHECK(covered);
+  CHECK(covered_along_run(s, w, 3000, 1));
   CHECK(all_finite(w));
 }
 
@@ -289,13 +298,7 @@ TEST_CASE("extreme size ratio 1:10: the neighbor grid stays correct along a shea
   s.packing.phi_start = 0.3;
   validate(s);
   World w = test::packed(s);
-  bool covered = true;
-  std::int64_t k = 0;
-  test::advance(s, w, 2000, [&](const World& x) {
-    if (++k % 50 == 0)
-      covered = covered && list_covers_contacts(x);
-  });
-  CHECK(covered);
+  CHECK(covered_along_run(s, w, 2000, 50));
   CHECK(all_finite(w));
 }
 
