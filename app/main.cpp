@@ -58,7 +58,10 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : av::scene_values(av::SceneConfig{})) {
       std::cout << k.section << "." << k.key << " = ";
       std::visit([](const auto& x) { std::cout << x; }, v);
-      std::cout << "  (" << k.units << ")  " << k.doc << "\n";
+      std::cout << "  (" << k.units << ")  " << k.doc;
+      if (k.choices)
+        std::cout << " [one of: " << k.choices << "]";
+      std::cout << "\n";
     }
   });
 

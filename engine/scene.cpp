@@ -1,5 +1,6 @@
 #include "engine/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -53,6 +54,11 @@ const std::vector<Entry>& table() {
       {{"particles", "seed", "1", "seed of the packing generator"},
        IRef{AV_I(particles.seed)},
        non_negative},
+      {{"particles", "mass", "-",
+        "disk masses while sheared: equal (m = 1) or area (m = (d/d0)^2); I = m d^2/8; the "
+        "packing is made with equal masses either way",
+        "equal|area"},
+       SRef{AV_S(particles.mass)}},
       {{"contact", "restitution", "1", "normal restitution; sets k_n = eta_n with t0 = 1"},
        DRef{AV_D(contact.restitution)},
        {0, Bound::open, 1, Bound::closed}},
@@ -73,6 +79,34 @@ const std::vector<Entry>& table() {
        non_negative},
       {{"contact", "clamp_attractive", "-", "clamp the normal force at f_n >= 0"},
        BRef{AV_B(contact.clamp_attractive)}},
+      {{"contact", "tangential_velocity", "-",
+        "what loads the tangential spring and its dashpot: the full relative velocity of the "
+        "contact points (peculiar + streaming gamma_dot y_ij) or the peculiar part only",
+        "full|peculiar"},
+       SRef{AV_S(contact.tangential_velocity)}},
+      {{"contact", "slip_test", "-",
+        "slide when |trial f_t| (spring + dashpot) exceeds the cap, or when the elastic "
+        "|k_t xi_t| does",
+        "trial|elastic"},
+       SRef{AV_S(contact.slip_test)}},
+      {{"contact", "cap", "-",
+        "Coulomb cap: mu |f_n| with the normal dashpot (full) or mu k_n xi (elastic part)",
+        "full|elastic"},
+       SRef{AV_S(contact.cap)}},
+      {{"contact", "slide_direction", "-",
+        "sliding force along the tested force (force) or against the sliding velocity "
+        "(velocity: -mu |f_n| sign(v_t), dynamic friction)",
+        "force|velocity"},
+       SRef{AV_S(contact.slide_direction)}},
+      {{"contact", "slide_history", "-",
+        "tangential history while sliding: rescaled to the sliding force, frozen at its value "
+        "before the step, or left to grow by v_t dt",
+        "rescale|freeze|grow"},
+       SRef{AV_S(contact.slide_history)}},
+      {{"contact", "slide_dashpot", "-",
+        "with slide_history = rescale and slip_test = trial: the dashpot is part of the rescale "
+        "(-k_t xi - eta_t v_t = f_t) or not (-k_t xi = f_t; the elastic test always is not)"},
+       BRef{AV_B(contact.slide_dashpot)}},
       {{"packing", "phi_start", "1", "area fraction of the dilute random start"},
        DRef{AV_D(packing.phi_start)},
        unit_open},
@@ -131,6 +165,11 @@ const std::vector<Entry>& table() {
       {{"analysis", "spectrum_segment", "steps", "Welch segment length"},
        IRef{AV_I(analysis.spectrum_segment)},
        {16, Bound::closed}},
+      {{"analysis", "size_unit", "-",
+        "unit of avalanche sizes S and drop rates M in avalanche analyze: stress (S = L^2 "
+        "Delta sigma in m/t0^2), k_n (Delta sigma / k_n) or pressure (Delta sigma / <p>)",
+        "stress|k_n|pressure"},
+       SRef{AV_S(analysis.size_unit)}},
       {{"effects", "force_all", "-", "schedule every system, needed or not (testing)"},
        BRef{AV_B(effects.force_all)}},
   };
@@ -144,6 +183,29 @@ const std::vector<Entry>& table() {
 
 std::string full_key(const SceneKey& k) {
   return std::string(k.section) + "." + k.key;
+}
+
+// Choices are written "a|b|c" in the table.
+std::vector<std::string_view> split_choices(std::string_view choices) {
+  std::vector<std::string_view> out;
+  for (std::size_t start = 0; start <= choices.size();) {
+    const std::size_t bar = std::min(choices.find('|', start), choices.size());
+    out.push_back(choices.substr(start, bar - start));
+    start = bar + 1;
+  }
+  return out;
+}
+
+bool is_choice(std::string_view choices, std::string_view v) {
+  const auto all = split_choices(choices);
+  return std::find(all.begin(), all.end(), v) != all.end();
+}
+
+std::string choice_list(std::string_view choices) {
+  std::string out;
+  for (std::string_view c : split_choices(choices))
+    out += (out.empty() ? "" : ", ") + std::string(c);
+  return out;
 }
 
 std::string format_number(double v) {
@@ -328,6 +390,19 @@ void validate(const SceneConfig& s) {
         },
         e.ref);
   }
+  for (const auto& e : table()) {
+    if (!e.meta.choices)
+      continue;
+    const std::string& v = std::get<SRef>(e.ref)(copy);
+    if (!is_choice(e.meta.choices, v))
+      throw SceneError(full_key(e.meta),
+                       "must be one of " + choice_list(e.meta.choices) + ", got \"" + v + "\"");
+  }
+  if (!s.contact.slide_dashpot &&
+      (s.contact.slide_history != "rescale" || s.contact.slip_test != "trial"))
+    throw SceneError("contact.slide_dashpot",
+                     "false applies to slide_history = \"rescale\" with slip_test = \"trial\" "
+                     "only (the other conventions never rescale with the dashpot)");
   if (s.contact.k_n == 0 && s.contact.eta_n > 0)
     throw SceneError("contact.eta_n", "set together with contact.k_n (or use restitution)");
   // The time unit is t0 = eta_n / k_n, so restitution 1 (eta_n = 0) cannot fix k_n by itself.

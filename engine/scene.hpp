@@ -19,6 +19,8 @@ struct SceneConfig {
     double phi = 0.9;            ///< area fraction
     double diameter_ratio = 1.4; ///< d_large / d_small, 50:50 mixture, mean diameter 1
     std::int64_t seed = 1;       ///< RNG seed of the packing generator
+    /// Disk masses while sheared: "equal" (m = 1) or "area" (m = (d/d0)^2); I = m d^2/8.
+    std::string mass = "equal";
   } particles;
   struct Contact {
     double restitution = 0.7;      ///< normal restitution e; sets k_n = eta_n (t0 = eta_n/k_n = 1)
@@ -28,6 +30,13 @@ struct SceneConfig {
     double kt_over_kn = 1.0;       ///< k_t / k_n
     double etat_over_etan = 1.0;   ///< eta_t / eta_n
     bool clamp_attractive = false; ///< clamp f_n >= 0 (the paper's e and t_c assume no clamp)
+    // The conventions the paper leaves open (SPEC "Conventions under study"; kern::FrictionLaw).
+    std::string tangential_velocity = "full"; ///< what loads the spring: "full" or "peculiar"
+    std::string slip_test = "trial";          ///< "trial" (with dashpot) or "elastic" (-k_t xi)
+    std::string cap = "full";                 ///< mu |f_n| ("full") or mu k_n xi ("elastic")
+    std::string slide_direction = "force";    ///< "force" (tested force's) or "velocity" (-v_t)
+    std::string slide_history = "rescale";    ///< "rescale", "freeze" or "grow" while sliding
+    bool slide_dashpot = true; ///< rescale with the dashpot (-k_t xi - eta_t v_t = f_t) or not
   } contact;
   struct Packing {
     double phi_start = 0.4;           ///< area fraction of the dilute random start
@@ -62,6 +71,9 @@ struct SceneConfig {
     bool avalanches = true;                ///< track avalanches online (every step)
     bool spectrum = false;                 ///< accumulate the drop-rate power spectrum online
     std::int64_t spectrum_segment = 65536; ///< Welch segment length (steps)
+    /// Unit of avalanche sizes and drop rates in `avalanche analyze`: "stress" (S = L^2 Delta
+    /// sigma in m/t0^2, SPEC), "k_n" (Delta sigma / k_n) or "pressure" (Delta sigma / <p>).
+    std::string size_unit = "stress";
   } analysis;
   struct Effects {
     bool force_all = false; ///< schedule every system even where the scene does not need it
@@ -111,6 +123,7 @@ struct SceneKey {
   const char* key;
   const char* units;
   const char* doc;
+  const char* choices = nullptr; ///< string keys with a fixed set of values: "a|b|c"
 };
 /// Every key, in file order, with its value in `scene`.
 std::vector<std::pair<SceneKey, SceneValue>> scene_values(const SceneConfig& scene);

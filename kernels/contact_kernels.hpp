@@ -12,13 +12,17 @@
 
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/contact_law.hpp"
+
 namespace av::kern {
 
 /// What the fused contact pass does besides geometry and the normal force.
 enum class TangentialMode : int {
   none,    ///< mu = 0: no spins read, no history, no tangential force
   history, ///< advance the history and write vt; the Coulomb cap runs later (friction pass)
-  capped,  ///< history, tangential spring-dashpot and Coulomb cap in the same pass
+  /// as `history`, with vt from the peculiar relative velocity (FrictionLaw::Velocity::peculiar)
+  history_peculiar,
+  capped, ///< history, tangential spring-dashpot and Coulomb cap in the same pass
 };
 
 /// Columns read and written by the contact passes. Pointers that a mode does not use may be null.
@@ -34,7 +38,7 @@ struct ContactColumns {
   const double *omega = nullptr, *torque = nullptr, *inv_inertia = nullptr; ///< frictional modes
   // per slot results
   double *nx = nullptr, *ny = nullptr, *dist = nullptr, *overlap = nullptr, *fn = nullptr;
-  double* vt = nullptr;   ///< TangentialMode::history (read by the friction pass)
+  double* vt = nullptr;   ///< TangentialMode::history[_peculiar] (read by the friction pass)
   double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)
   double* ft = nullptr;   ///< TangentialMode::capped and the friction pass
   std::uint8_t* sliding = nullptr;
@@ -50,6 +54,10 @@ struct ContactConstants {
   double k_t = 0, eta_t = 0, mu = 0;
   bool advance_history = true; ///< false for a force evaluation that is not a time step
   TangentialMode tangential = TangentialMode::none;
+  /// The friction pass's conventions: the standard projection (coulomb_tangential, history
+  /// advanced by the contact pass) or a variant (tangential_variant, which advances the
+  /// history itself: the contact pass must then run with advance_history = false).
+  FrictionLaw law;
 };
 
 /// Fused contact pass over slots [begin, end): separation with the pair's image shift, normal,
@@ -64,8 +72,9 @@ struct contact_pass {
 };
 
 /// Friction pass over slots [begin, end): trial f_t = -k_t xi - eta_t vt, Coulomb cap, history
-/// rescaled when sliding (coulomb_tangential). Reads xi_t, vt, fn, overlap; writes ft, xi_t,
-/// sliding.
+/// rescaled when sliding (coulomb_tangential); with a variant `law`, tangential_variant, which
+/// first advances the history by vt dt when `advance_history`. Reads xi_t, vt, fn, overlap;
+/// writes ft, xi_t, sliding.
 struct friction_pass {
   template <class Arch>
   void operator()(Arch, const ContactColumns& c, const ContactConstants& k, std::size_t begin,

@@ -73,8 +73,8 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
     wi = L::gather(c.omega, i) + h * L::gather(c.torque, i) * L::gather(c.inv_inertia, i);
     wj = L::gather(c.omega, j) + h * L::gather(c.torque, j) * L::gather(c.inv_inertia, j);
   }
-  const PairGeometry<T> g = pair_geometry(dx, dy, L::gather(c.radius, i), L::gather(c.radius, j),
-                                          dvx, dvy, wi, wj, T(k.shear_rate));
+  const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
+      dx, dy, L::gather(c.radius, i), L::gather(c.radius, j), dvx, dvy, wi, wj, T(k.shear_rate));
   const T fn = normal_force(g.overlap, g.vn, T(k.k_n), T(k.eta_n), T(k.clamp));
   L::store(c.nx + s, g.nx);
   L::store(c.ny + s, g.ny);
@@ -85,7 +85,7 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
     const T xi = L::load(c.xi_t + s);
     const T advanced = k.advance_history ? xi + g.vt * T(k.dt) : xi;
     const T history = choose(g.overlap > T(0.0), advanced, T(0.0));
-    if constexpr (M == TangentialMode::history) {
+    if constexpr (M == TangentialMode::history || M == TangentialMode::history_peculiar) {
       L::store(c.vt + s, g.vt);
       L::store(c.xi_t + s, history);
     } else {
@@ -104,6 +104,19 @@ inline void friction_slots(const ContactColumns& c, const ContactConstants& k, s
   const Tangential<T> t =
       coulomb_tangential(L::load(c.xi_t + s), L::load(c.vt + s), L::load(c.fn + s),
                          L::load(c.overlap + s), T(k.k_t), T(k.eta_t), T(k.mu));
+  L::store(c.ft + s, t.ft);
+  L::store(c.xi_t + s, t.xi);
+  L::store_flag(c.sliding + s, t.sliding);
+}
+
+/// The same slots under a variant law (tangential_variant), with its masks built once a range.
+template <class L>
+inline void friction_variant_slots(const ContactColumns& c, const ContactConstants& k,
+                                   const LawMasks<typename L::T>& m, std::size_t s) {
+  using T = typename L::T;
+  const Tangential<T> t = tangential_variant(L::load(c.xi_t + s), L::load(c.vt + s),
+                                             L::load(c.fn + s), L::load(c.overlap + s), T(k.k_n),
+                                             T(k.k_t), T(k.eta_t), T(k.mu), T(k.dt), m);
   L::store(c.ft + s, t.ft);
   L::store(c.xi_t + s, t.xi);
   L::store_flag(c.sliding + s, t.sliding);
@@ -128,6 +141,8 @@ void contact_range(const ContactColumns& c, const ContactConstants& k, std::size
     return contact_range_mode<L, TangentialMode::none>(c, k, b, e);
   case TangentialMode::history:
     return contact_range_mode<L, TangentialMode::history>(c, k, b, e);
+  case TangentialMode::history_peculiar:
+    return contact_range_mode<L, TangentialMode::history_peculiar>(c, k, b, e);
   case TangentialMode::capped:
     return contact_range_mode<L, TangentialMode::capped>(c, k, b, e);
   }
@@ -137,11 +152,22 @@ template <class L>
 void friction_range(const ContactColumns& c, const ContactConstants& k, std::size_t b,
                     std::size_t e) {
   std::size_t s = b;
-  if constexpr (L::width > 1)
+  if (k.law.standard_projection()) {
+    if constexpr (L::width > 1)
+      for (; s + L::width <= e; s += L::width)
+        friction_slots<L>(c, k, s);
+    for (; s < e; ++s)
+      friction_slots<ScalarLanes>(c, k, s);
+    return;
+  }
+  if constexpr (L::width > 1) {
+    const LawMasks<typename L::T> m(k.law, k.advance_history);
     for (; s + L::width <= e; s += L::width)
-      friction_slots<L>(c, k, s);
+      friction_variant_slots<L>(c, k, m, s);
+  }
+  const LawMasks<double> m1(k.law, k.advance_history);
   for (; s < e; ++s)
-    friction_slots<ScalarLanes>(c, k, s);
+    friction_variant_slots<ScalarLanes>(c, k, m1, s);
 }
 
 } // namespace av::kern::detail

@@ -11,7 +11,8 @@ void contact_force(const ContactForceParams& prm, World& w) {
   using kern::TangentialMode;
   const bool frictional = prm.tangential != TangentialMode::none;
   release(c.vn);
-  if (prm.tangential == TangentialMode::history)
+  if (prm.tangential == TangentialMode::history ||
+      prm.tangential == TangentialMode::history_peculiar)
     c.vt.resize(c.size());
   else
     release(c.vt);

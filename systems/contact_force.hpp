@@ -16,16 +16,19 @@ struct ContactForceParams {
   double eta_n; ///< (m/t0)
   bool clamp_attractive = false;
   /// none (mu = 0: no spins, no history), history (advance the history and store vt for a
-  /// following friction_projection) or capped (the Coulomb cap in this pass too).
+  /// following friction_projection; history_peculiar: vt without the streaming part) or
+  /// capped (the Coulomb cap in this pass too).
   kern::TangentialMode tangential = kern::TangentialMode::none;
   double k_t = 0, eta_t = 0, mu = 0; ///< used by `capped` only
-  bool advance_history = true;       ///< false for a force evaluation that is not a time step
+  /// false for a force evaluation that is not a time step, and with a variant law, whose
+  /// friction projection advances the history itself (sys::history_in_projection)
+  bool advance_history = true;
 };
 
 /// Reads positions, velocities, forces, static props, box, pairs; spins and torques unless
-/// `none`. Writes geometry (nx, ny, overlap, dist; vt with `history`), normal_force; history
-/// unless `none`; tangential_force with `capped`. Releases the columns it does not refresh
-/// (vn always, vt unless `history`) so that nothing reads stale values.
+/// `none`. Writes geometry (nx, ny, overlap, dist; vt with the history modes), normal_force;
+/// history unless `none`; tangential_force with `capped`. Releases the columns it does not
+/// refresh (vn always, vt but in the history modes) so that nothing reads stale values.
 void contact_force(const ContactForceParams& prm, World& w);
 
 } // namespace av::sys

@@ -26,7 +26,10 @@ void contact_update(const ContactUpdateParams& prm, World& w) {
         wi = p.omega[i] + h * p.torque[i] * p.inv_inertia[i];
         wj = p.omega[j] + h * p.torque[j] * p.inv_inertia[j];
       }
-      const auto g = kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], dvx, dvy, wi, wj, rate);
+      const auto g =
+          prm.peculiar_tangential
+              ? kern::pair_geometry<true>(dx, dy, p.radius[i], p.radius[j], dvx, dvy, wi, wj, rate)
+              : kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], dvx, dvy, wi, wj, rate);
       c.nx[k] = g.nx;
       c.ny[k] = g.ny;
       c.dist[k] = g.dist;

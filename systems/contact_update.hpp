@@ -10,6 +10,8 @@ namespace av::sys {
 struct ContactUpdateParams {
   bool frictional = true;      ///< compute vt and the history (false: mu = 0 needs neither)
   bool advance_history = true; ///< false for a force evaluation that is not a time step
+  /// vt without the streaming part (contact.tangential_velocity = "peculiar"); vn keeps it.
+  bool peculiar_tangential = false;
 };
 
 /// Relative velocities use the velocity predicted at the end of the step, v + (dt/2) F/m

@@ -1,7 +1,11 @@
 #pragma once
 /// \file
 /// Friction projection: tangential spring-dashpot with the Coulomb cap |f_t| <= mu |f_n|.
+#include <string>
+
+#include "engine/scene.hpp"
 #include "engine/world.hpp"
+#include "kernels/contact_law.hpp"
 
 namespace av::sys {
 
@@ -9,10 +13,31 @@ struct FrictionParams {
   double k_t;   ///< (m/t0^2)
   double eta_t; ///< (m/t0)
   double mu;    ///< Coulomb coefficient
+  /// The law's open conventions (contact.tangential_velocity, slip_test, cap, slide_direction,
+  /// slide_history, slide_dashpot); the defaults are the standard law.
+  kern::FrictionLaw law = {};
+  double k_n = 0; ///< (m/t0^2), for the elastic cap mu k_n xi (FrictionLaw::Cap::elastic)
+  /// Variant laws only: advance the history by vt dt here (a time step) or not (a force
+  /// evaluation that is not a step). The standard law's history is advanced by contact_update
+  /// or contact_force instead; see history_in_projection().
+  bool advance_history = true;
 };
 
-/// Reads geometry, normal_force. Writes tangential_force, history (rescaled when sliding).
-/// Idempotent: a second call finds |f_t| = mu |f_n| and changes nothing.
+/// Whether `law` advances the history inside the friction projection (every law whose
+/// projection is not the standard one: the frozen variant needs the history before the step)
+/// rather than in contact_update / contact_force (the standard law, unchanged).
+inline bool history_in_projection(const kern::FrictionLaw& law) {
+  return !law.standard_projection();
+}
+
+/// The scene's law conventions ([contact] keys); validate() has checked the names.
+kern::FrictionLaw friction_law(const SceneConfig& scene);
+/// The law as `avalanche plan` shows it: "standard" or the conventions that differ from it.
+std::string describe_law(const kern::FrictionLaw& law);
+
+/// Reads geometry, normal_force (and, with a variant law, vt and the history before the
+/// step). Writes tangential_force, history (rescaled when sliding, or per the variant).
+/// Standard law: idempotent, a second call finds |f_t| = mu |f_n| and changes nothing.
 void friction_projection(const FrictionParams& prm, World& w);
 
 } // namespace av::sys

@@ -160,7 +160,20 @@ PackingReport make_packing(const SceneConfig& scene, const Derived& d, World& w)
   std::fill(w.contacts.xi_t.begin(), w.contacts.xi_t.end(), 0.0);
   w.box.strain = w.box.time = 0.0;
   w.box.step = 0;
+  assign_masses(scene, w);
   return rep;
+}
+
+void assign_masses(const SceneConfig& scene, World& w) {
+  ParticleStore& p = w.particles;
+  const bool area = scene.particles.mass == "area";
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double diam = 2.0 * p.radius[k];
+    // m = (d/d0)^2 with d0 = 1 (a disk of the mean diameter has m = 1), or m = 1.
+    const double m = area ? diam * diam : 1.0;
+    p.inv_mass[k] = 1.0 / m;
+    p.inv_inertia[k] = 8.0 / (m * diam * diam); // I = m d^2 / 8
+  }
 }
 
 } // namespace av::sys

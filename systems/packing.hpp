@@ -25,4 +25,9 @@ PackingReport make_packing(const SceneConfig& scene, const Derived& d, World& w)
 /// Places particles without overlap at radii scale `scale` (random sequential addition).
 void random_start(const SceneConfig& scene, const Derived& d, double scale, World& w);
 
+/// The scene's disk masses (particles.mass): m = 1, or m = (d/d0)^2 for "area"; I = m d^2/8.
+/// make_packing packs with equal masses and calls this at the end, so that both mass
+/// conventions start from the same packing.
+void assign_masses(const SceneConfig& scene, World& w);
+
 } // namespace av::sys

@@ -39,6 +39,8 @@ constexpr std::uint32_t bits(D d) {
 Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   Plan plan;
   plan.effects = effects_of(scene);
+  plan.law = describe_law(friction_law(scene));
+  plan.masses = scene.particles.mass;
   const Effects& e = plan.effects;
   plan.state = std::make_shared<PlanState>();
   PlanState* st = plan.state.get();
@@ -46,13 +48,20 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
 
   const IntegrateParams ip{.rotation = e.rotation};
   // Geometry, history and normal force in one vectorized pass (contact_force, equal to
-  // contact_update + normal_force); the Coulomb cap stays its own system.
+  // contact_update + normal_force); the Coulomb cap stays its own system. A variant law
+  // advances the history in the friction projection instead (history_in_projection).
+  const kern::FrictionLaw law = friction_law(scene);
   const ContactForceParams cf{.k_n = d.k_n,
                               .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
-                              .tangential = e.friction ? kern::TangentialMode::history
-                                                       : kern::TangentialMode::none};
-  const FrictionParams fp{.k_t = d.k_t, .eta_t = d.eta_t, .mu = scene.contact.mu};
+                              .tangential = tangential_mode(e.friction, law),
+                              .advance_history = !history_in_projection(law)};
+  const FrictionParams fp{.k_t = d.k_t,
+                          .eta_t = d.eta_t,
+                          .mu = scene.contact.mu,
+                          .law = law,
+                          .k_n = d.k_n,
+                          .advance_history = true};
   const ForceAccumulateParams fa{.frictional = e.friction};
   const StressParams sp{.frictional = e.friction};
 
@@ -85,15 +94,18 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u),
                [cf](World& w) { contact_force(cf, w); },
                {},
-               e.friction ? "geometry + history + normal spring-dashpot, one SIMD pass"
-                          : "geometry + normal spring-dashpot, one SIMD pass"});
+               !e.friction ? "geometry + normal spring-dashpot, one SIMD pass"
+               : cf.advance_history
+                   ? "geometry + history + normal spring-dashpot, one SIMD pass"
+                   : "geometry + vt + normal spring-dashpot, one SIMD pass (history advanced "
+                     "by the friction projection)"});
   if (e.friction)
     v.push_back({"friction_projection",
                  D::geometry | D::normal_force | D::history,
                  D::tangential_force | D::history,
                  [fp](World& w) { friction_projection(fp, w); },
                  {},
-                 "tangential spring-dashpot + Coulomb cap, SIMD"});
+                 "tangential spring-dashpot + Coulomb cap, SIMD; law: " + describe_law(law)});
   v.push_back({"force_accumulate",
                D::geometry | D::normal_force | D::pairs | D::static_props |
                    (e.friction ? bits(D::tangential_force) : 0u),
@@ -200,6 +212,8 @@ std::string describe_plan(const Plan& plan) {
   os << "effects: friction=" << e.friction << " rotation=" << e.rotation << " shear=" << e.shear
      << " avalanches=" << e.avalanches << " spectrum=" << e.spectrum << " series=" << e.series
      << "\n";
+  os << "law: " << (e.friction ? plan.law : "frictionless (mu = 0)") << "; masses: " << plan.masses
+     << "\n";
   int k = 1;
   for (const SystemEntry& s : plan.systems) {
     os << k++ << ". " << s.name << "  [" << s.note << "]\n"
@@ -226,13 +240,31 @@ void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
 
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
   const Effects e = effects_of(scene);
+  const kern::FrictionLaw law = friction_law(scene);
   neighbor_update(w);
-  contact_update({.frictional = e.friction, .advance_history = false}, w);
+  contact_update({.frictional = e.friction,
+                  .advance_history = false,
+                  .peculiar_tangential = law.velocity == kern::FrictionLaw::Velocity::peculiar},
+                 w);
   normal_force({.k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = scene.contact.clamp_attractive},
                w);
   if (e.friction)
-    friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = scene.contact.mu}, w);
+    friction_projection({.k_t = d.k_t,
+                         .eta_t = d.eta_t,
+                         .mu = scene.contact.mu,
+                         .law = law,
+                         .k_n = d.k_n,
+                         .advance_history = false},
+                        w);
   force_accumulate({.frictional = e.friction}, w);
+}
+
+kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law) {
+  if (!frictional)
+    return kern::TangentialMode::none;
+  return law.velocity == kern::FrictionLaw::Velocity::peculiar
+             ? kern::TangentialMode::history_peculiar
+             : kern::TangentialMode::history;
 }
 
 void flush_events(PlanState& st, RunFile& out) {

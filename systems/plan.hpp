@@ -10,6 +10,7 @@
 #include "engine/run_file.hpp"
 #include "engine/scene.hpp"
 #include "engine/schedule.hpp"
+#include "kernels/contact_kernels.hpp"
 #include "systems/avalanche_tracker.hpp"
 #include "systems/health_check.hpp"
 #include "systems/spectrum_accumulator.hpp"
@@ -47,6 +48,8 @@ struct PlanState {
 
 struct Plan {
   Effects effects;
+  std::string law;    ///< the friction law's conventions (describe_law)
+  std::string masses; ///< particles.mass
   std::vector<SystemEntry> systems;
   std::shared_ptr<PlanState> state;
 };
@@ -62,6 +65,9 @@ std::string describe_plan(const Plan& plan);
 /// and streaming rate (set_shear_rate), the
 /// neighbor list at the scene's skin, and the forces of the current state.
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w);
+
+/// The contact pass's tangential mode for a frictional (or not) scene with this law.
+kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law);
 
 /// A force evaluation without advancing the history: call once before the first step.
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w);

@@ -111,6 +111,20 @@ void check_same(const Lab& a, const Lab& b) {
   }
 }
 
+/// The standard law and variants that exercise every mask of tangential_variant.
+std::vector<FrictionLaw> test_laws() {
+  std::vector<FrictionLaw> v(4);
+  v[1].slip_test = FrictionLaw::SlipTest::elastic;
+  v[1].cap = FrictionLaw::Cap::elastic;
+  v[1].direction = FrictionLaw::Direction::velocity;
+  v[2].history = FrictionLaw::History::freeze;
+  v[2].direction = FrictionLaw::Direction::velocity;
+  v[3].history = FrictionLaw::History::grow;
+  v.push_back(FrictionLaw{});
+  v.back().slide_dashpot = false;
+  return v;
+}
+
 template <class Arch> bool can_run() {
   const auto have = runnable_isas();
   return std::find(have.begin(), have.end(), std::string(Arch::name())) != have.end();
@@ -121,8 +135,8 @@ template <class Arch> void compare_isa() {
     MESSAGE("skipped: this CPU cannot run " << Arch::name());
     return;
   }
-  for (TangentialMode mode :
-       {TangentialMode::none, TangentialMode::history, TangentialMode::capped})
+  for (TangentialMode mode : {TangentialMode::none, TangentialMode::history,
+                              TangentialMode::history_peculiar, TangentialMode::capped})
     for (bool clamp : {false, true}) {
       CAPTURE(static_cast<int>(mode));
       CAPTURE(clamp);
@@ -134,12 +148,16 @@ template <class Arch> void compare_isa() {
       contact_pass_scalar(vec.cols(), k, 0, 1);
       contact_pass{}(Arch{}, vec.cols(), k, 1, vec.m);
       check_same(ref, vec);
-      // Then the separate friction pass on the history lanes.
-      if (mode == TangentialMode::history) {
-        friction_pass_scalar(ref.cols(), k, 0, ref.m);
-        friction_pass{}(Arch{}, vec.cols(), k, 0, vec.m);
-        check_same(ref, vec);
-      }
+      // Then the separate friction pass on the history lanes, standard and variant laws.
+      if (mode == TangentialMode::history || mode == TangentialMode::history_peculiar)
+        for (const FrictionLaw& law : test_laws()) {
+          Lab r2 = ref, v2 = vec;
+          ContactConstants kl = k;
+          kl.law = law;
+          friction_pass_scalar(r2.cols(), kl, 0, r2.m);
+          friction_pass{}(Arch{}, v2.cols(), kl, 0, v2.m);
+          check_same(r2, v2);
+        }
     }
 }
 

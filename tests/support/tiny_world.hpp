@@ -55,11 +55,21 @@ struct Stepper {
   sys::NormalForceParams nf;
   sys::FrictionParams fp;
   bool frictional = true;
+  /// The law's history is advanced by contact_update (standard projection) or by the friction
+  /// projection (variants), as the plan does (sys::history_in_projection).
   void forces(World& w, bool advance) const {
-    sys::contact_update({.frictional = frictional, .advance_history = advance}, w);
+    const bool deferred = sys::history_in_projection(fp.law);
+    sys::contact_update(
+        {.frictional = frictional,
+         .advance_history = advance && !deferred,
+         .peculiar_tangential = fp.law.velocity == kern::FrictionLaw::Velocity::peculiar},
+        w);
     sys::normal_force(nf, w);
-    if (frictional)
-      sys::friction_projection(fp, w);
+    if (frictional) {
+      sys::FrictionParams f = fp;
+      f.advance_history = advance;
+      sys::friction_projection(f, w);
+    }
     sys::force_accumulate({.frictional = frictional}, w);
   }
   void step(World& w) const {
@@ -72,9 +82,9 @@ struct Stepper {
   }
 };
 
-inline Stepper stepper(const Derived& d, double mu) {
+inline Stepper stepper(const Derived& d, double mu, const kern::FrictionLaw& law = {}) {
   return Stepper{{.k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = false},
-                 {.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu},
+                 {.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu, .law = law, .k_n = d.k_n},
                  mu > 0};
 }
 

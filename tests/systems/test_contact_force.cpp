@@ -15,6 +15,7 @@
 #include "systems/contact_update.hpp"
 #include "systems/friction_projection.hpp"
 #include "systems/normal_force.hpp"
+#include "systems/plan.hpp"
 
 using namespace av;
 
@@ -96,6 +97,52 @@ TEST_CASE("the fused contact_force equals the chain of separate systems") {
       sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, scalar);
     kern::set_simd(kern::Simd::automatic);
     compare(chain.contacts, scalar.contacts, fr);
+  }
+}
+
+TEST_CASE("with a variant law, the fused pass and the chain advance the history once, alike") {
+  // A variant law advances the history in the friction projection: contact_force and
+  // contact_update then leave it as it was (zeroing separated pairs) and write vt.
+  const Derived d = test::paper_constants();
+  const double mu = 0.1;
+  const World base = sheared(mu);
+  using Law = kern::FrictionLaw;
+  std::vector<Law> laws(3);
+  laws[0].velocity = Law::Velocity::peculiar; // the standard projection, peculiar vt
+  laws[1].history = Law::History::freeze;
+  laws[1].direction = Law::Direction::velocity;
+  laws[2].velocity = Law::Velocity::peculiar;
+  laws[2].slip_test = Law::SlipTest::elastic;
+  laws[2].cap = Law::Cap::elastic;
+  for (const Law& law : laws) {
+    CAPTURE(sys::describe_law(law));
+    const bool deferred = sys::history_in_projection(law);
+    const bool peculiar = law.velocity == Law::Velocity::peculiar;
+    const sys::FrictionParams fp{
+        .k_t = d.k_t, .eta_t = d.eta_t, .mu = mu, .law = law, .k_n = d.k_n};
+    World chain = base;
+    sys::contact_update(
+        {.frictional = true, .advance_history = !deferred, .peculiar_tangential = peculiar}, chain);
+    sys::normal_force({.k_n = d.k_n, .eta_n = d.eta_n}, chain);
+    sys::friction_projection(fp, chain);
+    World fused = base;
+    sys::contact_force({.k_n = d.k_n,
+                        .eta_n = d.eta_n,
+                        .tangential = sys::tangential_mode(true, law),
+                        .advance_history = !deferred},
+                       fused);
+    sys::friction_projection(fp, fused);
+    compare(chain.contacts, fused.contacts, true);
+    // The variant differs from the standard law on this state.
+    World standard = base;
+    sys::contact_force(
+        {.k_n = d.k_n, .eta_n = d.eta_n, .tangential = kern::TangentialMode::history}, standard);
+    sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, standard);
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < base.contacts.size(); ++k)
+      differ += standard.contacts.ft[k] != fused.contacts.ft[k] ||
+                standard.contacts.xi_t[k] != fused.contacts.xi_t[k];
+    CHECK(differ > 0);
   }
 }
 
