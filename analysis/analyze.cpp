@@ -208,6 +208,84 @@ std::vector<std::size_t> subsample(std::size_t n, std::size_t max) {
   return idx;
 }
 
+/// A string root attribute of a run, or `fallback` (old files lack analysis.size_unit).
+std::string run_string(const Run& r, const std::string& key, const std::string& fallback) {
+  const auto it = r.attrs.find(key);
+  if (it == r.attrs.end())
+    return fallback;
+  const auto* v = std::get_if<std::string>(&it->second);
+  return v ? *v : fallback;
+}
+
+/// Median of the durations of the events whose size lies in [lo, hi), NaN if none.
+double median_duration(const Pooled& p, double lo, double hi) {
+  std::vector<double> t;
+  for (std::size_t i = 0; i < p.events; ++i)
+    if (p.size[i] >= lo && p.size[i] < hi && std::isfinite(p.duration[i]))
+      t.push_back(p.duration[i]);
+  if (t.empty())
+    return kNaN;
+  std::nth_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(t.size() / 2), t.end());
+  return t[t.size() / 2];
+}
+
+/// The smallest size (bin centre, 5 bins a decade) from which the median duration of the
+/// events reaches `t`: where the paper's duration scale `t` sits on its size axis.
+double size_at_duration(const Pooled& p, double t) {
+  for (int k = -60; k < 40; ++k) {
+    const double lo = std::pow(10.0, k / 5.0), hi = std::pow(10.0, (k + 1) / 5.0);
+    const double m = median_duration(p, lo, hi);
+    if (std::isfinite(m) && m >= t)
+      return std::sqrt(lo * hi);
+  }
+  return kNaN;
+}
+
+std::size_t count_in(const std::vector<double>& x, double lo, double hi) {
+  return static_cast<std::size_t>(
+      std::count_if(x.begin(), x.end(), [&](double v) { return v >= lo && v <= hi; }));
+}
+
+/// Events against the paper's statements of scale (SPEC "Numbers"; the paper's Secs. III B-C):
+/// P(S) power law in [1e-4, 1] and a bump above 1, T ~ S^1/2 in [1e-2, 1e2], P(T) power law in
+/// [1e-6, 1e-4] strain with T >= strain step, and M = S / (L^2 dt) for one-step events.
+std::map<std::string, double> scale_checks(const Pooled& tot, const GroupStats& g,
+                                           const AnalyzeOptions& opt) {
+  std::map<std::string, double> c;
+  const auto n = static_cast<double>(tot.events);
+  c["events"] = n;
+  c["s_max"] = tot.size.empty() ? kNaN : *std::max_element(tot.size.begin(), tot.size.end());
+  c["frac_s_in_window"] = n > 0 ? count_in(tot.size, opt.s.lo, opt.s.hi) / n : kNaN;
+  c["frac_s_above_window"] = n > 0 ? count_in(tot.size, opt.s.hi, HUGE_VAL) / n : kNaN;
+  c["frac_s_below_window"] = n > 0 ? count_in(tot.size, 0.0, opt.s.lo) / n : kNaN;
+  c["events_in_scaling_window"] =
+      static_cast<double>(count_in(tot.size, opt.scaling.lo, opt.scaling.hi));
+  c["frac_t_in_window"] = n > 0 ? count_in(tot.duration, opt.t.lo, opt.t.hi) / n : kNaN;
+  c["frac_t_above_window"] = n > 0 ? count_in(tot.duration, opt.t.hi, HUGE_VAL) / n : kNaN;
+  c["t_min"] =
+      tot.duration.empty() ? kNaN : *std::min_element(tot.duration.begin(), tot.duration.end());
+  c["s_at_t_window_lo"] = size_at_duration(tot, opt.t.lo);
+  c["s_at_t_window_hi"] = size_at_duration(tot, opt.t.hi);
+  // One-step events: M = Delta sigma / dt, so M L^2 dt / S = 1 if S and M share their unit.
+  double ratio = 0;
+  std::size_t one = 0;
+  for (std::size_t i = 0; i < tot.events; ++i)
+    if (tot.duration[i] <= 1.5 * g.strain_step && tot.size[i] > 0) {
+      ratio += tot.max_drop_rate[i] * g.box_length * g.box_length * g.dt / tot.size[i];
+      ++one;
+    }
+  c["one_step_events"] = static_cast<double>(one);
+  c["one_step_m_ratio"] = one ? ratio / static_cast<double>(one) : kNaN;
+  return c;
+}
+
+void rescale(Pooled& p, double f) {
+  for (double& s : p.size)
+    s *= f;
+  for (double& m : p.max_drop_rate)
+    m *= f;
+}
+
 GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptions& opt) {
   GroupStats g;
   const Run& r0 = *runs.front();
@@ -228,6 +306,18 @@ GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptio
       g.notes.push_back(r->path + ": no /avalanches/total");
   }
   g.events = {{"total", tot.events}, {"normal", nor.events}, {"tangential", tan.events}};
+
+  // Sizes and drop rates in the unit asked for (the catalogues hold SPEC units).
+  g.steady = steady_means(runs, opt);
+  g.size_unit = opt.size_unit.value_or(run_string(r0, "analysis.size_unit", "stress"));
+  const auto p = g.steady.find("pressure");
+  g.size_scale = size_scale(g.size_unit, attr_number(r0, "derived.k_n", kNaN),
+                            p != g.steady.end() ? p->second.mean : kNaN);
+  if (g.size_scale != 1.0) {
+    rescale(tot, g.size_scale);
+    rescale(nor, g.size_scale);
+    rescale(tan, g.size_scale);
+  }
   const int b = opt.pdf_bins_per_decade;
   g.pdfs["S"] = log_pdf(tot.size, b);
   g.pdfs["T"] = log_pdf(tot.duration, b);
@@ -270,8 +360,9 @@ GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptio
   g.means["M"] = mean_se(tot.max_drop_rate);
   g.means["S_c"] = cutoff_size(tot.size);
 
+  g.scale = scale_checks(tot, g, opt);
+
   g.fluct = fluctuations(runs, opt);
-  g.steady = steady_means(runs, opt);
   if (!g.fluct.present)
     g.notes.push_back("no usable /series: stress fluctuations n/a");
 
@@ -326,6 +417,30 @@ void interval_from(const PowerFit& f, double scale, double& v, double& lo, doubl
 
 } // namespace
 
+double size_scale(const std::string& unit, double k_n, double mean_pressure) {
+  if (unit == "stress")
+    return 1.0;
+  if (unit == "k_n") {
+    if (!(k_n > 0))
+      throw std::runtime_error("size unit k_n: the run file has no derived.k_n");
+    return 1.0 / k_n;
+  }
+  if (unit == "pressure") {
+    if (!(mean_pressure > 0))
+      throw std::runtime_error(
+          "size unit pressure: no steady-state pressure in /series (set output.series_every)");
+    return 1.0 / mean_pressure;
+  }
+  throw std::runtime_error("unknown size unit \"" + unit + "\" (stress, k_n or pressure)");
+}
+
+std::string size_units(const std::string& unit) {
+  return unit == "stress" ? "m d0^2/t0^2" : unit == "mixed" ? "mixed" : "d0^2";
+}
+std::string rate_units(const std::string& unit) {
+  return unit == "stress" ? "m/t0^3" : unit == "mixed" ? "mixed" : "1/t0";
+}
+
 AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt) {
   AnalysisResult res;
   res.options = opt;
@@ -373,6 +488,11 @@ AnalysisResult analyze_runs(const std::vector<std::string>& paths, const Analyze
       continue;
     FssResult f;
     f.mu = mu;
+    f.size_unit = at.front()->size_unit;
+    for (const auto* g : at)
+      if (g->size_unit != f.size_unit)
+        throw std::runtime_error("finite-size scaling at mu = " + std::to_string(mu) +
+                                 ": runs with different analysis.size_unit; set --size-unit");
     for (const auto* g : at) {
       f.n.push_back(static_cast<double>(g->n));
       f.mean_s.push_back(g->means.at("S").mean);

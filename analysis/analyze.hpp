@@ -40,7 +40,10 @@ struct AnalyzeOptions {
   std::vector<std::string> ignore_keys{
       "particles.seed", "output.",        "run.",           "checkpoint.", "derived.",
       "format",         "format_version", "engine_version", "complete",    "scene_toml"};
-  std::optional<double> steady_from;      ///< overrides the catalogues' steady_from
+  std::optional<double> steady_from; ///< overrides the catalogues' steady_from
+  /// Unit of S and M (analysis.size_unit): "stress" (S = L^2 Delta sigma, m d0^2/t0^2),
+  /// "k_n" (Delta sigma / k_n) or "pressure" (Delta sigma / <p>); unset = each run's own.
+  std::optional<std::string> size_unit;
   std::size_t max_series_points = 20000;  ///< u(gamma) points kept for figure 1
   std::size_t max_scatter_points = 50000; ///< (S, T, M) events kept for the scatter plots
   double series_window_start = 1.4, series_window_span = 0.1; ///< the paper's 1.4 <= gamma <= 1.5
@@ -94,12 +97,19 @@ struct GroupStats {
   SpectrumFit spectrum_fit;
   bool has_snapshot = false;
   Snapshot snapshot;
+  std::string size_unit = "stress"; ///< unit of S, S_n, S_t and M (AnalyzeOptions::size_unit)
+  double size_scale = 1;            ///< S = size_scale * L^2 Delta sigma in SPEC units
+  /// Where the events fall against the paper's statements of scale, in this unit: counts in
+  /// its windows, the largest S, the S at which <T>(S) reaches the P(T) window's edges, and
+  /// M L^2 dt / S of one-step events (1 when S and M share their unit). See scale_checks().
+  std::map<std::string, double> scale;
   std::vector<std::string> notes;
 };
 
 /// Finite-size scaling at one mu: <S> ~ N^alpha, <dgamma> ~ N^-chi, S_c ~ N^(d_f/d), d = 2.
 struct FssResult {
   double mu = 0;
+  std::string size_unit = "stress"; ///< of the groups' sizes (GroupStats::size_unit)
   std::vector<double> n, mean_s, se_s, s_c, se_s_c, mean_dg, se_dg;
   PowerFit s_fit, dg_fit, sc_fit; ///< raw log-log slopes
   double alpha = 0, alpha_lo = 0, alpha_hi = 0;
@@ -118,6 +128,13 @@ struct AnalysisResult {
   std::vector<FssResult> fss;
   std::vector<std::string> notes;
 };
+
+/// The factor that turns S = L^2 Delta sigma (SPEC units) into `unit`: 1, 1/k_n or 1/<p>.
+/// Throws std::runtime_error on an unknown unit or a missing k_n or pressure.
+double size_scale(const std::string& unit, double k_n, double mean_pressure);
+/// Units of S and of M in `unit` ("m d0^2/t0^2" and "m/t0^3" for stress, else d0^2, 1/t0).
+std::string size_units(const std::string& unit);
+std::string rate_units(const std::string& unit);
 
 /// Reads and analyses the runs; throws std::runtime_error on unreadable input.
 AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt);

@@ -38,6 +38,7 @@ struct AnalyzeArgs {
   bool no_scan = false, quiet = false;
   int pdf_bins = 10, avg_bins = 5;
   double steady_from = -1;
+  std::string size_unit;
 };
 
 struct FiguresArgs {
@@ -70,6 +71,8 @@ void do_analyze(const AnalyzeArgs& a) {
   o.avg_bins_per_decade = a.avg_bins;
   if (a.steady_from >= 0)
     o.steady_from = a.steady_from;
+  if (!a.size_unit.empty())
+    o.size_unit = a.size_unit;
   const AnalysisResult r = analyze_runs(a.runs, o);
   write_stats(r, a.out);
   if (!a.json.empty()) {
@@ -159,6 +162,10 @@ void register_commands(CLI::App& app) {
       ->check(CLI::Range(1, 100));
   an->add_option("--steady-from", aa->steady_from,
                  "only events starting after this strain (default: the run's steady_from)");
+  an->add_option("--size-unit", aa->size_unit,
+                 "unit of S and M: stress (L^2 Delta sigma, SPEC), k_n (/k_n) or pressure "
+                 "(/<p>); default: each run's analysis.size_unit")
+      ->check(CLI::IsMember({"stress", "k_n", "pressure"}));
   an->add_flag("-q,--quiet", aa->quiet, "no summary table on stdout");
   an->callback([aa] {
     try {

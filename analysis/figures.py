@@ -19,8 +19,24 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-SIZE_UNITS = r"$m d_0^2/t_0^2$"
-RATE_UNITS = r"$m/t_0^3$"
+# Axis units of sizes and drop rates, per the groups' size_unit (avalanche analyze
+# --size-unit): SPEC units by default; set_units() switches them when the groups say otherwise.
+UNIT_LABELS = {"stress": (r"$m d_0^2/t_0^2$", r"$m/t_0^3$"),
+               "k_n": (r"$d_0^2$, stress in $k_n$", r"$1/t_0$, stress in $k_n$"),
+               "pressure": (r"$d_0^2$, stress in $\langle p\rangle$",
+                            r"$1/t_0$, stress in $\langle p\rangle$")}
+SIZE_UNITS, RATE_UNITS = UNIT_LABELS["stress"]
+
+
+def set_units(groups):
+    """Axis units from the groups' size_unit (all must agree: one figure, one unit)."""
+    global SIZE_UNITS, RATE_UNITS
+    units = {attr(g, "size_unit", "stress") for g in groups}
+    if len(units) > 1:
+        sys.exit(f"figures.py: groups with different size units {sorted(units)}; "
+                 "analyze them with one --size-unit")
+    SIZE_UNITS, RATE_UNITS = UNIT_LABELS.get(units.pop() if units else "stress",
+                                             UNIT_LABELS["stress"])
 
 
 def load(paths):
@@ -267,7 +283,8 @@ def fig3(groups, out, dpi):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(f"avalanche size S ({SIZE_UNITS})")
-        unit = "strain (m d0^2/t0^2)^-1/2" if key == "T_shape" else "m/t0^3 (m d0^2/t0^2)^-1/2"
+        unit = (f"strain ({SIZE_UNITS})" + r"$^{-1/2}$" if key == "T_shape"
+                else f"{RATE_UNITS} ({SIZE_UNITS})" + r"$^{-1/2}$")
         ax.set_ylabel(f"{ylab} ({unit})")
         ax.set_title(title)
         ax.legend(fontsize=7)
@@ -484,6 +501,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     os.makedirs(a.output, exist_ok=True)
     groups, fss = load(a.stats)
+    set_units(groups)
     if not groups:
         sys.exit("figures.py: no groups in the inputs")
     for fig in (fig1, fig2, fig3, fig5, fig6, fig7, snapshot):

@@ -13,15 +13,18 @@ namespace {
 
 using nlohmann::json;
 
-const char* kSizeUnits = "m d0^2/t0^2";
-const char* kRateUnits = "m/t0^3";
+/// Units of sizes and drop rates in a group's size unit (GroupStats::size_unit).
+struct Units {
+  std::string size, rate;
+  explicit Units(const std::string& unit) : size(size_units(unit)), rate(rate_units(unit)) {}
+};
 
 /// Units of each PDF's abscissa.
-std::string pdf_units(const std::string& name) {
+std::string pdf_units(const std::string& name, const Units& u) {
   if (name == "S" || name == "S_n" || name == "S_t")
-    return kSizeUnits;
+    return u.size;
   if (name == "M")
-    return kRateUnits;
+    return u.rate;
   return "1"; // T and dgamma are strains
 }
 
@@ -32,9 +35,9 @@ json pair(double a, double b) {
   return json::array({num(a), num(b)});
 }
 
-void write_pdf(hid_t loc, const std::string& name, const LogPdf& p) {
+void write_pdf(hid_t loc, const std::string& name, const LogPdf& p, const Units& units) {
   H5Id g = create_group(loc, name);
-  const std::string u = pdf_units(name);
+  const std::string u = pdf_units(name, units);
   write_doubles(g.get(), "edges", p.edges, u);
   write_doubles(g.get(), "centers", p.centers, u);
   write_doubles(g.get(), "density", p.density, "1/(" + u + ")");
@@ -76,10 +79,10 @@ void write_fit(hid_t loc, const std::string& name, const ExponentFit& f) {
 }
 
 void write_binned(hid_t loc, const std::string& name, const BinnedAverage& b,
-                  const std::string& yunits) {
+                  const std::string& xunits, const std::string& yunits) {
   H5Id g = create_group(loc, name);
-  write_doubles(g.get(), "edges", b.edges, kSizeUnits);
-  write_doubles(g.get(), "centers", b.centers, kSizeUnits);
+  write_doubles(g.get(), "edges", b.edges, xunits);
+  write_doubles(g.get(), "centers", b.centers, xunits);
   write_doubles(g.get(), "mean", b.mean_y, yunits);
   write_doubles(g.get(), "se", b.se_y, yunits);
   write_doubles(g.get(), "count", b.count, "1");
@@ -94,11 +97,11 @@ void write_power_fit(hid_t obj, const PowerFit& f, Window w) {
   write_attr(obj, "points", static_cast<std::int64_t>(f.points));
 }
 
-std::string mean_units(const std::string& k) {
+std::string mean_units(const std::string& k, const Units& u) {
   if (k.starts_with("S"))
-    return kSizeUnits;
+    return u.size;
   if (k == "M")
-    return kRateUnits;
+    return u.rate;
   return "1";
 }
 
@@ -126,17 +129,22 @@ void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
   write_attr(h.get(), "notes", notes);
   for (const auto& [k, v] : g.events)
     write_attr(h.get(), "events_" + k, static_cast<std::int64_t>(v));
+  const Units u(g.size_unit);
+  write_attr(h.get(), "size_unit", g.size_unit);
+  write_attr(h.get(), "size_scale", g.size_scale);
+  for (const auto& [k, v] : g.scale)
+    write_attr(h.get(), "scale_" + k, v);
 
   for (const auto& [name, p] : g.pdfs)
-    write_pdf(h.get(), "pdf/" + name, p);
+    write_pdf(h.get(), "pdf/" + name, p, u);
   for (const auto& [name, f] : g.fits)
     write_fit(h.get(), "fits/" + name, f);
 
   H5Id sc = create_group(h.get(), "scaling");
-  write_binned(sc.get(), "T_vs_S", g.t_vs_s, "1");
-  write_binned(sc.get(), "M_vs_S", g.m_vs_s, kRateUnits);
-  write_binned(sc.get(), "T_shape", g.t_shape, "(m d0^2/t0^2)^-1/2");
-  write_binned(sc.get(), "M_shape", g.m_shape, "m/t0^3 (m d0^2/t0^2)^-1/2");
+  write_binned(sc.get(), "T_vs_S", g.t_vs_s, u.size, "1");
+  write_binned(sc.get(), "M_vs_S", g.m_vs_s, u.size, u.rate);
+  write_binned(sc.get(), "T_shape", g.t_shape, u.size, "(" + u.size + ")^-1/2");
+  write_binned(sc.get(), "M_shape", g.m_shape, u.size, u.rate + " (" + u.size + ")^-1/2");
   {
     H5Id a = open_group(sc.get(), "T_vs_S");
     write_power_fit(a.get(), g.t_fit, opt.scaling);
@@ -144,14 +152,14 @@ void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
     write_power_fit(b.get(), g.m_fit, opt.scaling);
   }
   H5Id ev = create_group(sc.get(), "events");
-  write_doubles(ev.get(), "S", g.scatter_s, kSizeUnits);
+  write_doubles(ev.get(), "S", g.scatter_s, u.size);
   write_doubles(ev.get(), "T", g.scatter_t, "1");
-  write_doubles(ev.get(), "M", g.scatter_m, kRateUnits);
+  write_doubles(ev.get(), "M", g.scatter_m, u.rate);
 
   H5Id me = create_group(h.get(), "means");
   for (const auto& k : kMeanKeys) {
     const MeanSe& m = g.means.at(k);
-    write_scalar(me.get(), k, m.mean, mean_units(k));
+    write_scalar(me.get(), k, m.mean, mean_units(k, u));
     H5Id ds(H5Dopen2(me.get(), k.c_str(), H5P_DEFAULT));
     write_attr(ds.get(), "se", m.se);
     write_attr(ds.get(), "count", static_cast<std::int64_t>(m.n));
@@ -237,14 +245,21 @@ void write_across(hid_t root, const AnalysisResult& r) {
   }
   write_doubles(t.get(), "mu", mu, "1");
   write_doubles(t.get(), "n", n, "1");
+  // One unit for the table: the groups' if they agree, else the table says "mixed".
+  std::string unit = r.groups.empty() ? "stress" : r.groups.front().size_unit;
+  for (const auto& g : r.groups)
+    if (g.size_unit != unit)
+      unit = "mixed";
+  write_attr(t.get(), "size_unit", unit);
+  const Units u(unit);
   for (const auto& k : kMeanKeys) {
     std::vector<double> m, se;
     for (const auto& g : r.groups) {
       m.push_back(g.means.at(k).mean);
       se.push_back(g.means.at(k).se);
     }
-    write_doubles(t.get(), "mean_" + k, m, mean_units(k));
-    write_doubles(t.get(), "se_" + k, se, mean_units(k));
+    write_doubles(t.get(), "mean_" + k, m, mean_units(k, u));
+    write_doubles(t.get(), "se_" + k, se, mean_units(k, u));
   }
   std::string gid;
   for (const auto& g : r.groups)
@@ -257,11 +272,13 @@ void write_across(hid_t root, const AnalysisResult& r) {
     std::snprintf(name, sizeof name, "fss/f%03zu", i);
     H5Id g = create_group(a.get(), name);
     write_attr(g.get(), "mu", f.mu);
+    write_attr(g.get(), "size_unit", f.size_unit);
+    const std::string su = size_units(f.size_unit);
     write_doubles(g.get(), "n", f.n, "1");
-    write_doubles(g.get(), "mean_S", f.mean_s, kSizeUnits);
-    write_doubles(g.get(), "se_S", f.se_s, kSizeUnits);
-    write_doubles(g.get(), "S_c", f.s_c, kSizeUnits);
-    write_doubles(g.get(), "se_S_c", f.se_s_c, kSizeUnits);
+    write_doubles(g.get(), "mean_S", f.mean_s, su);
+    write_doubles(g.get(), "se_S", f.se_s, su);
+    write_doubles(g.get(), "S_c", f.s_c, su);
+    write_doubles(g.get(), "se_S_c", f.se_s_c, su);
     write_doubles(g.get(), "mean_dgamma", f.mean_dg, "1");
     write_doubles(g.get(), "se_dgamma", f.se_dg, "1");
     write_attr(g.get(), "alpha", f.alpha);
@@ -378,6 +395,12 @@ json summary_json(const AnalysisResult& r) {
     j["runs"] = g.runs;
     j["complete"] = g.all_complete;
     j["events"] = g.events;
+    j["size_unit"] = g.size_unit;
+    j["size_scale"] = num(g.size_scale);
+    json checks = json::object();
+    for (const auto& [k, v] : g.scale)
+      checks[k] = num(v);
+    j["scale_checks"] = checks;
     j["steady_strain"] = num(g.steady_strain);
     json fits;
     for (const auto& [name, f] : g.fits)

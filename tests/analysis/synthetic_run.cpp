@@ -85,6 +85,7 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
   write_attr(root.get(), "derived.box_length", box);
   write_attr(root.get(), "derived.d_small", ds);
   write_attr(root.get(), "derived.d_large", dl);
+  write_attr(root.get(), "derived.k_n", 0.0254515);
 
   const auto seed = static_cast<std::uint64_t>(cfg.seed) * 7919 + static_cast<std::uint64_t>(cfg.n);
   const auto s = sample_truncated_power_law(cfg.events, cfg.tau, cfg.s_lo, cfg.s_hi, seed);

@@ -246,3 +246,36 @@ TEST_CASE("a run with no events, series, spectrum or snapshots is reported as n/
   CHECK(fs::exists(dir / "figs" / "snapshot.png"));
   CHECK_THROWS_AS(export_xyz(run, (dir / "x.xyz").string(), {}), std::runtime_error);
 }
+
+TEST_CASE("avalanche sizes in another unit: S and M scale by 1/k_n or 1/<p>, T does not") {
+  const fs::path dir = scratch("units");
+  SyntheticRun c;
+  c.events = 3000;
+  const std::string run = write_synthetic_run((dir / "run.h5").string(), c);
+  AnalyzeOptions opt;
+  opt.mle.bootstrap = 20;
+  const AnalysisResult stress = analyze_runs({run}, opt);
+  opt.size_unit = "k_n";
+  const AnalysisResult kn = analyze_runs({run}, opt);
+  opt.size_unit = "pressure";
+  const AnalysisResult p = analyze_runs({run}, opt);
+  const GroupStats &a = stress.groups.at(0), &b = kn.groups.at(0), &q = p.groups.at(0);
+  CHECK(a.size_unit == "stress");
+  CHECK(a.size_scale == 1.0);
+  CHECK(b.size_scale == doctest::Approx(1.0 / 0.0254515));
+  CHECK(q.size_scale == doctest::Approx(1.0 / 0.02)); // the synthetic pressure
+  for (const char* k : {"S", "S_n", "S_t", "M", "S_c"}) {
+    CAPTURE(k);
+    CHECK(b.means.at(k).mean == doctest::Approx(a.means.at(k).mean * b.size_scale));
+    CHECK(q.means.at(k).mean == doctest::Approx(a.means.at(k).mean * q.size_scale));
+  }
+  CHECK(b.means.at("T").mean == a.means.at("T").mean);
+  CHECK(b.scale.at("s_max") == doctest::Approx(a.scale.at("s_max") * b.size_scale));
+  CHECK(b.scale.at("frac_t_in_window") == a.scale.at("frac_t_in_window"));
+  // The scale checks read what the catalogue holds: fractions in the windows add up.
+  CHECK(a.scale.at("frac_s_in_window") + a.scale.at("frac_s_above_window") +
+            a.scale.at("frac_s_below_window") ==
+        doctest::Approx(1.0));
+  opt.size_unit = "volts";
+  CHECK_THROWS_AS(analyze_runs({run}, opt), std::runtime_error);
+}

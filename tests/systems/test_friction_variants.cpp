@@ -140,8 +140,7 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
       const ContactStore& c = w.contacts;
       REQUIRE(c.size() == 1);
       REQUIRE(c.overlap[0] > 0);
-      const Expect e =
-          rule(law, xi_before, c.vt[0], c.fn[0], c.overlap[0], k, k, eta, mu, w.dt);
+      const Expect e = rule(law, xi_before, c.vt[0], c.fn[0], c.overlap[0], k, k, eta, mu, w.dt);
       CHECK(c.ft[0] == doctest::Approx(e.ft).epsilon(1e-13).scale(1e-300));
       CHECK(c.xi_t[0] == doctest::Approx(e.xi).epsilon(1e-13).scale(1e-300));
       REQUIRE(static_cast<bool>(c.sliding[0]) == e.sliding);
@@ -153,8 +152,7 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
           CHECK(c.xi_t[0] == xi_before);
         if (law.history == Law::History::grow)
           CHECK(c.xi_t[0] - xi_before == doctest::Approx(c.vt[0] * w.dt).epsilon(1e-9));
-        const bool spring_alone =
-            !law.slide_dashpot || law.slip_test == Law::SlipTest::elastic;
+        const bool spring_alone = !law.slide_dashpot || law.slip_test == Law::SlipTest::elastic;
         if (law.history == Law::History::rescale && spring_alone)
           CHECK(-k * c.xi_t[0] == doctest::Approx(c.ft[0]).epsilon(1e-14));
         if (law.history == Law::History::rescale && !spring_alone)
@@ -223,8 +221,8 @@ TEST_CASE("a sliding oblique collision: the tangential impulse is the sum of the
   for (const Named& nv : variants()) {
     CAPTURE(nv.name);
     // They touch after 10 t0, when their y offsets have closed: the collision is central then.
-    World w = test::tiny_world(20.0, {{-0.6, -0.15, 0.5, v0, w0}, {0.6, 0.15, 0.5, -v0, -w0}},
-                               0.3, 0.05);
+    World w =
+        test::tiny_world(20.0, {{-0.6, -0.15, 0.5, v0, w0}, {0.6, 0.15, 0.5, -v0, -w0}}, 0.3, 0.05);
     const auto st = test::stepper(d, mu, nv.law);
     st.forces(w, false);
     double cap_sum = 0, ft_sum = 0, vt_first = 0, vt_last = 0;
@@ -237,8 +235,8 @@ TEST_CASE("a sliding oblique collision: the tangential impulse is the sum of the
       if (t) {
         ++touching;
         slid += c.sliding[0];
-        cap_sum += nv.law.cap == Law::Cap::elastic ? mu * d.k_n * c.overlap[0]
-                                                   : mu * std::abs(c.fn[0]);
+        cap_sum +=
+            nv.law.cap == Law::Cap::elastic ? mu * d.k_n * c.overlap[0] : mu * std::abs(c.fn[0]);
         ft_sum += c.ft[0];
         if (touching == 1)
           vt_first = c.vt[0];
@@ -287,11 +285,11 @@ TEST_CASE("masses proportional to area: m = d^2, I = m d^2/8, and the pair resti
   SceneConfig s;
   s.particles.mass = "area";
   const Derived d = derive(s);
-  for (auto radii : {std::pair{d.d_large / 2, d.d_large / 2}, std::pair{d.d_small / 2,
-                                                                        d.d_large / 2}}) {
+  for (auto radii :
+       {std::pair{d.d_large / 2, d.d_large / 2}, std::pair{d.d_small / 2, d.d_large / 2}}) {
     const double ri = radii.first, rj = radii.second, v0 = 0.01, dt = 0.01;
-    World w = test::tiny_world(20.0, {{-ri - 0.05, 0.0, ri, v0}, {rj + 0.05, 0.0, rj, -v0}}, 0.3,
-                               dt);
+    World w =
+        test::tiny_world(20.0, {{-ri - 0.05, 0.0, ri, v0}, {rj + 0.05, 0.0, rj, -v0}}, 0.3, dt);
     sys::assign_masses(s, w);
     const double mi = 1.0 / w.particles.inv_mass[0], mj = 1.0 / w.particles.inv_mass[1];
     CHECK(mi == doctest::Approx(4 * ri * ri));
