@@ -12,6 +12,9 @@ avalanche=$1 scene=$2 out=$3 threads=$4 log=$5
 shift 5
 part=${out%.h5}.part.h5
 mkdir -p "$(dirname "$out")" "$(dirname "$log")"
+start=$(date +%s.%N)
+# Each session's wall time, for the campaign's report ("run_point: wall SECONDS s").
+trap 'echo "run_point: wall $(awk -v a="$start" -v b="$(date +%s.%N)" "BEGIN { print b - a }") s" >>"$log"' EXIT
 rc=1
 if [ -f "$part" ]; then
   rc=0
