@@ -292,6 +292,10 @@ MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double
     sum_log += l;
   const double nn = static_cast<double>(x.size());
   e.tau = truncated_power_law_mle(sum_log / nn, lo, hi);
+  // A maximum on the bracket's edge is no maximum: the samples pile up at one end of the window
+  // (a few discrete durations, say), and no power law fits them.
+  if (std::abs(e.tau) > 9.99)
+    return e;
   e.ks = ks_distance(x, e.tau, lo, hi);
 
   // Bootstrap: mean(ln x) is sufficient, so each resample costs n draws and one Brent search.

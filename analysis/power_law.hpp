@@ -80,7 +80,9 @@ struct MleExponent {
   bool scanned = false;
   double scan_xlo = 0, scan_tau = 0, scan_ks = 0;
   std::size_t scan_n = 0;
-  bool ok = false; ///< false when fewer than 10 samples fall in the window
+  /// false when fewer than 10 samples fall in the window, or the likelihood has no maximum
+  /// inside [-10, 10] (samples piled at one end of the window)
+  bool ok = false;
 };
 
 MleExponent fit_power_law_mle(std::span<const double> samples, double lo, double hi,

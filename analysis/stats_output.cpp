@@ -34,6 +34,12 @@ json num(double v) {
 json pair(double a, double b) {
   return json::array({num(a), num(b)});
 }
+json nums(const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v)
+    a.push_back(num(x));
+  return a;
+}
 
 void write_pdf(hid_t loc, const std::string& name, const LogPdf& p, const Units& units) {
   H5Id g = create_group(loc, name);
@@ -401,6 +407,24 @@ json summary_json(const AnalysisResult& r) {
     for (const auto& [k, v] : g.scale)
       checks[k] = num(v);
     j["scale_checks"] = checks;
+    // The binned curves behind the figures, so that reports can draw and read them without
+    // STATS.h5: PDFs (centers, density, counts) and the binned scaling averages.
+    json pdfs = json::object();
+    for (const auto& [name, pdf] : g.pdfs)
+      pdfs[name] = {{"centers", nums(pdf.centers)},
+                    {"density", nums(pdf.density)},
+                    {"counts", nums(pdf.counts)}};
+    j["pdfs"] = pdfs;
+    json binned = json::object();
+    for (const auto& [name, b] : {std::pair<const char*, const BinnedAverage*>{"T_vs_S", &g.t_vs_s},
+                                  {"M_vs_S", &g.m_vs_s},
+                                  {"T_shape", &g.t_shape},
+                                  {"M_shape", &g.m_shape}})
+      binned[name] = {{"centers", nums(b->centers)},
+                      {"mean", nums(b->mean_y)},
+                      {"se", nums(b->se_y)},
+                      {"count", nums(b->count)}};
+    j["binned"] = binned;
     j["steady_strain"] = num(g.steady_strain);
     json fits;
     for (const auto& [name, f] : g.fits)

@@ -49,3 +49,8 @@ set_tests_properties(app PROPERTIES TIMEOUT 120)
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
                                $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# The convention study's workflow and report on campaigns/conventions/tiny.yaml.
+add_test(NAME conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/conventions_smoke.sh
+                                  $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
+set_tests_properties(conventions PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -134,3 +134,14 @@ TEST_CASE("the Clauset scan finds the start of the power law") {
   CHECK(mle.scan_xlo < 2e-2);
   CHECK(std::abs(mle.scan_tau - 1.5) < 0.05);
 }
+
+TEST_CASE("samples piled at one end of the window have no power-law MLE") {
+  // A few discrete durations at the top of the window (T at a coarse strain step): the
+  // likelihood grows towards tau -> -infinity, and the fit says it has no maximum.
+  std::vector<double> x(200, 9.5e-5);
+  for (std::size_t i = 0; i < 20; ++i)
+    x.push_back(1e-4);
+  const MleExponent e = fit_power_law_mle(x, 1e-6, 1e-4, {.bootstrap = 10});
+  CHECK(e.n == x.size());
+  CHECK_FALSE(e.ok);
+}
