@@ -22,6 +22,7 @@ INSENSITIVE = 2.0   # <S>(mu = 0.1) / <S>(mu = 0) within this factor: "quite ins
 SIGMA_RATIO = 0.2   # <sigma_t>/<sigma_n> below this: "<sigma_t> << <sigma_n>"
 MIN_EVENTS = 50     # fewer events than this in a window: the claim is n/a
 MU = 0.1            # the friction coefficient the paper's frictional claims are stated at
+MAIN_N = 8192       # the study's main system size: the largest N it ran (set in main)
 
 # The claims, in the order of the paper's text. Each: (id, statement, how it is tested).
 CLAIMS = [
@@ -175,7 +176,7 @@ def shape_at(g, s_target):
 
 
 def label(p):
-    return f"{p.variant} (N = {p.n})" if p.n != 8192 else p.variant
+    return f"{p.variant} (N = {p.n})" if p.n != MAIN_N else p.variant
 
 
 def keys_text(p):
@@ -183,18 +184,72 @@ def keys_text(p):
                       for k, v in p.sets.items()) or "the standard law")
 
 
+def draw(points, best, out_dir):
+    """P(S) of every variant at mu = 0.1 beside the standard law's mu = 0, and P(S), P(S_n),
+    P(S_t) of the best variant and of the standard law (SPEC units), from the summary's PDFs."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(out_dir, exist_ok=True)
+    names = []
+
+    def curve(ax, g, key, **kw):
+        pdf = (g.get("pdfs") or {}).get(key) or {}
+        xy = [(c, d) for c, d in zip(pdf.get("centers", []), pdf.get("density", []))
+              if c and d and d > 0]
+        if xy:
+            ax.loglog(*zip(*xy), **kw)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for p in points:
+        if p.n != MAIN_N:
+            continue
+        style = {"lw": 2.5, "color": "k"} if p.variant == "standard" else {"lw": 1}
+        curve(ax, p.g("stress"), "S", label=f"{p.variant}, mu = {p.mu:g}",
+              ls="--" if p.mu == 0 else "-", marker=".", **style)
+    ax.axvspan(1e-4, 1, color="0.9", zorder=-1)
+    ax.set_xlabel("S = L^2 Delta sigma (m d0^2/t0^2)")
+    ax.set_ylabel("P(S)")
+    ax.set_title(f"N = {MAIN_N}; grey: the paper's fitting window")
+    ax.legend(fontsize=6, ncol=2)
+    names.append("pdf_s_variants.png")
+    fig.savefig(os.path.join(out_dir, names[-1]), dpi=130, bbox_inches="tight")
+    plt.close(fig)
+
+    shown = [p for p in points if p.n == MAIN_N and p.mu > 0 and p.variant == "standard"]
+    if best and best not in shown:
+        shown.append(best)
+    fig, axs = plt.subplots(1, len(shown), figsize=(5.2 * len(shown), 4.2), squeeze=False)
+    for ax, p in zip(axs[0], shown):
+        for key, c in (("S", "k"), ("S_n", "C0"), ("S_t", "C3")):
+            curve(ax, p.g("stress"), key, color=c, marker=".", label=key)
+        ax.set_title(f"{p.variant}, mu = {p.mu:g}")
+        ax.set_xlabel("size (m d0^2/t0^2)")
+        ax.set_ylabel("PDF")
+        ax.legend()
+    names.append("pdf_parts.png")
+    fig.savefig(os.path.join(out_dir, names[-1]), dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    return names
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("summary")
+    ap.add_argument("--figures", help="draw the page's figures into this directory")
+    ap.add_argument("--figures-link", default="figures/fidelity",
+                    help="the figures directory as the page links it")
     ap.add_argument("--command", default="snakemake -s campaigns/conventions/Snakefile "
                     "--configfile campaigns/conventions/config.yaml --directory out/conventions "
                     "--cores 2")
     a = ap.parse_args()
     d, points = load(a.summary)
+    global MAIN_N
+    MAIN_N = max(p.n for p in points)
     out = []
     w = out.append
-    frictional = sorted([p for p in points if p.mu > 0], key=lambda p: (p.n != 8192, p.variant != "standard", p.variant))
-    zero = sorted([p for p in points if p.mu == 0], key=lambda p: (p.n != 8192, p.variant))
+    frictional = sorted([p for p in points if p.mu > 0], key=lambda p: (p.n != MAIN_N, p.variant != "standard", p.variant))
+    zero = sorted([p for p in points if p.mu == 0], key=lambda p: (p.n != MAIN_N, p.variant))
     units = sorted({u for p in points for u in p.stats}, key=["stress", "k_n", "pressure"].index)
     walls = [p.wall for p in points if p.wall]
 
@@ -208,13 +263,13 @@ def main():
       f"work).\n")
     prot = d.get("set", {})
     w("**Protocol** (every run, `campaigns/conventions/config.yaml`): `" + d["base_scene"] +
-      "` (N = 8192 unless the row says otherwise, seed 1: one packing for all), " +
+      f"` (N = {MAIN_N} unless the row says otherwise, seed 1: one packing for all), " +
       ", ".join(f"`{k} = {str(v).lower() if isinstance(v, bool) else v}`" for k, v in prot.items()) + ". Events count from strain "
       f"{fmt(prot.get('shear.steady_from'))} to {fmt(prot.get('shear.strain_end'))}; sizes in "
       "SPEC units (S = L^2 Delta sigma, m d0^2/t0^2) unless a column says otherwise.\n")
 
     # ---- the main table ------------------------------------------------------------------
-    w("## Every variant at mu = 0.1\n")
+    w("## Every variant at mu > 0\n")
     w("| variant | keys | events / strain: total, normal, tangential | <S>, <S_n>, <S_t> | "
       "<dgamma>, <dgamma_n>, <dgamma_t> | tau (stress) [95%] | tau (S in k_n) | kappa | largest S |"
       " T/S^1/2 near S = 1e-2 | <sigma_t>/<sigma_n> | claims held (stress units) |")
@@ -237,7 +292,7 @@ def main():
         w(f"| {label(p)} | {keys_text(p)} | {rates} | {sizes} | {ints} | {fmt(tau)}{cis} | "
           f"{fmt(tauk)} | {fmt(kap)} | {fmt(smax)} | {fmt(shape)} (S = {fmt(at, 2)}) | {fmt(ratio)} |"
           f" {len(held)}/{len(v)}: {', '.join(held) or '-'} |")
-        if p.n == 8192 and (best is None or len(held) > best[0]):
+        if p.n == MAIN_N and (best is None or len(held) > best[0]):
             best = (len(held), p)
     w("")
     w("The paper (N = 8192): tau = 1.33 at mu = 0.1 and 0.98 at mu = 0, kappa = 1.30, "
@@ -289,7 +344,7 @@ def main():
       "in [1e-2, 1e2] | S where median T reaches 1e-6 | ... reaches 1e-4 | share of T in "
       "[1e-6, 1e-4] | M L^2 dt / S (one-step events) |")
     w("|---|---|---|---|---|---|---|---|---|---|---|")
-    shown = [p for p in points if p.variant == "standard" and p.n == 8192]
+    shown = [p for p in points if p.variant == "standard" and p.n == MAIN_N]
     if best and best[1] not in shown:
         shown.append(best[1])
     for p in shown:
@@ -302,7 +357,7 @@ def main():
               f"{fmt(sc.get('s_at_t_window_lo'))} | {fmt(sc.get('s_at_t_window_hi'))} | "
               f"{fmt(sc.get('frac_t_in_window'))} | {fmt(sc.get('one_step_m_ratio'))} |")
     w("")
-    std = [p for p in points if p.variant == "standard" and p.n == 8192 and p.mu > 0]
+    std = [p for p in points if p.variant == "standard" and p.n == MAIN_N and p.mu > 0]
     if std:
         sc = std[0].g("stress").get("scale_checks") or {}
         s_hi = sc.get("s_at_t_window_hi")
@@ -314,7 +369,7 @@ def main():
               ", ".join(f"{u} {fmt(std[0].g(u).get('size_scale'))}" for u in units) + ".\n")
 
     # ---- protocol ---------------------------------------------------------------------------
-    two = [p for p in points if p.n != 8192]
+    two = [p for p in points if p.n != MAIN_N]
     if two:
         w("## The protocol at N = 2048: the fast start against the paper's strain step from 0\n")
         w("| variant | mu | events / strain | <S> | <dgamma> | tau (stress) | <sigma_t>/<sigma_n> |"
@@ -327,6 +382,11 @@ def main():
               f"{fmt((g.get('fluctuations') or {}).get('ratio_sigma_t_sigma_n'))} | {fmt(p.wall, 4)} |")
         w("")
 
+    if a.figures:
+        w("## Figures\n")
+        for name in draw(points, best[1] if best else None, a.figures):
+            w(f"![{name}]({a.figures_link}/{name})\n")
+
     # ---- the decision -------------------------------------------------------------------------
     w("## What the study shows\n")
     if best:
@@ -336,7 +396,7 @@ def main():
         per_unit = []
         for unit in units:
             top = max((sum(1 for c in verdicts(q, points, unit).values() if c[0]), q.variant)
-                      for q in frictional if q.n == 8192)
+                      for q in frictional if q.n == MAIN_N)
             per_unit.append(f"in the `{unit}` unit {top[0]} ({top[1]})")
         w("The most claims any variant holds: " + "; ".join(per_unit) + ".\n")
         never = [cid for cid, _, _ in CLAIMS

@@ -27,7 +27,7 @@ for r in runs:
     if s["means"]["S"]["mean"]:
         assert abs(k["means"]["S"]["mean"] / s["means"]["S"]["mean"] - k["size_scale"]) < 1e-6
 page = open(sys.argv[2]).read()
-for needle in ("## Every variant at mu = 0.1", "| dynamic_direction", "`contact.slide_direction = velocity`",
+for needle in ("## Every variant at mu > 0", "| dynamic_direction", "`contact.slide_direction = velocity`",
                "### Sizes in the `k_n` unit", "## What the study shows", "commit `smoke`"):
     assert needle in page, needle
 PY
