@@ -18,6 +18,8 @@ import tomllib
 
 import yaml
 
+import grid  # campaigns/grid.py
+
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 
 
@@ -60,12 +62,11 @@ def main():
     scene_path = cfg["base_scene"]
     scene = tomllib.load(open(scene_path if os.path.isabs(scene_path)
                               else os.path.join(REPO, scene_path), "rb"))
-    mus = [float(m) for m in cfg["grid"]["mu"]]
-    seeds = len(cfg["grid"]["seeds"])
+    pts = grid.points(cfg)
     total = 0.0
     print(f"{'N':>7} {'steps':>10} {'s/run mu=0':>11} {'s/run mu>0':>11} "
-          f"{'core-h (all mu, seeds)':>23}")
-    for n in (int(x) for x in cfg["grid"]["n"]):
+          f"{'core-h (its runs)':>18}")
+    for n in sorted({p[1] for p in pts}):
         sets = dict(cfg.get("set", {}) or {})
         sets.update((cfg.get("set_by_n", {}) or {}).get(n, {}) or {})
         step = scene_value(scene, sets, "shear.strain_step")
@@ -81,12 +82,12 @@ def main():
         r0, r1 = rate(bench, n, False), rate(bench, n, True)
         t0 = (steps + pack) * n / r0
         t1 = steps * n / r1 + pack * n / r0
-        row = seeds * sum(t1 if mu > 0 else t0 for mu in mus)
+        row = sum(t1 if float(mu) > 0 else t0 for mu, m, _ in pts if m == n)
         total += row
-        print(f"{n:>7} {steps:>10.3g} {t0:>11.0f} {t1:>11.0f} {row / 3600:>23.1f}")
-    print(f"total: {len(mus)} mu x {len(cfg['grid']['n'])} N x {seeds} seeds = "
-          f"{total / 3600:.1f} core-hours; {total / 3600 / a.cores:.1f} h of wall time on "
-          f"{a.cores} cores (single-thread runs, perfect packing of jobs)")
+        print(f"{n:>7} {steps:>10.3g} {t0:>11.0f} {t1:>11.0f} {row / 3600:>18.2f}")
+    print(f"total: {len(pts)} runs = {total / 3600:.2f} core-hours; "
+          f"{total / 3600 / a.cores:.2f} h of wall time on {a.cores} cores (single-thread runs, "
+          f"perfect packing of jobs)")
 
 
 if __name__ == "__main__":

@@ -51,3 +51,21 @@ variants:
     set: {contact.slip_test: elastic, contact.cap: elastic}
   peculiar_dynamic:
     set: {contact.tangential_velocity: peculiar, contact.slide_direction: velocity}
+  # Round 2: the dynamic-friction direction, the one convention that brought the paper's
+  # numerous small tangential slips in round 1, combined with the others, at more friction
+  # coefficients, and with the paper's protocol.
+  dynamic_mu:
+    set: {contact.slide_direction: velocity}
+    mu: [0.01, 0.2]
+  dynamic_slip_elastic:
+    set: {contact.slide_direction: velocity, contact.slip_test: elastic}
+  dynamic_elastic_test_and_cap:
+    set: {contact.slide_direction: velocity, contact.slip_test: elastic, contact.cap: elastic}
+  dynamic_freeze:
+    set: {contact.slide_direction: velocity, contact.slide_history: freeze}
+  dynamic_mass_area:
+    set: {contact.slide_direction: velocity, particles.mass: area}
+  dynamic_paper_protocol:
+    set: {contact.slide_direction: velocity, shear.transient_strain_step: 0,
+          shear.transient_strain: 0}
+    n: [2048]

@@ -97,21 +97,15 @@ def load(path):
     return d, points
 
 
-# Variants whose keys change only the frictional law: at mu = 0 they are the standard law.
-FRICTION_ONLY = ("contact.",)
-
-
 def reference0(p, points):
-    """The mu = 0 run that a mu > 0 point is compared with: the same variant at mu = 0 and the
-    same N, else (for variants that change only the contact law's friction) the standard law's."""
-    same = [q for q in points if q.variant == p.variant and q.mu == 0 and q.n == p.n]
-    if same:
-        return same[0]
-    if all(k.startswith(FRICTION_ONLY) for k in p.sets):
-        std = [q for q in points if q.variant == "standard" and q.mu == 0 and q.n == p.n]
-        if std:
-            return std[0]
-    return None
+    """The mu = 0 run that a mu > 0 point is compared with: the same N and the same keys but
+    those of [contact], which do nothing at mu = 0 (the same variant at mu = 0 when it ran, the
+    standard law's for a variant of the contact law alone, the protocol's for the protocol)."""
+    def rest(q):
+        return {k: v for k, v in q.sets.items() if not k.startswith("contact.")}
+    same = [q for q in points if q.mu == 0 and q.n == p.n and rest(q) == rest(p)]
+    same.sort(key=lambda q: q.variant != p.variant)
+    return same[0] if same else None
 
 
 def verdicts(p, points, unit):
@@ -272,7 +266,7 @@ def main():
     w("## Every variant at mu > 0\n")
     w("| variant | keys | events / strain: total, normal, tangential | <S>, <S_n>, <S_t> | "
       "<dgamma>, <dgamma_n>, <dgamma_t> | tau (stress) [95%] | tau (S in k_n) | kappa | largest S |"
-      " T/S^1/2 near S = 1e-2 | <sigma_t>/<sigma_n> | claims held (stress units) |")
+      " T/S^1/2 at S near 1 (bin used) | <sigma_t>/<sigma_n> | claims held (stress units) |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|")
     best = None
     for p in frictional:
@@ -284,7 +278,7 @@ def main():
         tauk = fit(p.g("k_n"), "S")[0] if "k_n" in p.stats else None
         kap = fit(g, "T")[0]
         smax = (g.get("scale_checks") or {}).get("s_max")
-        shape, at = shape_at(g, 1e-2)
+        shape, at = shape_at(g, 1.0)
         ratio = (g.get("fluctuations") or {}).get("ratio_sigma_t_sigma_n")
         v = verdicts(p, points, "stress")
         held = [c for c, (ok, _) in v.items() if ok]
