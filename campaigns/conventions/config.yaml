@@ -61,10 +61,6 @@ variants:
     set: {contact.slide_direction: velocity, contact.slip_test: elastic}
   dynamic_elastic_test_and_cap:
     set: {contact.slide_direction: velocity, contact.slip_test: elastic, contact.cap: elastic}
-  dynamic_freeze:
-    set: {contact.slide_direction: velocity, contact.slide_history: freeze}
-  dynamic_mass_area:
-    set: {contact.slide_direction: velocity, particles.mass: area}
   dynamic_paper_protocol:
     set: {contact.slide_direction: velocity, shear.transient_strain_step: 0,
           shear.transient_strain: 0}
