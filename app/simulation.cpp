@@ -1,0 +1,490 @@
+#include "app/simulation.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <signal.h>
+#include <stdexcept>
+#include <unistd.h>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include "engine/blow_up.hpp"
+#include "engine/checkpoint.hpp"
+#include "engine/schedule.hpp"
+#include "systems/avalanche_tracker.hpp"
+#include "systems/health_check.hpp"
+#include "systems/neighbor_rebuild.hpp"
+#include "systems/stress.hpp"
+
+namespace av::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// ---- stop requests ----------------------------------------------------------------------
+static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
+std::atomic<int> stop_signal{0};
+
+extern "C" void on_stop_signal(int sig) {
+  if (stop_signal.load(std::memory_order_relaxed) == sig) {
+    // Asked twice: stop now, without a checkpoint (signal and raise are async-signal-safe).
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  stop_signal.store(sig, std::memory_order_relaxed);
+}
+
+// ---- plan state <-> checkpoint data -------------------------------------------------------
+// The tracker's State is mirrored field by field in TrackerData (engine/checkpoint.hpp), which
+// may not include systems/; this trips when State changes so the mirror is updated with it.
+static_assert(aggregate_fields<sys::AvalancheTracker::State>() == 11,
+              "AvalancheTracker::State changed: update to_data/from_data and TrackerData");
+
+TrackerData to_data(const sys::AvalancheTracker& t) {
+  const auto& s = t.state();
+  TrackerData d;
+  d.have_prev = s.have_prev, d.in_drop = s.in_drop, d.had_drop = s.had_drop;
+  d.prev_value = s.prev_value, d.prev_strain = s.prev_strain;
+  d.start_strain = s.start_strain, d.start_value = s.start_value;
+  d.max_rate = s.max_rate, d.interval = s.interval, d.load_start = s.load_start;
+  d.drop_steps = s.drop_steps;
+  d.pending = t.pending();
+  return d;
+}
+
+sys::AvalancheTracker::State from_data(const TrackerData& d) {
+  sys::AvalancheTracker::State s;
+  s.have_prev = d.have_prev != 0, s.in_drop = d.in_drop != 0, s.had_drop = d.had_drop != 0;
+  s.prev_value = d.prev_value, s.prev_strain = d.prev_strain;
+  s.start_strain = d.start_strain, s.start_value = d.start_value;
+  s.max_rate = d.max_rate, s.interval = d.interval, s.load_start = d.load_start;
+  s.drop_steps = d.drop_steps;
+  return s;
+}
+
+// The online spectrum (PlanState::spectrum): the accumulator's raw state and the previous sigma.
+static_assert(sizeof(sys::SpectrumState) == sizeof(SpectrumAccumulator) + 2 * sizeof(double),
+              "SpectrumState changed: update capture_spectrum/restore_spectrum and SpectrumData");
+void capture_spectrum(const sys::PlanState& st, CheckpointExtras& x) {
+  if (!st.spectrum)
+    return;
+  const SpectrumAccumulator& a = st.spectrum->accumulator;
+  SpectrumData s;
+  s.partial = a.partial_buffer();
+  s.power_sum = a.power_sum();
+  s.segments = static_cast<std::int64_t>(a.segments());
+  s.pushed = static_cast<std::int64_t>(a.pushed());
+  s.prev_sigma = st.spectrum->prev_sigma;
+  s.have_prev = st.spectrum->have_prev ? 1 : 0;
+  x.spectrum = std::move(s);
+}
+
+void restore_spectrum(sys::PlanState& st, const CheckpointExtras& x) {
+  if (static_cast<bool>(st.spectrum) != x.spectrum.has_value())
+    throw std::runtime_error("checkpoint and scene disagree on the online spectrum");
+  if (!st.spectrum)
+    return;
+  const SpectrumData& s = *x.spectrum;
+  st.spectrum->accumulator.restore(s.partial, s.power_sum, static_cast<std::size_t>(s.segments),
+                                   static_cast<std::uint64_t>(s.pushed));
+  st.spectrum->prev_sigma = s.prev_sigma;
+  st.spectrum->have_prev = s.have_prev != 0;
+}
+
+CheckpointExtras capture(const sys::PlanState& st) {
+  CheckpointExtras x;
+  if (st.trackers)
+    x.trackers =
+        std::array<TrackerData, 3>{to_data(st.trackers->total), to_data(st.trackers->normal),
+                                   to_data(st.trackers->tangential)};
+  capture_spectrum(st, x);
+  x.next_snapshot_strain = st.next_snapshot_strain;
+  x.has_last_good = st.last_good.valid;
+  if (st.last_good.valid) {
+    x.last_good_particles = st.last_good.particles;
+    x.last_good_box = st.last_good.box;
+  }
+  return x;
+}
+
+void restore(sys::PlanState& st, const CheckpointExtras& x, RunFile& out) {
+  if (static_cast<bool>(st.trackers) != x.trackers.has_value())
+    throw std::runtime_error("checkpoint and scene disagree on avalanche tracking");
+  if (st.trackers) {
+    sys::AvalancheTracker* t[3] = {&st.trackers->total, &st.trackers->normal,
+                                   &st.trackers->tangential};
+    for (int k = 0; k < 3; ++k) {
+      t[k]->restore(from_data((*x.trackers)[k]));
+      // Completed but unwritten events go straight to the file's buffer, where take() would
+      // have moved them.
+      out.append_avalanches(static_cast<Observable>(k), (*x.trackers)[k].pending);
+    }
+  }
+  restore_spectrum(st, x);
+  st.next_snapshot_strain = x.next_snapshot_strain;
+  st.last_good.valid = x.has_last_good;
+  st.last_good.particles = x.last_good_particles;
+  st.last_good.box = x.last_good_box;
+}
+
+int thread_count(int threads) {
+  return threads > 0 ? threads : tbb::info::default_concurrency();
+}
+
+/// The thread limit of one call into the engine.
+tbb::global_control thread_limit(int threads) {
+  return tbb::global_control(tbb::global_control::max_allowed_parallelism,
+                             static_cast<std::size_t>(threads));
+}
+
+} // namespace
+
+std::string progress_line(const World& w, std::int64_t done, std::int64_t total,
+                          double elapsed) {
+  const double sps = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+  const double eta = sps > 0 ? static_cast<double>(total - done) / sps : 0.0;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "strain %.6f  step %lld/%lld  %.3g steps/s  %.3g particle-steps/s  ETA %.0f s",
+                w.box.strain, static_cast<long long>(done), static_cast<long long>(total), sps,
+                sps * static_cast<double>(w.particles.size()), eta);
+  return line;
+}
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART; // interrupted system calls (HDF5 writes, waits) resume
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::span<const char* const> restart_keys() {
+  static constexpr const char* keys[] = {"shear.strain_end", "shear.steps", "output.flush_seconds",
+                                         "output.checkpoint_every", "output.checkpoint_seconds"};
+  return keys;
+}
+
+// The plan's systems point into the run file and the plan state: members are destroyed in
+// reverse order, the plan and schedule before the file.
+struct Simulation::State {
+  RunFile out;
+  SceneConfig scene;
+  Derived d{};
+  int threads = 1;
+  World w;
+  sys::PackingReport pack;
+  double packing_seconds = 0;
+  sys::Plan plan;
+  std::unique_ptr<Schedule> schedule;
+  bool finished = false;
+  std::string failed; ///< why the run stopped for good (a blow-up)
+
+  State(const std::string& path, bool overwrite) : out(path, overwrite) {}
+  State(const std::string& path, Reopen) : out(path, Reopen{}) {}
+};
+
+Simulation::Simulation(std::unique_ptr<State> s) : s_(std::move(s)) {}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+Simulation::Simulation(const SceneConfig& scene_in, const SimulationOptions& opt) {
+  SceneConfig scene = scene_in;
+  if (!opt.output.empty())
+    scene.output.path = opt.output;
+  validate(scene);
+  const int threads = thread_count(opt.threads);
+  const auto limit = thread_limit(threads);
+  const Derived d = derive(scene);
+  s_ = std::make_unique<State>(scene.output.path, opt.overwrite);
+  State& st = *s_;
+  st.scene = scene;
+  st.d = d;
+  st.threads = threads;
+  RunFile& out = st.out;
+  out.write_header(scene, d);
+
+  World& w = st.w;
+  const auto t_pack = Clock::now();
+  st.pack = sys::make_packing(scene, d, w);
+  st.packing_seconds = seconds_since(t_pack);
+  if (!opt.quiet)
+    std::fprintf(stderr,
+                 "packing: N=%lld phi=%.4f L=%.4f, %lld steps in %.2f s, max overlap %.3g d "
+                 "(final %.3g d)\n",
+                 static_cast<long long>(scene.particles.n), scene.particles.phi, d.box_length,
+                 static_cast<long long>(st.pack.steps), st.packing_seconds,
+                 st.pack.max_overlap_ratio, st.pack.final_overlap_ratio);
+
+  sys::prepare_shear(scene, d, w);
+
+  st.plan = sys::make_plan(scene, d, &out);
+  sys::Plan& plan = st.plan;
+  // Step 0: the observables of the sheared-from state, the trackers' reference value.
+  sys::stress({.frictional = plan.effects.friction}, w);
+  if (plan.state->trackers)
+    sys::track_avalanches(*plan.state->trackers, w);
+  if (plan.effects.series)
+    out.append_series(w.box, w.obs);
+  sys::health_check(sys::HealthParams{}, w, plan.state->last_good); // the start is good
+  st.schedule = std::make_unique<Schedule>(plan.systems);
+}
+
+Simulation Simulation::restart(const std::string& path, std::span<const std::string> overrides,
+                               const SimulationOptions& opt) {
+  auto s = std::make_unique<State>(path, Reopen{});
+  State& st = *s;
+  RunFile& out = st.out;
+  if (!out.has_checkpoint())
+    throw std::runtime_error(path + ": no checkpoint to restart from (written by "
+                                    "avalanche run every output.checkpoint_every steps)");
+  const std::string toml = out.scene_toml();
+  const std::string source = path + " (scene_toml)";
+  const SceneConfig before = parse_scene(toml, {}, source);
+  SceneConfig scene = parse_scene(toml, overrides, source);
+  // Only the run's length and wall-clock cadences may change: anything else would make the
+  // continued run a different experiment from the one its first part belongs to.
+  const auto old_values = scene_values(before);
+  const auto new_values = scene_values(scene);
+  for (std::size_t k = 0; k < new_values.size(); ++k) {
+    if (old_values[k].second == new_values[k].second)
+      continue;
+    const std::string key =
+        std::string(new_values[k].first.section) + "." + new_values[k].first.key;
+    bool allowed = false;
+    for (const char* ok : restart_keys())
+      allowed = allowed || key == ok;
+    if (!allowed)
+      throw SceneError(key, "cannot change when restarting (only shear.strain_end, shear.steps "
+                            "and the output.flush/checkpoint cadences can)");
+  }
+  scene.output.path = path; // the file may have been moved since
+  validate(scene);
+  const int threads = thread_count(opt.threads);
+  const auto limit = thread_limit(threads);
+  const Derived d = derive(scene);
+
+  const std::int64_t at = out.checkpoint_step();
+  if (at > total_steps(scene))
+    throw SceneError(scene.shear.steps > 0 ? "shear.steps" : "shear.strain_end",
+                     "the run would be " + std::to_string(total_steps(scene)) +
+                         " steps long, but its checkpoint is at step " + std::to_string(at));
+  st.scene = scene;
+  st.d = d;
+  st.threads = threads;
+  World& w = st.w;
+  CheckpointExtras x;
+  out.restore_checkpoint(w, x);
+  out.write_header(scene, d);
+  st.plan = sys::make_plan(scene, d, &out);
+  restore(*st.plan.state, x, out);
+  sys::set_shear_rate(scene, w);
+  if (!opt.quiet)
+    std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n", path.c_str(),
+                 static_cast<long long>(w.box.step), w.box.strain,
+                 static_cast<long long>(total_steps(scene)));
+  st.schedule = std::make_unique<Schedule>(st.plan.systems);
+  return Simulation(std::move(s));
+}
+
+void Simulation::checkpoint() {
+  sys::flush_online(*s_->plan.state, s_->out);
+  CheckpointExtras x = capture(*s_->plan.state);
+  s_->out.write_checkpoint(s_->w, x);
+}
+
+void Simulation::flush() {
+  sys::flush_online(*s_->plan.state, s_->out);
+  s_->out.flush(s_->w.box.strain);
+}
+
+RunSummary Simulation::advance(const Target& target, const Control& control) {
+  State& st = *s_;
+  if (!st.failed.empty())
+    throw std::runtime_error(st.scene.output.path + ": the run stopped for good (" + st.failed +
+                             "); restart it from its checkpoint");
+  if (st.finished)
+    throw std::runtime_error(st.scene.output.path + ": the run is complete at step " +
+                             std::to_string(st.w.box.step) +
+                             "; a restart with a larger shear.strain_end or shear.steps "
+                             "continues it");
+  const SceneConfig& scene = st.scene;
+  RunFile& out = st.out;
+  World& w = st.w;
+  sys::Plan& plan = st.plan;
+  Schedule& schedule = *st.schedule;
+  const int threads = st.threads;
+  const auto limit = thread_limit(threads);
+  RunSummary sum;
+
+  const bool tty = control.progress && isatty(STDERR_FILENO);
+  const std::int64_t steps = total_steps(scene);
+  const std::int64_t until = std::min(steps, target.step);
+  const std::int64_t fast = transient_steps(scene);
+  const std::int64_t ckpt_every = scene.output.checkpoint_every;
+  const double ckpt_seconds = scene.output.checkpoint_seconds;
+  std::int64_t kill_at = -1;
+  if (const char* env = std::getenv(sigkill_at_step_env))
+    kill_at = std::atoll(env);
+  const bool use_graph = threads > 1;
+  const auto t0 = Clock::now();
+  auto last_flush = t0, last_print = t0, last_ckpt = t0;
+  const std::int64_t first = w.box.step, rebuilds0 = w.neighbor.rebuilds;
+  sum.first_step = first;
+
+  auto checkpoint = [&] {
+    this->checkpoint();
+    last_ckpt = last_flush = Clock::now();
+  };
+
+  int stopped = 0;
+  try {
+    for (std::int64_t s = first; s < until && w.box.strain < target.strain; ++s) {
+      if (s == fast && fast > 0)
+        sys::set_shear_rate(scene, w); // the fast start is over
+      if (use_graph)
+        schedule.run_step(w);
+      else
+        schedule.run_step_sequential(w);
+      if (const int sig = stop_signal.load(std::memory_order_relaxed)) {
+        stopped = sig;
+        break;
+      }
+      if (control.poll)
+        if (const int sig = control.poll(w)) {
+          stopped = sig;
+          break;
+        }
+      if (ckpt_every > 0 && w.box.step % ckpt_every == 0 && w.box.step < steps)
+        checkpoint();
+      if ((s & 255) == 255) {
+        const auto now = Clock::now();
+        if (ckpt_seconds > 0 &&
+            std::chrono::duration<double>(now - last_ckpt).count() > ckpt_seconds) {
+          checkpoint();
+        } else if (std::chrono::duration<double>(now - last_flush).count() >
+                   scene.output.flush_seconds) {
+          sys::flush_online(*plan.state, out);
+          out.flush(w.box.strain);
+          last_flush = now;
+        }
+        if (tty && std::chrono::duration<double>(now - last_print).count() > 0.5) {
+          std::fprintf(stderr, "\r%s   ",
+                       progress_line(w, s + 1 - first, steps - first, seconds_since(t0)).c_str());
+          std::fflush(stderr);
+          last_print = now;
+        }
+      }
+      if (w.box.step == kill_at)
+        std::raise(SIGKILL);
+    }
+  } catch (const BlowUp& e) {
+    if (tty)
+      std::fprintf(stderr, "\n");
+    // Keep what is trustworthy: the events so far, and the state at the last passing check.
+    sys::flush_online(*plan.state, out);
+    std::string where = "no good state was recorded";
+    if (plan.state->last_good.valid) {
+      World good;
+      good.particles = plan.state->last_good.particles;
+      good.box = plan.state->last_good.box;
+      out.write_snapshot(good);
+      out.label_last_snapshot("last good state before a blow-up");
+      where = "last good state (step " + std::to_string(good.box.step) +
+              ") written to /snapshots/" + std::to_string(out.snapshots_written() - 1);
+    }
+    out.mark_failed(w.box.strain, e.what());
+    st.failed = e.what();
+    throw BlowUp(e.cause() + "; " + where + " of " + scene.output.path, e.step());
+  }
+  sum.seconds = seconds_since(t0);
+  if (tty)
+    std::fprintf(stderr, "\n");
+  const bool at_end = w.box.step >= steps;
+  if (stopped || at_end) {
+    // The checkpoint comes before the final snapshot, so a restart drops that snapshot and an
+    // extended run holds the same snapshots as one that ran to the new end at once.
+    checkpoint();
+    if (!stopped) {
+      sys::stress({.frictional = plan.effects.friction}, w);
+      sys::flush_online(*plan.state, out);
+      out.write_snapshot(w);
+      out.mark_complete(w.box.strain);
+      st.finished = true;
+    }
+  } else {
+    flush(); // a piece of the run: the file is readable as of now
+  }
+
+  const std::int64_t done = w.box.step - first;
+  sum.steps = done;
+  sum.stopped_by_signal = stopped;
+  sum.particle_steps_per_second =
+      sum.seconds > 0
+          ? static_cast<double>(done) * static_cast<double>(w.particles.size()) / sum.seconds
+          : 0.0;
+  sum.rebuilds = w.neighbor.rebuilds - rebuilds0;
+  sum.output = scene.output.path;
+  return sum;
+}
+
+void Simulation::run_system(const std::string& name) {
+  const auto limit = thread_limit(s_->threads);
+  for (const SystemEntry& e : s_->plan.systems)
+    if (e.name == name) {
+      e.run(s_->w);
+      return;
+    }
+  std::string names;
+  for (const SystemEntry& e : s_->plan.systems)
+    names += (names.empty() ? "" : ", ") + e.name;
+  throw std::invalid_argument("no system '" + name + "' in this scene's plan (" + names + ")");
+}
+
+const SceneConfig& Simulation::scene() const {
+  return s_->scene;
+}
+const Derived& Simulation::derived() const {
+  return s_->d;
+}
+World& Simulation::world() {
+  return s_->w;
+}
+const World& Simulation::world() const {
+  return s_->w;
+}
+const sys::Plan& Simulation::plan() const {
+  return s_->plan;
+}
+RunFile& Simulation::file() {
+  return s_->out;
+}
+const sys::PackingReport& Simulation::packing() const {
+  return s_->pack;
+}
+double Simulation::packing_seconds() const {
+  return s_->packing_seconds;
+}
+std::int64_t Simulation::end_step() const {
+  return total_steps(s_->scene);
+}
+bool Simulation::finished() const {
+  return s_->finished;
+}
+int Simulation::threads() const {
+  return s_->threads;
+}
+
+} // namespace av::app
