@@ -29,17 +29,6 @@ Window window_from(const std::vector<double>& v, Window fallback, const char* wh
   return {v[0], v[1]};
 }
 
-struct AnalyzeArgs {
-  std::vector<std::string> runs;
-  std::string out, json;
-  std::vector<double> s_window, t_window, scaling_window, spectrum_window;
-  std::size_t bootstrap = 1000;
-  std::uint64_t seed = 20240601;
-  bool no_scan = false, quiet = false;
-  int pdf_bins = 10, avg_bins = 5;
-  double steady_from = -1;
-};
-
 struct FiguresArgs {
   std::vector<std::string> stats;
   std::string out_dir;
@@ -58,19 +47,7 @@ struct ExportArgs {
 }
 
 void do_analyze(const AnalyzeArgs& a) {
-  AnalyzeOptions o;
-  o.s = window_from(a.s_window, o.s, "--s-window");
-  o.t = window_from(a.t_window, o.t, "--t-window");
-  o.scaling = window_from(a.scaling_window, o.scaling, "--scaling-window");
-  o.spectrum = window_from(a.spectrum_window, o.spectrum, "--spectrum-window");
-  o.mle.bootstrap = a.bootstrap;
-  o.mle.seed = a.seed;
-  o.mle.scan_xlo = !a.no_scan;
-  o.pdf_bins_per_decade = a.pdf_bins;
-  o.avg_bins_per_decade = a.avg_bins;
-  if (a.steady_from >= 0)
-    o.steady_from = a.steady_from;
-  const AnalysisResult r = analyze_runs(a.runs, o);
+  const AnalysisResult r = analyze_runs(a.runs, analyze_options(a));
   write_stats(r, a.out);
   if (!a.json.empty()) {
     std::ofstream js(a.json);
@@ -89,6 +66,22 @@ fs::path exe_dir() {
 }
 
 } // namespace
+
+AnalyzeOptions analyze_options(const AnalyzeArgs& a) {
+  AnalyzeOptions o;
+  o.s = window_from(a.s_window, o.s, "--s-window");
+  o.t = window_from(a.t_window, o.t, "--t-window");
+  o.scaling = window_from(a.scaling_window, o.scaling, "--scaling-window");
+  o.spectrum = window_from(a.spectrum_window, o.spectrum, "--spectrum-window");
+  o.mle.bootstrap = a.bootstrap;
+  o.mle.seed = a.seed;
+  o.mle.scan_xlo = !a.no_scan;
+  o.pdf_bins_per_decade = a.pdf_bins;
+  o.avg_bins_per_decade = a.avg_bins;
+  if (a.steady_from >= 0)
+    o.steady_from = a.steady_from;
+  return o;
+}
 
 std::string script_path(const std::string& name, const char* env_override) {
   if (const char* env = env_override ? std::getenv(env_override) : nullptr; env && *env)

@@ -4,10 +4,29 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
+#include "analysis/analyze.hpp"
+
 namespace av::analysis {
+
+/// The arguments of `avalanche analyze` (and the keywords of the Python module's analyze()).
+struct AnalyzeArgs {
+  std::vector<std::string> runs;
+  std::string out, json;
+  std::vector<double> s_window, t_window, scaling_window, spectrum_window; ///< empty or {lo, hi}
+  std::size_t bootstrap = 1000;
+  std::uint64_t seed = 20240601;
+  bool no_scan = false, quiet = false;
+  int pdf_bins = 10, avg_bins = 5;
+  double steady_from = -1; ///< < 0: the runs' own steady_from
+};
+
+/// The analysis options the arguments ask for; throws std::runtime_error on a bad window
+/// (naming its flag).
+AnalyzeOptions analyze_options(const AnalyzeArgs& a);
 
 /// Adds `analyze`, `figures` and `export` to the app. Each callback prints a clear message on
 /// stderr and throws CLI::RuntimeError(1) on failure.
