@@ -149,8 +149,7 @@ tbb::global_control thread_limit(int threads) {
 
 } // namespace
 
-std::string progress_line(const World& w, std::int64_t done, std::int64_t total,
-                          double elapsed) {
+std::string progress_line(const World& w, std::int64_t done, std::int64_t total, double elapsed) {
   const double sps = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
   const double eta = sps > 0 ? static_cast<double>(total - done) / sps : 0.0;
   char line[256];
@@ -179,7 +178,7 @@ std::span<const char* const> restart_keys() {
 // The plan's systems point into the run file and the plan state: members are destroyed in
 // reverse order, the plan and schedule before the file.
 struct Simulation::State {
-  RunFile out;
+  std::unique_ptr<RunFile> out; ///< null once closed
   SceneConfig scene;
   Derived d{};
   int threads = 1;
@@ -191,8 +190,15 @@ struct Simulation::State {
   bool finished = false;
   std::string failed; ///< why the run stopped for good (a blow-up)
 
-  State(const std::string& path, bool overwrite) : out(path, overwrite) {}
-  State(const std::string& path, Reopen) : out(path, Reopen{}) {}
+  State(const std::string& path, bool overwrite)
+      : out(std::make_unique<RunFile>(path, overwrite)) {}
+  State(const std::string& path, Reopen) : out(std::make_unique<RunFile>(path, Reopen{})) {}
+
+  RunFile& file() {
+    if (!out)
+      throw std::runtime_error(scene.output.path + ": the simulation is closed");
+    return *out;
+  }
 };
 
 Simulation::Simulation(std::unique_ptr<State> s) : s_(std::move(s)) {}
@@ -213,7 +219,7 @@ Simulation::Simulation(const SceneConfig& scene_in, const SimulationOptions& opt
   st.scene = scene;
   st.d = d;
   st.threads = threads;
-  RunFile& out = st.out;
+  RunFile& out = *st.out;
   out.write_header(scene, d);
 
   World& w = st.w;
@@ -246,7 +252,7 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
                                const SimulationOptions& opt) {
   auto s = std::make_unique<State>(path, Reopen{});
   State& st = *s;
-  RunFile& out = st.out;
+  RunFile& out = *st.out;
   if (!out.has_checkpoint())
     throw std::runtime_error(path + ": no checkpoint to restart from (written by "
                                     "avalanche run every output.checkpoint_every steps)");
@@ -300,14 +306,31 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
 }
 
 void Simulation::checkpoint() {
-  sys::flush_online(*s_->plan.state, s_->out);
+  RunFile& out = s_->file();
+  sys::flush_online(*s_->plan.state, out);
   CheckpointExtras x = capture(*s_->plan.state);
-  s_->out.write_checkpoint(s_->w, x);
+  out.write_checkpoint(s_->w, x);
 }
 
 void Simulation::flush() {
-  sys::flush_online(*s_->plan.state, s_->out);
-  s_->out.flush(s_->w.box.strain);
+  RunFile& out = s_->file();
+  sys::flush_online(*s_->plan.state, out);
+  out.flush(s_->w.box.strain);
+}
+
+void Simulation::close() {
+  if (!s_->out)
+    return;
+  // An unfinished, healthy run leaves a checkpoint to be continued from.
+  if (!s_->finished && s_->failed.empty())
+    checkpoint();
+  s_->schedule.reset();
+  s_->plan = sys::Plan{};
+  s_->out.reset();
+}
+
+bool Simulation::closed() const {
+  return !s_->out;
 }
 
 RunSummary Simulation::advance(const Target& target, const Control& control) {
@@ -321,7 +344,7 @@ RunSummary Simulation::advance(const Target& target, const Control& control) {
                              "; a restart with a larger shear.strain_end or shear.steps "
                              "continues it");
   const SceneConfig& scene = st.scene;
-  RunFile& out = st.out;
+  RunFile& out = st.file();
   World& w = st.w;
   sys::Plan& plan = st.plan;
   Schedule& schedule = *st.schedule;
@@ -441,6 +464,7 @@ RunSummary Simulation::advance(const Target& target, const Control& control) {
 }
 
 void Simulation::run_system(const std::string& name) {
+  s_->file(); // the output systems write to it
   const auto limit = thread_limit(s_->threads);
   for (const SystemEntry& e : s_->plan.systems)
     if (e.name == name) {
@@ -469,7 +493,7 @@ const sys::Plan& Simulation::plan() const {
   return s_->plan;
 }
 RunFile& Simulation::file() {
-  return s_->out;
+  return s_->file();
 }
 const sys::PackingReport& Simulation::packing() const {
   return s_->pack;
@@ -482,6 +506,9 @@ std::int64_t Simulation::end_step() const {
 }
 bool Simulation::finished() const {
   return s_->finished;
+}
+bool Simulation::failed() const {
+  return !s_->failed.empty();
 }
 int Simulation::threads() const {
   return s_->threads;

@@ -85,6 +85,11 @@ public:
   /// Moves completed events and the spectrum into the run file and flushes it.
   void flush();
 
+  /// Ends the session: writes a checkpoint if the run is neither finished nor failed, then
+  /// closes the run file. The world stays readable; advancing, systems and file access throw.
+  void close();
+  bool closed() const;
+
   /// Runs the plan's system `name` once on the current state, ignoring its cadence, with the
   /// simulation's threads. Throws std::invalid_argument for a name the plan does not hold.
   void run_system(const std::string& name);
@@ -99,6 +104,7 @@ public:
   double packing_seconds() const;            ///< wall time of the packing (0 for a restart)
   std::int64_t end_step() const;             ///< total_steps(scene())
   bool finished() const;                     ///< the end was reached and the file completed
+  bool failed() const;                       ///< a blow-up stopped the run for good
   int threads() const;                       ///< the thread count in use
 
 private:
