@@ -27,6 +27,34 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(Threads REQUIRED)
 
+# The Python module (python/), on by default where pybind11 and the headers of Debian's
+# interpreter /usr/bin/python3 (which has numpy and pytest) are found. Another interpreter:
+# -DPython_EXECUTABLE=/path/to/python3.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
+endif()
+find_package(Python 3.8 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+if(Python_FOUND AND pybind11_FOUND)
+  set(avalanche_python_default ON)
+else()
+  set(avalanche_python_default OFF)
+endif()
+option(AVALANCHE_BUILD_PYTHON "Build the Python module (python/, needs pybind11)"
+       ${avalanche_python_default})
+if(AVALANCHE_BUILD_PYTHON)
+  if(NOT (Python_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "AVALANCHE_BUILD_PYTHON needs pybind11 and the Python headers "
+                        "(Debian: pybind11-dev python3-dev)")
+  endif()
+  # The static libraries are linked into the module, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+elseif(avalanche_python_default STREQUAL "OFF")
+  message(STATUS "pybind11 or the Python headers not found: the Python module is not built")
+endif()
+
 # Common warning set, applied to every project target through this interface library.
 add_library(avalanche_warnings INTERFACE)
 target_compile_options(avalanche_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -39,6 +67,9 @@ add_subdirectory(engine)
 add_subdirectory(systems)
 add_subdirectory(analysis)
 add_subdirectory(app)
+if(AVALANCHE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(AVALANCHE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libxsimd-dev xtl-dev libtbb-dev libhdf5-dev doctest-dev
   libcli11-dev libtomlplusplus-dev libfftw3-dev nlohmann-json3-dev libboost-dev
   python3-matplotlib python3-h5py python3-numpy
+  python3-dev pybind11-dev python3-pybind11 python3-pytest
   snakemake
   clang-format
 )

@@ -48,3 +48,31 @@ set_tests_properties(app PROPERTIES TIMEOUT 120)
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
                                $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# The Python module (python/, issue 14): pytest with the interpreter it was built for.
+if(TARGET avalanche_python)
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy, h5py"
+                  RESULT_VARIABLE python_test_modules OUTPUT_QUIET ERROR_QUIET)
+  if(python_test_modules EQUAL 0)
+    set(python_test_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>"
+                        "AVALANCHE_BIN=$<TARGET_FILE:avalanche>"
+                        "AVALANCHE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+    # An AddressSanitizer build of the module needs the ASan runtime loaded first, which a
+    # Python that is not built with it does not do: preload it. The interpreter's own
+    # allocations live until exit, so leak detection is off for this test (the C++ suites
+    # check leaks); every other ASan and UBSan check stays on.
+    string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize=address" asan_at)
+    if(NOT asan_at EQUAL -1)
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                      OUTPUT_VARIABLE libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+      list(APPEND python_test_env "LD_PRELOAD=${libasan}"
+           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
+    add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+  else()
+    message(STATUS "pytest, numpy or h5py missing for ${Python_EXECUTABLE}: "
+                   "the python test is not registered")
+  endif()
+endif()

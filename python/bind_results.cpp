@@ -1,0 +1,291 @@
+// RunFile and analyze(): the analysis side's run-file reader (analysis/run_file.hpp) and
+// pipeline (analysis/analyze.hpp) from Python, their vectors handed to numpy without a copy.
+#include <fstream>
+
+#include <pybind11/stl.h>
+
+#include "analysis/analyze.hpp"
+#include "analysis/commands.hpp"
+#include "analysis/run_file.hpp"
+#include "python/bindings.hpp"
+
+namespace av::python {
+namespace {
+
+using analysis::Catalog;
+
+py::object attr_value(const analysis::AttrValue& v) {
+  return std::visit([](const auto& x) -> py::object { return py::cast(x); }, v);
+}
+
+py::dict catalog_dict(Catalog&& c) {
+  py::dict out;
+  out["start_strain"] = to_numpy(std::move(c.start_strain));
+  out["size"] = to_numpy(std::move(c.size));
+  out["duration"] = to_numpy(std::move(c.duration));
+  out["max_drop_rate"] = to_numpy(std::move(c.max_drop_rate));
+  out["interval"] = to_numpy(std::move(c.interval));
+  out["present"] = c.present;
+  out["observable"] = c.observable;
+  out["steady_from"] = c.steady_from;
+  out["steady_strain"] = c.steady_strain;
+  out["dt"] = c.dt;
+  out["strain_step"] = c.strain_step;
+  out["box_length"] = c.box_length;
+  return out;
+}
+
+Catalog& part_of(analysis::Run& r, const std::string& part) {
+  if (part == "total")
+    return r.total;
+  if (part == "normal")
+    return r.normal;
+  if (part == "tangential")
+    return r.tangential;
+  throw py::value_error("no avalanche catalogue '" + part + "' (total, normal or tangential)");
+}
+
+analysis::Run read(const std::string& path) {
+  py::gil_scoped_release release;
+  return analysis::read_run(path);
+}
+
+/// A run file read once; its arrays are numpy arrays owned by this object.
+struct PyRunFile {
+  std::string path;
+  py::dict attrs, series, catalogs;
+  py::object spectrum = py::none();
+  std::vector<std::string> snapshots;
+  bool complete = false;
+  double mu = 0, box_length = 0;
+  std::int64_t n = 0;
+
+  explicit PyRunFile(const std::string& p) : path(p) {
+    analysis::Run r = read(p);
+    for (auto& [k, v] : r.attrs)
+      attrs[py::str(k)] = attr_value(v);
+    complete = r.complete, mu = r.mu, n = r.n, box_length = r.box_length;
+    if (r.series.present) {
+      analysis::Series& s = r.series;
+      series["strain"] = to_numpy(std::move(s.strain));
+      series["time"] = to_numpy(std::move(s.time));
+      series["sigma"] = to_numpy(std::move(s.sigma));
+      series["sigma_n"] = to_numpy(std::move(s.sigma_n));
+      series["sigma_t"] = to_numpy(std::move(s.sigma_t));
+      series["pressure"] = to_numpy(std::move(s.pressure));
+      series["contacts"] = to_numpy(std::move(s.contacts));
+      series["sliding"] = to_numpy(std::move(s.sliding));
+    }
+    for (const char* part : {"total", "normal", "tangential"})
+      catalogs[part] = catalog_dict(std::move(part_of(r, part)));
+    if (r.spectrum.present) {
+      py::dict sp;
+      sp["omega"] = to_numpy(std::move(r.spectrum.omega));
+      sp["power"] = to_numpy(std::move(r.spectrum.power));
+      sp["segments"] = r.spectrum.segments;
+      sp["segment_length"] = r.spectrum.segment_length;
+      sp["sample_dt"] = r.spectrum.sample_dt;
+      spectrum = sp;
+    }
+    snapshots = std::move(r.snapshots);
+  }
+
+  py::dict snapshot(const py::object& which) const {
+    std::string name;
+    if (py::isinstance<py::str>(which)) {
+      name = which.cast<std::string>();
+    } else {
+      const long long k = as_integer(which, "snapshot");
+      const long long count = static_cast<long long>(snapshots.size());
+      if (k >= count || k < -count)
+        throw py::index_error(path + ": no snapshot " + std::to_string(k) + " (it holds " +
+                              std::to_string(count) + ")");
+      name = snapshots[static_cast<std::size_t>(k < 0 ? count + k : k)];
+    }
+    analysis::Snapshot s;
+    {
+      py::gil_scoped_release release;
+      const analysis::H5Id f = analysis::open_file_read(path);
+      s = analysis::read_snapshot(f.get(), name);
+    }
+    py::dict out;
+    out["name"] = name;
+    out["strain"] = s.strain, out["step"] = s.step, out["time"] = s.time;
+    out["box_length"] = s.box_length, out["box_offset"] = s.box_offset;
+    out["x"] = to_numpy(std::move(s.x));
+    out["y"] = to_numpy(std::move(s.y));
+    out["vx"] = to_numpy(std::move(s.vx));
+    out["vy"] = to_numpy(std::move(s.vy));
+    out["omega"] = to_numpy(std::move(s.omega));
+    out["radius"] = to_numpy(std::move(s.radius));
+    out["species"] = to_numpy(std::move(s.species));
+    if (s.has_contacts) {
+      py::dict c;
+      c["i"] = to_numpy(std::move(s.ci));
+      c["j"] = to_numpy(std::move(s.cj));
+      c["fn"] = to_numpy(std::move(s.fn));
+      c["ft"] = to_numpy(std::move(s.ft));
+      c["sliding"] = to_numpy(std::move(s.sliding));
+      out["contacts"] = c;
+    } else {
+      out["contacts"] = py::none();
+    }
+    return out;
+  }
+};
+
+std::vector<double> window(const py::object& w) {
+  if (w.is_none())
+    return {};
+  std::vector<double> out;
+  for (const auto& x : w)
+    out.push_back(as_real(x, "a window bound"));
+  return out;
+}
+
+py::dict pdf_dict(const analysis::LogPdf& p) {
+  py::dict out;
+  out["edges"] = to_numpy(std::vector<double>(p.edges));
+  out["centers"] = to_numpy(std::vector<double>(p.centers));
+  out["density"] = to_numpy(std::vector<double>(p.density));
+  out["counts"] = to_numpy(std::vector<double>(p.counts));
+  out["total"] = p.total;
+  return out;
+}
+
+py::object analyze(const py::object& runs, const py::object& s_window, const py::object& t_window,
+                   const py::object& scaling_window, const py::object& spectrum_window,
+                   const py::object& bootstrap, const py::object& seed, bool xlo_scan,
+                   const py::object& pdf_bins, const py::object& avg_bins,
+                   const py::object& steady_from, const py::object& stats,
+                   const py::object& json_path) {
+  analysis::AnalyzeArgs a;
+  if (py::isinstance<py::str>(runs) || py::hasattr(runs, "__fspath__"))
+    a.runs = {fspath(runs)};
+  else
+    for (const auto& r : runs)
+      a.runs.push_back(fspath(r));
+  a.s_window = window(s_window);
+  a.t_window = window(t_window);
+  a.scaling_window = window(scaling_window);
+  a.spectrum_window = window(spectrum_window);
+  if (!bootstrap.is_none())
+    a.bootstrap = static_cast<std::size_t>(std::max(0LL, as_integer(bootstrap, "bootstrap")));
+  if (!seed.is_none())
+    a.seed = static_cast<std::uint64_t>(as_integer(seed, "seed"));
+  a.no_scan = !xlo_scan;
+  if (!pdf_bins.is_none())
+    a.pdf_bins = static_cast<int>(as_integer(pdf_bins, "pdf_bins"));
+  if (!avg_bins.is_none())
+    a.avg_bins = static_cast<int>(as_integer(avg_bins, "avg_bins"));
+  if (!steady_from.is_none())
+    a.steady_from = as_real(steady_from, "steady_from");
+  if (a.pdf_bins < 1 || a.pdf_bins > 100 || a.avg_bins < 1 || a.avg_bins > 100)
+    throw py::value_error("pdf_bins and avg_bins must be in [1, 100]");
+  if (!stats.is_none())
+    a.out = fspath(stats);
+  if (!json_path.is_none())
+    a.json = fspath(json_path);
+
+  analysis::AnalysisResult r;
+  std::string summary;
+  {
+    py::gil_scoped_release release;
+    r = analysis::analyze_runs(a.runs, analysis::analyze_options(a));
+    if (!a.out.empty())
+      analysis::write_stats(r, a.out);
+    summary = analysis::summary_json(r).dump(2);
+    if (!a.json.empty()) {
+      std::ofstream js(a.json);
+      if (!js)
+        throw std::runtime_error("cannot write '" + a.json + "'");
+      js << summary << "\n";
+    }
+  }
+  py::object result = py::module_::import("json").attr("loads")(summary);
+  py::list groups = result["groups"];
+  for (std::size_t k = 0; k < r.groups.size(); ++k) {
+    py::dict pdfs;
+    for (const auto& [name, p] : r.groups[k].pdfs)
+      pdfs[py::str(name)] = pdf_dict(p);
+    groups[k]["pdfs"] = pdfs;
+  }
+  return result;
+}
+
+} // namespace
+
+py::dict avalanches_of(const std::string& path, const std::string& part) {
+  analysis::Run r = read(path);
+  return catalog_dict(std::move(part_of(r, part)));
+}
+
+void bind_results(py::module_& m) {
+  py::class_<PyRunFile>(m, "RunFile", R"(A run file read back (docs/HDF5_LAYOUT.md).
+
+RunFile(path) reads the root attributes, /series, the three avalanche catalogues and /spectrum
+at once (missing groups come back empty); snapshots are read on demand. Arrays are numpy
+arrays this object owns.)")
+      .def(py::init([](const py::object& path) { return PyRunFile(fspath(path)); }),
+           py::arg("path"))
+      .def_readonly("path", &PyRunFile::path)
+      .def_readonly("attrs", &PyRunFile::attrs,
+                    "Root attributes: every scene key, derived.*, complete, engine_version, ...")
+      .def_readonly("complete", &PyRunFile::complete)
+      .def_readonly("mu", &PyRunFile::mu)
+      .def_readonly("n", &PyRunFile::n)
+      .def_readonly("box_length", &PyRunFile::box_length)
+      .def_readonly("series", &PyRunFile::series,
+                    "/series as numpy arrays: strain, time, sigma, sigma_n, sigma_t, pressure "
+                    "(m/t0^2), contacts, sliding; empty without a series.")
+      .def(
+          "avalanches",
+          [](const PyRunFile& r, const std::string& part) {
+            if (!r.catalogs.contains(py::str(part)))
+              throw py::value_error("no avalanche catalogue '" + part +
+                                    "' (total, normal or tangential)");
+            return r.catalogs[py::str(part)];
+          },
+          py::arg("part") = "total",
+          "/avalanches/<part> (total, normal, tangential): numpy arrays start_strain, size "
+          "(m d0^2/t0^2), duration (strain), max_drop_rate (m/t0^3), interval (strain), and the "
+          "catalogue's present, observable, steady_from, steady_strain, dt, strain_step, "
+          "box_length.")
+      .def_readonly("spectrum", &PyRunFile::spectrum,
+                    "/spectrum (omega 1/t0, power, segments, segment_length, sample_dt) or "
+                    "None.")
+      .def_readonly("snapshots", &PyRunFile::snapshots, "Snapshot names in strain order.")
+      .def("snapshot", &PyRunFile::snapshot, py::arg("which") = -1,
+           "A snapshot by position in `snapshots` (negative from the end) or by name: strain, "
+           "step, time, box_length, box_offset, x, y, vx, vy, omega, radius, species (in tag "
+           "order), and contacts {i, j, fn, ft, sliding} (touching pairs, by tag) or None.")
+      .def_property_readonly(
+          "scene",
+          [](const PyRunFile& r) {
+            if (!r.attrs.contains("scene_toml"))
+              throw std::runtime_error(r.path + ": no scene_toml attribute");
+            return parse_scene(r.attrs["scene_toml"].cast<std::string>(), {},
+                               r.path + " (scene_toml)");
+          },
+          "The scene the run was started with.")
+      .def("__repr__", [](const PyRunFile& r) {
+        return "RunFile(" + r.path + ", N=" + std::to_string(r.n) +
+               (r.complete ? ", complete" : ", incomplete") + ")";
+      });
+
+  m.def("analyze", &analyze, py::arg("runs"), py::kw_only(), py::arg("s_window") = py::none(),
+        py::arg("t_window") = py::none(), py::arg("scaling_window") = py::none(),
+        py::arg("spectrum_window") = py::none(), py::arg("bootstrap") = py::none(),
+        py::arg("seed") = py::none(), py::arg("xlo_scan") = true, py::arg("pdf_bins") = py::none(),
+        py::arg("avg_bins") = py::none(), py::arg("steady_from") = py::none(),
+        py::arg("stats") = py::none(), py::arg("json") = py::none(),
+        R"(The statistics of `avalanche analyze RUN... [--json]`, as dicts.
+
+Returns the JSON summary (format avalanche-summary: per group fits, means, fluctuations,
+steady_state; per mu the finite-size scaling `across`), each group with its log-binned PDFs
+added under "pdfs" (S, T, M, dgamma, S_n, S_t: edges, centers, density, counts, total, as
+numpy). Keywords mirror the CLI's flags (windows are (lo, hi) pairs; defaults as the CLI's);
+stats= and json= also write STATS.h5 and the JSON file.)");
+}
+
+} // namespace av::python
