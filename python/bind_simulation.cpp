@@ -223,8 +223,11 @@ void bind_views(py::module_& m, const char* name, const char* doc,
 
 /// Between steps, with the GIL taken at most every 20 ms: Ctrl-C (any pending Python signal
 /// handler that raises) stops the run; the progress line goes to sys.stderr every half second.
+/// Python runs signal handlers in the main thread only, so a run in another thread takes the
+/// GIL only for its progress line.
 struct Poll {
   bool progress = false;
+  bool signals = true;
   std::int64_t first = 0, total = 0;
   Clock::time_point t0 = Clock::now(), last_check = t0, last_print = t0;
   std::optional<py::error_already_set> error;
@@ -239,12 +242,12 @@ struct Poll {
 
   int operator()(const World& w) {
     const auto now = Clock::now();
-    if (now - last_check < std::chrono::milliseconds(20))
+    if ((!signals && !progress) || now - last_check < std::chrono::milliseconds(20))
       return 0;
     last_check = now;
     py::gil_scoped_acquire gil;
     try {
-      if (PyErr_CheckSignals() != 0)
+      if (signals && PyErr_CheckSignals() != 0)
         throw py::error_already_set();
       if (progress && now - last_print > std::chrono::milliseconds(500)) {
         print(w, "   ");
@@ -278,6 +281,8 @@ py::dict run(PySimulation& self, const py::object& steps, const py::object& stra
   ++self.e->epoch;
   Poll poll;
   poll.progress = progress;
+  const py::module_ threading = py::module_::import("threading");
+  poll.signals = threading.attr("current_thread")().is(threading.attr("main_thread")());
   poll.first = w.box.step;
   poll.total = std::min(target.step, sim.end_step()) - poll.first;
   app::Control control;
