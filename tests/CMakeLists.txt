@@ -58,15 +58,21 @@ if(TARGET avalanche_python)
                         "AVALANCHE_BIN=$<TARGET_FILE:avalanche>"
                         "AVALANCHE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
     # An AddressSanitizer build of the module needs the ASan runtime loaded first, which a
-    # Python that is not built with it does not do: preload it. The interpreter's own
-    # allocations live until exit, so leak detection is off for this test (the C++ suites
-    # check leaks); every other ASan and UBSan check stays on.
+    # Python that is not built with it does not do: preload it, and libstdc++ with it (ASan
+    # resolves the C++ throw it intercepts when it starts; the interpreter does not link
+    # libstdc++). The interpreter's own allocations live until exit, so leak detection is off
+    # for this test (the C++ suites check leaks); every other ASan and UBSan check stays on.
     string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize=address" asan_at)
     if(NOT asan_at EQUAL -1)
-      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                      OUTPUT_VARIABLE libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
-      list(APPEND python_test_env "LD_PRELOAD=${libasan}"
-           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+      foreach(lib libasan.so libstdc++.so)
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${lib}
+                        OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
+        get_filename_component(path "${path}" REALPATH)
+        list(APPEND preload "${path}")
+      endforeach()
+      list(JOIN preload " " preload)
+      list(APPEND python_test_env "LD_PRELOAD=${preload}"
+           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "AVALANCHE_SANITIZED=1")
     endif()
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                  ${CMAKE_CURRENT_SOURCE_DIR}/python)

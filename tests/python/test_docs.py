@@ -4,6 +4,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 import avalanche as av
 from conftest import SOURCE_DIR
 
@@ -15,6 +17,9 @@ def worked_example():
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
+@pytest.mark.skipif(os.environ.get("AVALANCHE_SANITIZED") == "1",
+                    reason="sanitizer build: the example's engine calls are covered by the other "
+                    "tests, and matplotlib under a preloaded ASan adds half a minute")
 def test_worked_example_runs(tmp_path):
     env = {**os.environ, "PYTHONPATH": os.path.dirname(av.__file__)}
     done = subprocess.run([sys.executable, "-c", worked_example()], cwd=tmp_path, env=env,

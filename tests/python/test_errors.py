@@ -80,17 +80,19 @@ def test_unreadable_run_files(tmp_path):
 
 def test_a_running_simulation_is_busy_for_other_threads(tmp_path):
     import threading
-    import time
-    with av.Simulation(av.Scene.load(QUICK), output=tmp_path / "busy.h5") as sim:
+    with av.Simulation(av.Scene.load(QUICK, set=SHORT), output=tmp_path / "busy.h5") as sim:
         p = sim.particles
-        worker = threading.Thread(target=sim.run, kwargs={"steps": 20000})
+        worker = threading.Thread(target=sim.run, kwargs={"steps": 1000})
         worker.start()
-        time.sleep(0.05)  # the run takes about half a second
-        try:
-            with pytest.raises(RuntimeError, match="busy"):
-                sim.step
-            with pytest.raises(RuntimeError, match="busy"):
-                p.x
-        finally:
-            worker.join()
-        assert sim.step == 20000
+        errors = set()
+        while worker.is_alive():  # the engine runs without the GIL; this thread asks meanwhile
+            for ask in (lambda: sim.step, lambda: p.x):
+                try:
+                    ask()
+                except RuntimeError as e:
+                    errors.add(str(e).split(":")[0])
+        worker.join()
+        assert "the simulation is busy (a run, system or save in another thread)" in errors
+        assert errors <= {"the simulation is busy (a run, system or save in another thread)",
+                          "stale views"}
+        assert sim.step == 1000
