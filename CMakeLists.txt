@@ -49,8 +49,10 @@ if(AVALANCHE_BUILD_PYTHON)
     message(FATAL_ERROR "AVALANCHE_BUILD_PYTHON needs pybind11 and the Python headers "
                         "(Debian: pybind11-dev python3-dev)")
   endif()
-  # The static libraries are linked into the module, a shared object.
+  # The static libraries are linked into the module, a shared object. Nothing interposes
+  # their functions, so PIC need not forbid inlining them (as the executables' PIE does not).
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 elseif(avalanche_python_default STREQUAL "OFF")
   message(STATUS "pybind11 or the Python headers not found: the Python module is not built")
 endif()
