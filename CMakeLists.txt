@@ -21,6 +21,7 @@ find_package(xsimd 8 REQUIRED)
 find_package(TBB 2021 REQUIRED COMPONENTS tbb)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
+find_package(Boost 1.74 REQUIRED) # header-only: CRC-32 (checkpoints), Brent minimizer, t quantiles
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)

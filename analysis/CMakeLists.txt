@@ -1,5 +1,4 @@
 # Analysis toolkit (issue 3): reads run files, writes STATS.h5 / JSON, drives figures.py.
-find_package(Boost 1.74 REQUIRED) # header-only: Brent minimizer, Student t quantiles
 
 # The online spectrum accumulator is an engine system; it links FFTW only so the engine can use
 # it without the rest of the analysis.
@@ -12,23 +11,15 @@ add_library(avalanche_analysis STATIC
   block_average.cpp
   commands.cpp
   export_xyz.cpp
-  h5_io.cpp
   power_law.cpp
   regression.cpp
-  run_file.cpp
   scaling.cpp
   spectrum_fit.cpp
   stats_output.cpp)
 target_include_directories(avalanche_analysis PUBLIC ${PROJECT_SOURCE_DIR})
-if(TARGET hdf5::hdf5)
-  target_link_libraries(avalanche_analysis PUBLIC hdf5::hdf5)
-else()
-  target_include_directories(avalanche_analysis PUBLIC ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(avalanche_analysis PUBLIC ${HDF5_C_LIBRARIES})
-  target_compile_definitions(avalanche_analysis PUBLIC ${HDF5_C_DEFINITIONS})
-endif()
+# Run files are read, and STATS.h5 written, through the engine's one HDF5 layer.
 target_link_libraries(avalanche_analysis
-  PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Eigen3::Eigen avalanche_spectrum
+  PUBLIC avalanche_engine nlohmann_json::nlohmann_json CLI11::CLI11 Eigen3::Eigen avalanche_spectrum
   PRIVATE Boost::headers TBB::tbb avalanche_warnings)
 # figures.py is found in the source tree unless AVALANCHE_FIGURES_SCRIPT overrides it.
 target_compile_definitions(avalanche_analysis

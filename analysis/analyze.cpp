@@ -277,7 +277,7 @@ GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptio
 
   // Spectrum: segment-weighted mean over runs with the same segmentation.
   for (const Run* r : runs) {
-    const SpectrumData& s = r->spectrum;
+    const RunSpectrum& s = r->spectrum;
     if (!s.present)
       continue;
     if (!g.has_spectrum) {
@@ -308,7 +308,7 @@ GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptio
   for (const Run* r : runs) {
     if (r->snapshots.empty())
       continue;
-    H5Id f = open_file_read(r->path);
+    h5::Handle f = h5::open_file(r->path);
     g.snapshot = read_snapshot(f.get(), r->snapshots.back());
     g.has_snapshot = true;
     break;

@@ -14,9 +14,9 @@
 
 #include "analysis/block_average.hpp"
 #include "analysis/power_law.hpp"
-#include "analysis/run_file.hpp"
 #include "analysis/scaling.hpp"
 #include "analysis/spectrum_fit.hpp"
+#include "engine/run_reader.hpp"
 
 namespace av::analysis {
 

@@ -37,7 +37,7 @@ std::size_t export_xyz(const std::string& run_path, const std::string& out_path,
   std::ofstream out(out_path);
   if (!out)
     throw std::runtime_error("cannot write '" + out_path + "'");
-  H5Id f = open_file_read(run_path);
+  h5::Handle f = h5::open_file(run_path);
   for (std::size_t i : pick) {
     if (i >= run.snapshots.size())
       throw std::runtime_error("snapshot " + std::to_string(i) + " out of range (the run has " +

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/run_file.hpp"
+#include "engine/run_reader.hpp"
 
 namespace av::analysis {
 

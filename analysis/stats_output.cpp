@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
@@ -33,65 +34,65 @@ json pair(double a, double b) {
 }
 
 void write_pdf(hid_t loc, const std::string& name, const LogPdf& p) {
-  H5Id g = create_group(loc, name);
+  h5::Handle g = h5::create_group(loc, name);
   const std::string u = pdf_units(name);
-  write_doubles(g.get(), "edges", p.edges, u);
-  write_doubles(g.get(), "centers", p.centers, u);
-  write_doubles(g.get(), "density", p.density, "1/(" + u + ")");
-  write_doubles(g.get(), "counts", p.counts, "1");
-  write_attr(g.get(), "total", static_cast<std::int64_t>(p.total));
+  h5::write_dataset<double>(g.get(), "edges", p.edges, u);
+  h5::write_dataset<double>(g.get(), "centers", p.centers, u);
+  h5::write_dataset<double>(g.get(), "density", p.density, "1/(" + u + ")");
+  h5::write_dataset<double>(g.get(), "counts", p.counts, "1");
+  h5::write_attr(g.get(), "total", static_cast<std::int64_t>(p.total));
 }
 
 void write_fit(hid_t loc, const std::string& name, const ExponentFit& f) {
-  H5Id g = create_group(loc, name);
-  write_attr(g.get(), "law", f.law);
-  write_attr(g.get(), "window", std::vector<double>{f.window.lo, f.window.hi});
-  write_attr(g.get(), "samples", static_cast<std::int64_t>(f.samples));
+  h5::Handle g = h5::create_group(loc, name);
+  h5::write_attr(g.get(), "law", f.law);
+  h5::write_attr(g.get(), "window", std::vector<double>{f.window.lo, f.window.hi});
+  h5::write_attr(g.get(), "samples", static_cast<std::int64_t>(f.samples));
   const double nan = std::nan("");
-  write_attr(g.get(), "lsq_ok", static_cast<std::int64_t>(f.lsq.ok));
-  write_attr(g.get(), "tau_lsq", f.lsq.ok ? f.lsq.tau : nan);
-  write_attr(g.get(), "tau_lsq_ci95",
-             std::vector<double>{f.lsq.ok ? f.lsq.ci_lo : nan, f.lsq.ok ? f.lsq.ci_hi : nan});
-  write_attr(g.get(), "lsq_bins", static_cast<std::int64_t>(f.lsq.bins));
-  write_attr(g.get(), "mle_ok", static_cast<std::int64_t>(f.mle.ok));
-  write_attr(g.get(), "tau_mle", f.mle.ok ? f.mle.tau : nan);
-  write_attr(g.get(), "tau_mle_ci95",
-             std::vector<double>{f.mle.ok ? f.mle.ci_lo : nan, f.mle.ok ? f.mle.ci_hi : nan});
-  write_attr(g.get(), "ks", f.mle.ok ? f.mle.ks : nan);
-  write_attr(g.get(), "mle_n", static_cast<std::int64_t>(f.mle.n));
+  h5::write_attr(g.get(), "lsq_ok", static_cast<std::int64_t>(f.lsq.ok));
+  h5::write_attr(g.get(), "tau_lsq", f.lsq.ok ? f.lsq.tau : nan);
+  h5::write_attr(g.get(), "tau_lsq_ci95",
+                 std::vector<double>{f.lsq.ok ? f.lsq.ci_lo : nan, f.lsq.ok ? f.lsq.ci_hi : nan});
+  h5::write_attr(g.get(), "lsq_bins", static_cast<std::int64_t>(f.lsq.bins));
+  h5::write_attr(g.get(), "mle_ok", static_cast<std::int64_t>(f.mle.ok));
+  h5::write_attr(g.get(), "tau_mle", f.mle.ok ? f.mle.tau : nan);
+  h5::write_attr(g.get(), "tau_mle_ci95",
+                 std::vector<double>{f.mle.ok ? f.mle.ci_lo : nan, f.mle.ok ? f.mle.ci_hi : nan});
+  h5::write_attr(g.get(), "ks", f.mle.ok ? f.mle.ks : nan);
+  h5::write_attr(g.get(), "mle_n", static_cast<std::int64_t>(f.mle.n));
   if (f.mle.scanned) {
-    write_attr(g.get(), "scan_xlo", f.mle.scan_xlo);
-    write_attr(g.get(), "scan_tau", f.mle.scan_tau);
-    write_attr(g.get(), "scan_ks", f.mle.scan_ks);
-    write_attr(g.get(), "scan_n", static_cast<std::int64_t>(f.mle.scan_n));
+    h5::write_attr(g.get(), "scan_xlo", f.mle.scan_xlo);
+    h5::write_attr(g.get(), "scan_tau", f.mle.scan_tau);
+    h5::write_attr(g.get(), "scan_ks", f.mle.scan_ks);
+    h5::write_attr(g.get(), "scan_n", static_cast<std::int64_t>(f.mle.scan_n));
   }
   for (const auto& t : f.mle.tests) {
     const std::string p = t.alternative == "truncated_exponential" ? "lr_exp_" : "lr_lognormal_";
-    write_attr(g.get(), p + "R", t.log_ratio);
-    write_attr(g.get(), p + "z", t.z);
-    write_attr(g.get(), p + "p", t.p_value);
-    write_attr(g.get(), p + "favoured", t.favoured);
-    write_attr(g.get(), p + "params", t.alt_params);
+    h5::write_attr(g.get(), p + "R", t.log_ratio);
+    h5::write_attr(g.get(), p + "z", t.z);
+    h5::write_attr(g.get(), p + "p", t.p_value);
+    h5::write_attr(g.get(), p + "favoured", t.favoured);
+    h5::write_attr(g.get(), p + "params", t.alt_params);
   }
 }
 
 void write_binned(hid_t loc, const std::string& name, const BinnedAverage& b,
                   const std::string& yunits) {
-  H5Id g = create_group(loc, name);
-  write_doubles(g.get(), "edges", b.edges, kSizeUnits);
-  write_doubles(g.get(), "centers", b.centers, kSizeUnits);
-  write_doubles(g.get(), "mean", b.mean_y, yunits);
-  write_doubles(g.get(), "se", b.se_y, yunits);
-  write_doubles(g.get(), "count", b.count, "1");
+  h5::Handle g = h5::create_group(loc, name);
+  h5::write_dataset<double>(g.get(), "edges", b.edges, kSizeUnits);
+  h5::write_dataset<double>(g.get(), "centers", b.centers, kSizeUnits);
+  h5::write_dataset<double>(g.get(), "mean", b.mean_y, yunits);
+  h5::write_dataset<double>(g.get(), "se", b.se_y, yunits);
+  h5::write_dataset<double>(g.get(), "count", b.count, "1");
 }
 
 void write_power_fit(hid_t obj, const PowerFit& f, Window w) {
-  write_attr(obj, "fit_ok", static_cast<std::int64_t>(f.ok));
-  write_attr(obj, "exponent", f.ok ? f.exponent : std::nan(""));
-  write_attr(obj, "prefactor", f.ok ? f.prefactor : std::nan(""));
-  write_attr(obj, "ci95", std::vector<double>{f.ci_lo, f.ci_hi});
-  write_attr(obj, "window", std::vector<double>{w.lo, w.hi});
-  write_attr(obj, "points", static_cast<std::int64_t>(f.points));
+  h5::write_attr(obj, "fit_ok", static_cast<std::int64_t>(f.ok));
+  h5::write_attr(obj, "exponent", f.ok ? f.exponent : std::nan(""));
+  h5::write_attr(obj, "prefactor", f.ok ? f.prefactor : std::nan(""));
+  h5::write_attr(obj, "ci95", std::vector<double>{f.ci_lo, f.ci_hi});
+  h5::write_attr(obj, "window", std::vector<double>{w.lo, w.hi});
+  h5::write_attr(obj, "points", static_cast<std::int64_t>(f.points));
 }
 
 std::string mean_units(const std::string& k) {
@@ -106,180 +107,178 @@ const std::vector<std::string> kMeanKeys = {"S",        "S_n", "S_t", "dgamma", 
                                             "dgamma_t", "T",   "M",   "S_c"};
 
 void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
-  H5Id h = create_group(root, "groups/" + g.id);
-  write_attr(h.get(), "mu", g.mu);
-  write_attr(h.get(), "n", g.n);
-  write_attr(h.get(), "box_length", g.box_length);
-  write_attr(h.get(), "dt", g.dt);
-  write_attr(h.get(), "strain_step", g.strain_step);
-  write_attr(h.get(), "steady_strain", g.steady_strain);
-  write_attr(h.get(), "complete", static_cast<std::int64_t>(g.all_complete));
-  write_attr(h.get(), "scene_key", g.key);
+  h5::Handle h = h5::create_group(root, "groups/" + g.id);
+  h5::write_attr(h.get(), "mu", g.mu);
+  h5::write_attr(h.get(), "n", g.n);
+  h5::write_attr(h.get(), "box_length", g.box_length);
+  h5::write_attr(h.get(), "dt", g.dt);
+  h5::write_attr(h.get(), "strain_step", g.strain_step);
+  h5::write_attr(h.get(), "steady_strain", g.steady_strain);
+  h5::write_attr(h.get(), "complete", static_cast<std::int64_t>(g.all_complete));
+  h5::write_attr(h.get(), "scene_key", g.key);
   std::string runs;
   for (const auto& r : g.runs)
     runs += (runs.empty() ? "" : "\n") + r;
-  write_attr(h.get(), "runs", runs);
-  write_attr(h.get(), "run_count", static_cast<std::int64_t>(g.runs.size()));
+  h5::write_attr(h.get(), "runs", runs);
+  h5::write_attr(h.get(), "run_count", static_cast<std::int64_t>(g.runs.size()));
   std::string notes;
   for (const auto& n : g.notes)
     notes += (notes.empty() ? "" : "\n") + n;
-  write_attr(h.get(), "notes", notes);
+  h5::write_attr(h.get(), "notes", notes);
   for (const auto& [k, v] : g.events)
-    write_attr(h.get(), "events_" + k, static_cast<std::int64_t>(v));
+    h5::write_attr(h.get(), "events_" + k, static_cast<std::int64_t>(v));
 
   for (const auto& [name, p] : g.pdfs)
     write_pdf(h.get(), "pdf/" + name, p);
   for (const auto& [name, f] : g.fits)
     write_fit(h.get(), "fits/" + name, f);
 
-  H5Id sc = create_group(h.get(), "scaling");
+  h5::Handle sc = h5::create_group(h.get(), "scaling");
   write_binned(sc.get(), "T_vs_S", g.t_vs_s, "1");
   write_binned(sc.get(), "M_vs_S", g.m_vs_s, kRateUnits);
   write_binned(sc.get(), "T_shape", g.t_shape, "(m d0^2/t0^2)^-1/2");
   write_binned(sc.get(), "M_shape", g.m_shape, "m/t0^3 (m d0^2/t0^2)^-1/2");
   {
-    H5Id a = open_group(sc.get(), "T_vs_S");
+    h5::Handle a = h5::open_group(sc.get(), "T_vs_S");
     write_power_fit(a.get(), g.t_fit, opt.scaling);
-    H5Id b = open_group(sc.get(), "M_vs_S");
+    h5::Handle b = h5::open_group(sc.get(), "M_vs_S");
     write_power_fit(b.get(), g.m_fit, opt.scaling);
   }
-  H5Id ev = create_group(sc.get(), "events");
-  write_doubles(ev.get(), "S", g.scatter_s, kSizeUnits);
-  write_doubles(ev.get(), "T", g.scatter_t, "1");
-  write_doubles(ev.get(), "M", g.scatter_m, kRateUnits);
+  h5::Handle ev = h5::create_group(sc.get(), "events");
+  h5::write_dataset<double>(ev.get(), "S", g.scatter_s, kSizeUnits);
+  h5::write_dataset<double>(ev.get(), "T", g.scatter_t, "1");
+  h5::write_dataset<double>(ev.get(), "M", g.scatter_m, kRateUnits);
 
-  H5Id me = create_group(h.get(), "means");
+  h5::Handle me = h5::create_group(h.get(), "means");
   for (const auto& k : kMeanKeys) {
     const MeanSe& m = g.means.at(k);
-    write_scalar(me.get(), k, m.mean, mean_units(k));
-    H5Id ds(H5Dopen2(me.get(), k.c_str(), H5P_DEFAULT));
-    write_attr(ds.get(), "se", m.se);
-    write_attr(ds.get(), "count", static_cast<std::int64_t>(m.n));
+    const h5::Handle ds = h5::write_scalar(me.get(), k, m.mean, mean_units(k));
+    h5::write_attr(ds.get(), "se", m.se);
+    h5::write_attr(ds.get(), "count", static_cast<std::int64_t>(m.n));
   }
 
   if (!g.steady.empty()) {
-    H5Id st = create_group(h.get(), "steady_state");
+    h5::Handle st = h5::create_group(h.get(), "steady_state");
     for (const auto& [k, b] : g.steady) {
       const bool stress = k.rfind("sigma", 0) == 0 || k == "pressure";
-      write_scalar(st.get(), k, b.mean, stress ? "m/t0^2" : "1");
-      H5Id ds(H5Dopen2(st.get(), k.c_str(), H5P_DEFAULT));
-      write_attr(ds.get(), "se", b.se);
-      write_attr(ds.get(), "blocks", static_cast<std::int64_t>(b.blocks));
+      const h5::Handle ds = h5::write_scalar(st.get(), k, b.mean, stress ? "m/t0^2" : "1");
+      h5::write_attr(ds.get(), "se", b.se);
+      h5::write_attr(ds.get(), "blocks", static_cast<std::int64_t>(b.blocks));
     }
   }
   if (g.fluct.present) {
     const Fluctuations& f = g.fluct;
-    H5Id fl = create_group(h.get(), "fluctuations");
-    write_doubles(fl.get(), "strain", f.strain, "1");
-    write_doubles(fl.get(), "u", f.u, "1");
-    write_doubles(fl.get(), "u_n", f.u_n, "1");
-    write_doubles(fl.get(), "u_t", f.u_t, "1");
-    write_attr(fl.get(), "mean_sigma", f.mean_sigma);
-    write_attr(fl.get(), "mean_sigma_n", f.mean_sigma_n);
-    write_attr(fl.get(), "mean_sigma_t", f.mean_sigma_t);
-    write_attr(fl.get(), "sd_sigma", f.sd_sigma);
-    write_attr(fl.get(), "sd_sigma_n", f.sd_sigma_n);
-    write_attr(fl.get(), "sd_sigma_t", f.sd_sigma_t);
-    write_attr(fl.get(), "corr_u_un", f.corr_u_un);
-    write_attr(fl.get(), "corr_u_ut", f.corr_u_ut);
-    write_attr(fl.get(), "corr_un_ut", f.corr_un_ut);
-    write_attr(fl.get(), "ratio_sigma_t_sigma_n", f.ratio_t_n);
-    write_attr(fl.get(), "samples", static_cast<std::int64_t>(f.samples));
-    write_attr(fl.get(), "stress_units", std::string("m/t0^2"));
+    h5::Handle fl = h5::create_group(h.get(), "fluctuations");
+    h5::write_dataset<double>(fl.get(), "strain", f.strain, "1");
+    h5::write_dataset<double>(fl.get(), "u", f.u, "1");
+    h5::write_dataset<double>(fl.get(), "u_n", f.u_n, "1");
+    h5::write_dataset<double>(fl.get(), "u_t", f.u_t, "1");
+    h5::write_attr(fl.get(), "mean_sigma", f.mean_sigma);
+    h5::write_attr(fl.get(), "mean_sigma_n", f.mean_sigma_n);
+    h5::write_attr(fl.get(), "mean_sigma_t", f.mean_sigma_t);
+    h5::write_attr(fl.get(), "sd_sigma", f.sd_sigma);
+    h5::write_attr(fl.get(), "sd_sigma_n", f.sd_sigma_n);
+    h5::write_attr(fl.get(), "sd_sigma_t", f.sd_sigma_t);
+    h5::write_attr(fl.get(), "corr_u_un", f.corr_u_un);
+    h5::write_attr(fl.get(), "corr_u_ut", f.corr_u_ut);
+    h5::write_attr(fl.get(), "corr_un_ut", f.corr_un_ut);
+    h5::write_attr(fl.get(), "ratio_sigma_t_sigma_n", f.ratio_t_n);
+    h5::write_attr(fl.get(), "samples", static_cast<std::int64_t>(f.samples));
+    h5::write_attr(fl.get(), "stress_units", std::string("m/t0^2"));
   }
 
   if (g.has_spectrum) {
-    H5Id sp = create_group(h.get(), "spectrum");
-    write_doubles(sp.get(), "omega", g.omega, "1/t0");
-    write_doubles(sp.get(), "power", g.power, "(m/t0^3)^2 t0^2");
-    write_doubles(sp.get(), "omega_binned", g.spectrum_binned.omega, "1/t0");
-    write_doubles(sp.get(), "power_binned", g.spectrum_binned.power, "(m/t0^3)^2 t0^2");
+    h5::Handle sp = h5::create_group(h.get(), "spectrum");
+    h5::write_dataset<double>(sp.get(), "omega", g.omega, "1/t0");
+    h5::write_dataset<double>(sp.get(), "power", g.power, "(m/t0^3)^2 t0^2");
+    h5::write_dataset<double>(sp.get(), "omega_binned", g.spectrum_binned.omega, "1/t0");
+    h5::write_dataset<double>(sp.get(), "power_binned", g.spectrum_binned.power, "(m/t0^3)^2 t0^2");
     const SpectrumFit& f = g.spectrum_fit;
-    write_attr(sp.get(), "segments", g.segments);
-    write_attr(sp.get(), "fit_ok", static_cast<std::int64_t>(f.ok));
-    write_attr(sp.get(), "beta", f.ok ? f.beta : std::nan(""));
-    write_attr(sp.get(), "beta_ci95", std::vector<double>{f.ci_lo, f.ci_hi});
-    write_attr(sp.get(), "window", std::vector<double>{opt.spectrum.lo, opt.spectrum.hi});
-    write_attr(sp.get(), "corner_frequency", f.corner);
-    write_attr(sp.get(), "corner_ok", static_cast<std::int64_t>(f.corner_ok));
-    write_attr(sp.get(), "plateau", f.plateau);
+    h5::write_attr(sp.get(), "segments", g.segments);
+    h5::write_attr(sp.get(), "fit_ok", static_cast<std::int64_t>(f.ok));
+    h5::write_attr(sp.get(), "beta", f.ok ? f.beta : std::nan(""));
+    h5::write_attr(sp.get(), "beta_ci95", std::vector<double>{f.ci_lo, f.ci_hi});
+    h5::write_attr(sp.get(), "window", std::vector<double>{opt.spectrum.lo, opt.spectrum.hi});
+    h5::write_attr(sp.get(), "corner_frequency", f.corner);
+    h5::write_attr(sp.get(), "corner_ok", static_cast<std::int64_t>(f.corner_ok));
+    h5::write_attr(sp.get(), "plateau", f.plateau);
   }
 
   if (g.has_snapshot) {
     const Snapshot& s = g.snapshot;
-    H5Id sn = create_group(h.get(), "snapshot");
-    write_attr(sn.get(), "strain", s.strain);
-    write_attr(sn.get(), "box_length", s.box_length);
-    write_attr(sn.get(), "box_offset", s.box_offset);
-    write_doubles(sn.get(), "x", s.x, "d0");
-    write_doubles(sn.get(), "y", s.y, "d0");
-    write_doubles(sn.get(), "radius", s.radius, "d0");
-    write_int64(sn.get(), "species", s.species, "1");
-    write_attr(sn.get(), "has_contacts", static_cast<std::int64_t>(s.has_contacts));
+    h5::Handle sn = h5::create_group(h.get(), "snapshot");
+    h5::write_attr(sn.get(), "strain", s.strain);
+    h5::write_attr(sn.get(), "box_length", s.box_length);
+    h5::write_attr(sn.get(), "box_offset", s.box_offset);
+    h5::write_dataset<double>(sn.get(), "x", s.x, "d0");
+    h5::write_dataset<double>(sn.get(), "y", s.y, "d0");
+    h5::write_dataset<double>(sn.get(), "radius", s.radius, "d0");
+    h5::write_dataset<std::int64_t>(sn.get(), "species", s.species, "1");
+    h5::write_attr(sn.get(), "has_contacts", static_cast<std::int64_t>(s.has_contacts));
     if (s.has_contacts) {
-      write_int64(sn.get(), "contact_i", s.ci, "1");
-      write_int64(sn.get(), "contact_j", s.cj, "1");
-      write_doubles(sn.get(), "contact_fn", s.fn, "m d0/t0^2");
-      write_doubles(sn.get(), "contact_ft", s.ft, "m d0/t0^2");
-      write_int64(sn.get(), "contact_sliding", s.sliding, "1");
+      h5::write_dataset<std::int64_t>(sn.get(), "contact_i", s.ci, "1");
+      h5::write_dataset<std::int64_t>(sn.get(), "contact_j", s.cj, "1");
+      h5::write_dataset<double>(sn.get(), "contact_fn", s.fn, "m d0/t0^2");
+      h5::write_dataset<double>(sn.get(), "contact_ft", s.ft, "m d0/t0^2");
+      h5::write_dataset<std::int64_t>(sn.get(), "contact_sliding", s.sliding, "1");
     }
   }
 }
 
 void write_across(hid_t root, const AnalysisResult& r) {
-  H5Id a = create_group(root, "across");
-  H5Id t = create_group(a.get(), "mu_table");
+  h5::Handle a = h5::create_group(root, "across");
+  h5::Handle t = h5::create_group(a.get(), "mu_table");
   std::vector<double> mu, n;
   std::vector<std::string> ids;
   for (const auto& g : r.groups) {
     mu.push_back(g.mu);
     n.push_back(static_cast<double>(g.n));
   }
-  write_doubles(t.get(), "mu", mu, "1");
-  write_doubles(t.get(), "n", n, "1");
+  h5::write_dataset<double>(t.get(), "mu", mu, "1");
+  h5::write_dataset<double>(t.get(), "n", n, "1");
   for (const auto& k : kMeanKeys) {
     std::vector<double> m, se;
     for (const auto& g : r.groups) {
       m.push_back(g.means.at(k).mean);
       se.push_back(g.means.at(k).se);
     }
-    write_doubles(t.get(), "mean_" + k, m, mean_units(k));
-    write_doubles(t.get(), "se_" + k, se, mean_units(k));
+    h5::write_dataset<double>(t.get(), "mean_" + k, m, mean_units(k));
+    h5::write_dataset<double>(t.get(), "se_" + k, se, mean_units(k));
   }
   std::string gid;
   for (const auto& g : r.groups)
     gid += (gid.empty() ? "" : "\n") + g.id;
-  write_attr(t.get(), "groups", gid);
+  h5::write_attr(t.get(), "groups", gid);
 
   for (std::size_t i = 0; i < r.fss.size(); ++i) {
     const FssResult& f = r.fss[i];
     char name[32];
     std::snprintf(name, sizeof name, "fss/f%03zu", i);
-    H5Id g = create_group(a.get(), name);
-    write_attr(g.get(), "mu", f.mu);
-    write_doubles(g.get(), "n", f.n, "1");
-    write_doubles(g.get(), "mean_S", f.mean_s, kSizeUnits);
-    write_doubles(g.get(), "se_S", f.se_s, kSizeUnits);
-    write_doubles(g.get(), "S_c", f.s_c, kSizeUnits);
-    write_doubles(g.get(), "se_S_c", f.se_s_c, kSizeUnits);
-    write_doubles(g.get(), "mean_dgamma", f.mean_dg, "1");
-    write_doubles(g.get(), "se_dgamma", f.se_dg, "1");
-    write_attr(g.get(), "alpha", f.alpha);
-    write_attr(g.get(), "alpha_ci95", std::vector<double>{f.alpha_lo, f.alpha_hi});
-    write_attr(g.get(), "alpha_prefactor", f.s_fit.prefactor);
-    write_attr(g.get(), "chi", f.chi);
-    write_attr(g.get(), "chi_ci95", std::vector<double>{f.chi_lo, f.chi_hi});
-    write_attr(g.get(), "chi_prefactor", f.dg_fit.prefactor);
-    write_attr(g.get(), "d_f", f.d_f);
-    write_attr(g.get(), "d_f_ci95", std::vector<double>{f.d_f_lo, f.d_f_hi});
-    write_attr(g.get(), "S_c_prefactor", f.sc_fit.prefactor);
-    write_attr(g.get(), "tau_pred", f.tau_pred);
-    write_attr(g.get(), "tau_pred_ci95", std::vector<double>{f.tau_pred_lo, f.tau_pred_hi});
-    write_attr(g.get(), "tau_fit_mle", f.tau_fit_mle);
-    write_attr(g.get(), "tau_fit_mle_ci95",
-               std::vector<double>{f.tau_fit_mle_lo, f.tau_fit_mle_hi});
-    write_attr(g.get(), "tau_fit_lsq", f.tau_fit_lsq);
-    write_attr(g.get(), "tau_fit_n", f.tau_fit_n);
+    h5::Handle g = h5::create_group(a.get(), name);
+    h5::write_attr(g.get(), "mu", f.mu);
+    h5::write_dataset<double>(g.get(), "n", f.n, "1");
+    h5::write_dataset<double>(g.get(), "mean_S", f.mean_s, kSizeUnits);
+    h5::write_dataset<double>(g.get(), "se_S", f.se_s, kSizeUnits);
+    h5::write_dataset<double>(g.get(), "S_c", f.s_c, kSizeUnits);
+    h5::write_dataset<double>(g.get(), "se_S_c", f.se_s_c, kSizeUnits);
+    h5::write_dataset<double>(g.get(), "mean_dgamma", f.mean_dg, "1");
+    h5::write_dataset<double>(g.get(), "se_dgamma", f.se_dg, "1");
+    h5::write_attr(g.get(), "alpha", f.alpha);
+    h5::write_attr(g.get(), "alpha_ci95", std::vector<double>{f.alpha_lo, f.alpha_hi});
+    h5::write_attr(g.get(), "alpha_prefactor", f.s_fit.prefactor);
+    h5::write_attr(g.get(), "chi", f.chi);
+    h5::write_attr(g.get(), "chi_ci95", std::vector<double>{f.chi_lo, f.chi_hi});
+    h5::write_attr(g.get(), "chi_prefactor", f.dg_fit.prefactor);
+    h5::write_attr(g.get(), "d_f", f.d_f);
+    h5::write_attr(g.get(), "d_f_ci95", std::vector<double>{f.d_f_lo, f.d_f_hi});
+    h5::write_attr(g.get(), "S_c_prefactor", f.sc_fit.prefactor);
+    h5::write_attr(g.get(), "tau_pred", f.tau_pred);
+    h5::write_attr(g.get(), "tau_pred_ci95", std::vector<double>{f.tau_pred_lo, f.tau_pred_hi});
+    h5::write_attr(g.get(), "tau_fit_mle", f.tau_fit_mle);
+    h5::write_attr(g.get(), "tau_fit_mle_ci95",
+                   std::vector<double>{f.tau_fit_mle_lo, f.tau_fit_mle_hi});
+    h5::write_attr(g.get(), "tau_fit_lsq", f.tau_fit_lsq);
+    h5::write_attr(g.get(), "tau_fit_n", f.tau_fit_n);
   }
 }
 
@@ -344,25 +343,38 @@ std::string fmt_ci(double v, double lo, double hi, bool ok) {
 } // namespace
 
 void write_stats(const AnalysisResult& r, const std::string& path) {
-  H5Id f = create_file(path);
-  H5Id root = open_group(f.get(), "/");
-  write_attr(root.get(), "format", std::string("avalanche-stats"));
-  write_attr(root.get(), "format_version", std::int64_t{1});
-  const AnalyzeOptions& o = r.options;
-  write_attr(root.get(), "window_S", std::vector<double>{o.s.lo, o.s.hi});
-  write_attr(root.get(), "window_T", std::vector<double>{o.t.lo, o.t.hi});
-  write_attr(root.get(), "window_scaling", std::vector<double>{o.scaling.lo, o.scaling.hi});
-  write_attr(root.get(), "window_spectrum", std::vector<double>{o.spectrum.lo, o.spectrum.hi});
-  write_attr(root.get(), "bootstrap", static_cast<std::int64_t>(o.mle.bootstrap));
-  write_attr(root.get(), "bootstrap_seed", static_cast<std::int64_t>(o.mle.seed));
-  std::string notes;
-  for (const auto& n : r.notes)
-    notes += (notes.empty() ? "" : "\n") + n;
-  write_attr(root.get(), "notes", notes);
-  create_group(root.get(), "groups");
-  for (const auto& g : r.groups)
-    write_group(root.get(), g, o);
-  write_across(root.get(), r);
+  // Written under a temporary name and renamed when complete: a write that fails (a full disk)
+  // leaves no STATS.h5 that looks finished.
+  const std::string partial = path + ".partial";
+  try {
+    h5::Handle f = h5::create_file(partial, true);
+    h5::Handle root = h5::open_group(f.get(), "/");
+    h5::write_attr(root.get(), "format", std::string("avalanche-stats"));
+    h5::write_attr(root.get(), "format_version", std::int64_t{1});
+    const AnalyzeOptions& o = r.options;
+    h5::write_attr(root.get(), "window_S", std::vector<double>{o.s.lo, o.s.hi});
+    h5::write_attr(root.get(), "window_T", std::vector<double>{o.t.lo, o.t.hi});
+    h5::write_attr(root.get(), "window_scaling", std::vector<double>{o.scaling.lo, o.scaling.hi});
+    h5::write_attr(root.get(), "window_spectrum",
+                   std::vector<double>{o.spectrum.lo, o.spectrum.hi});
+    h5::write_attr(root.get(), "bootstrap", static_cast<std::int64_t>(o.mle.bootstrap));
+    h5::write_attr(root.get(), "bootstrap_seed", static_cast<std::int64_t>(o.mle.seed));
+    std::string notes;
+    for (const auto& n : r.notes)
+      notes += (notes.empty() ? "" : "\n") + n;
+    h5::write_attr(root.get(), "notes", notes);
+    h5::create_group(root.get(), "groups");
+    for (const auto& g : r.groups)
+      write_group(root.get(), g, o);
+    write_across(root.get(), r);
+    root.reset();
+    f.close();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(partial, ec);
+    throw;
+  }
+  std::filesystem::rename(partial, path);
 }
 
 json summary_json(const AnalysisResult& r) {

@@ -17,7 +17,6 @@
 #include "analysis/block_average.hpp"
 #include "analysis/commands.hpp"
 #include "analysis/power_law.hpp"
-#include "analysis/run_file.hpp"
 #include "engine/run_file.hpp"
 #include "engine/schedule.hpp"
 #include "systems/packing.hpp"
@@ -127,7 +126,7 @@ Outcome run_rung(const Rung& r, const World& start, const AccuracyOptions& opt) 
   row.tau = row.tau_lo = row.tau_hi = nan;
   if (plan.state->trackers) {
     if (!file_path.empty()) // the run file's avalanche writer took the events
-      o.sizes = analysis::read_run(file_path).total.size;
+      o.sizes = read_run(file_path).total.size;
     for (const AvalancheRecord& e : plan.state->trackers->total.take())
       o.sizes.push_back(e.size);
     row.events = static_cast<double>(o.sizes.size());

@@ -373,7 +373,7 @@ RunSummary restart_run(const RunOptions& opt) {
   if (!out.has_checkpoint())
     throw std::runtime_error(opt.restart + ": no checkpoint to restart from (written by "
                                            "avalanche run every output.checkpoint_every steps)");
-  const std::string toml = out.scene_toml();
+  const std::string toml = out.header().scene_toml;
   const std::string source = opt.restart + " (scene_toml)";
   const SceneConfig before = parse_scene(toml, {}, source);
   SceneConfig scene = parse_scene(toml, opt.overrides, source);

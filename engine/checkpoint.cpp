@@ -1,5 +1,6 @@
 #include "engine/checkpoint.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -108,51 +109,76 @@ template <class T, class F> void tracker_fields(T& t, F&& f) {
 }
 
 constexpr const char* tracker_groups[] = {"total", "normal", "tangential"};
-constexpr std::int64_t checkpoint_format = 1;
+// 1: no checksums (read without verification); 2: CRC-32 of every dataset and attribute set.
+constexpr std::int64_t checkpoint_format = 2;
 
-// ---- HDF5 plumbing -----------------------------------------------------------------------
+// ---- HDF5 plumbing, with checksums --------------------------------------------------------
+// Every dataset carries `crc32`, the CRC-32 of its little-endian bytes; every group carries
+// `crc32_attributes` over its other attributes (engine/h5.hpp attributes_crc). A restart
+// verifies both before it uses a value, so a flipped byte is refused, not continued from.
 
-template <class T> hid_t native() {
-  if constexpr (std::is_same_v<T, double>)
-    return H5T_NATIVE_DOUBLE;
-  else if constexpr (std::is_same_v<T, std::int64_t>)
-    return H5T_NATIVE_INT64;
-  else if constexpr (std::is_same_v<T, std::uint32_t>)
-    return H5T_NATIVE_UINT32;
-  else {
-    static_assert(std::is_same_v<T, std::uint8_t>);
-    return H5T_NATIVE_UINT8;
-  }
+constexpr const char* crc_attr = "crc32";
+constexpr const char* group_crc_attr = "crc32_attributes";
+constexpr const char* unsealed[] = {group_crc_attr, "complete"};
+
+/// How a checkpoint is read: whether checksums are there to verify, whether to keep the data.
+struct ReadMode {
+  bool verify = true;
+  bool keep = true; ///< false: verify only, freeing each column once checked
+};
+
+[[noreturn]] void damaged(hid_t g, const std::string& what, std::uint32_t stored,
+                          std::uint32_t found) {
+  char hex[48];
+  std::snprintf(hex, sizeof hex, "stored %08x, read %08x", stored, found);
+  throw h5::IoError("checkpoint damaged: " + what + " of " + h5::object_path(g) + " in " +
+                    h5::file_name(g) + " fails its CRC-32 check (" + hex +
+                    "); refusing to continue from it");
 }
 
-void check(herr_t e, const std::string& what) {
-  if (e < 0)
-    throw std::runtime_error("HDF5: " + what + " failed");
+template <class V> std::uint32_t crc_of(const V& v) {
+  return h5::crc32(v.data(), v.size() * sizeof(typename V::value_type));
 }
 
 template <class V> void put(hid_t g, const char* name, const V& v) {
   using T = typename V::value_type;
-  const hsize_t n = v.size();
-  h5::Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose, "space");
-  h5::Handle ds(
-      H5Dcreate2(g, name, native<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-      H5Dclose, std::string("create checkpoint dataset ") + name);
-  if (n)
-    check(H5Dwrite(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-          std::string("write ") + name);
+  h5::Handle ds = h5::write_dataset<T>(g, name, std::span<const T>(v.data(), v.size()), "");
+  h5::write_attr(ds.get(), crc_attr, static_cast<std::int64_t>(crc_of(v)));
 }
 
-template <class V> void get(hid_t g, const char* name, V& v) {
+template <class V> void get(hid_t g, const char* name, V& v, ReadMode mode) {
   using T = typename V::value_type;
-  h5::Handle ds(H5Dopen2(g, name, H5P_DEFAULT), H5Dclose,
-                std::string("open checkpoint dataset ") + name);
-  h5::Handle space(H5Dget_space(ds.get()), H5Sclose, "space");
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
-  v.resize(n);
-  if (n)
-    check(H5Dread(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-          std::string("read ") + name);
+  v.resize(h5::dataset_length(g, name));
+  h5::read_dataset_into<T>(g, name, std::span<T>(v.data(), v.size()));
+  if (mode.verify) {
+    h5::Handle ds = h5::open_dataset(g, name);
+    const auto stored = h5::attr_int(ds.get(), crc_attr);
+    if (!stored)
+      throw h5::IoError("checkpoint damaged: dataset " + std::string(name) + " of " +
+                        h5::object_path(g) + " in " + h5::file_name(g) + " has no checksum");
+    if (static_cast<std::uint32_t>(*stored) != crc_of(v))
+      damaged(g, std::string("dataset ") + name, static_cast<std::uint32_t>(*stored), crc_of(v));
+  }
+  if (!mode.keep)
+    V().swap(v);
+}
+
+/// Seals a group's attributes (call once they are all written).
+void seal(hid_t g) {
+  h5::write_attr(g, group_crc_attr, static_cast<std::int64_t>(h5::attributes_crc(g, unsealed)));
+}
+
+/// Checks a group's attributes against their seal before any is used.
+void verify_seal(hid_t g, ReadMode mode) {
+  if (!mode.verify)
+    return;
+  const auto stored = h5::attr_int(g, group_crc_attr);
+  const std::uint32_t found = h5::attributes_crc(g, unsealed);
+  if (!stored)
+    throw h5::IoError("checkpoint damaged: " + h5::object_path(g) + " in " + h5::file_name(g) +
+                      " has no attribute checksum");
+  if (static_cast<std::uint32_t>(*stored) != found)
+    damaged(g, "the attributes", static_cast<std::uint32_t>(*stored), found);
 }
 
 template <class T> void put_attr(hid_t g, const std::string& name, T v) {
@@ -163,22 +189,17 @@ template <class T> void put_attr(hid_t g, const std::string& name, T v) {
 }
 
 template <class T> void get_attr(hid_t g, const std::string& name, T& v) {
-  h5::Handle a(H5Aopen(g, name.c_str(), H5P_DEFAULT), H5Aclose,
-               "open checkpoint attribute " + name);
-  if constexpr (std::is_same_v<T, double>) {
-    check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v), "read " + name);
-  } else {
-    std::int64_t x = 0;
-    check(H5Aread(a.get(), H5T_NATIVE_INT64, &x), "read " + name);
-    v = static_cast<T>(x);
-  }
+  if constexpr (std::is_same_v<T, double>)
+    v = h5::read_attr_double(g, name);
+  else
+    v = static_cast<T>(h5::read_attr_int(g, name));
 }
 
 void put_particles(hid_t g, const ParticleStore& p) {
   particle_columns(p, [&](const char* n, const auto& col) { put(g, n, col); });
 }
-void get_particles(hid_t g, ParticleStore& p) {
-  particle_columns(p, [&](const char* n, auto& col) { get(g, n, col); });
+void get_particles(hid_t g, ParticleStore& p, ReadMode m) {
+  particle_columns(p, [&](const char* n, auto& col) { get(g, n, col, m); });
 }
 void put_box(hid_t g, const Box& b) {
   box_fields(b, [&](const char* n, auto v) { put_attr(g, std::string("box.") + n, v); });
@@ -187,32 +208,108 @@ void get_box(hid_t g, Box& b) {
   box_fields(b, [&](const char* n, auto& v) { get_attr(g, std::string("box.") + n, v); });
 }
 
+constexpr std::pair<const char*, double AvalancheRecord::*> event_columns[] = {
+    {"pending_start_strain", &AvalancheRecord::start_strain},
+    {"pending_size", &AvalancheRecord::size},
+    {"pending_duration", &AvalancheRecord::duration},
+    {"pending_max_drop_rate", &AvalancheRecord::max_drop_rate},
+    {"pending_interval", &AvalancheRecord::interval}};
+
 void put_events(hid_t g, const std::vector<AvalancheRecord>& ev) {
   std::vector<double> col(ev.size());
-  auto one = [&](const char* name, double AvalancheRecord::*field) {
+  for (const auto& [name, field] : event_columns) {
     for (std::size_t k = 0; k < ev.size(); ++k)
       col[k] = ev[k].*field;
     put(g, name, col);
-  };
-  one("pending_start_strain", &AvalancheRecord::start_strain);
-  one("pending_size", &AvalancheRecord::size);
-  one("pending_duration", &AvalancheRecord::duration);
-  one("pending_max_drop_rate", &AvalancheRecord::max_drop_rate);
-  one("pending_interval", &AvalancheRecord::interval);
+  }
 }
-void get_events(hid_t g, std::vector<AvalancheRecord>& ev) {
+void get_events(hid_t g, std::vector<AvalancheRecord>& ev, ReadMode m) {
   std::vector<double> col;
-  auto one = [&](const char* name, double AvalancheRecord::*field) {
-    get(g, name, col);
+  for (const auto& [name, field] : event_columns) {
+    get(g, name, col, {m.verify, true});
     ev.resize(col.size());
     for (std::size_t k = 0; k < col.size(); ++k)
       ev[k].*field = col[k];
-  };
-  one("pending_start_strain", &AvalancheRecord::start_strain);
-  one("pending_size", &AvalancheRecord::size);
-  one("pending_duration", &AvalancheRecord::duration);
-  one("pending_max_drop_rate", &AvalancheRecord::max_drop_rate);
-  one("pending_interval", &AvalancheRecord::interval);
+  }
+  if (!m.keep)
+    std::vector<AvalancheRecord>().swap(ev);
+}
+
+template <class V> std::uint64_t bytes_of_vector(const V& v) {
+  return v.size() * sizeof(typename V::value_type);
+}
+
+void read(hid_t parent, const std::string& name, World& w, CheckpointExtras& x, bool keep) {
+  if (!checkpoint_complete(parent, name))
+    throw std::runtime_error("no complete checkpoint at /" + name + " in " + h5::file_name(parent));
+  h5::Handle g = h5::open_group(parent, name);
+  const hid_t c = g.get();
+  std::int64_t version = 0;
+  get_attr(c, "format_version", version);
+  if (version != 1 && version != checkpoint_format)
+    throw std::runtime_error("checkpoint format " + std::to_string(version) + " of " +
+                             h5::file_name(parent) + " is not one this engine reads (1, " +
+                             std::to_string(checkpoint_format) + ")");
+  const ReadMode m{version >= 2, keep};
+  verify_seal(c, m);
+  get_attr(c, "dt", w.dt);
+  get_attr(c, "strain_step", w.strain_step);
+  get_box(c, w.box);
+  observable_fields(w.obs,
+                    [&](const char* n, auto& v) { get_attr(c, std::string("obs.") + n, v); });
+  neighbor_fields(w.neighbor,
+                  [&](const char* n, auto& v) { get_attr(c, std::string("neighbor.") + n, v); });
+  std::int64_t valid = 0, reorder = 0;
+  get_attr(c, "neighbor.valid", valid);
+  get_attr(c, "neighbor.reorder", reorder);
+  w.neighbor.valid = valid != 0;
+  w.neighbor.reorder = reorder != 0;
+  get_attr(c, "next_snapshot_strain", x.next_snapshot_strain);
+  get_attr(c, "file.series_rows", x.counts.series_rows);
+  for (int k = 0; k < 3; ++k)
+    get_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
+  get_attr(c, "file.snapshots", x.counts.snapshots);
+
+  {
+    h5::Handle pg = h5::open_group(c, "particles");
+    get_particles(pg.get(), w.particles, m);
+    h5::Handle cg = h5::open_group(c, "contacts");
+    contact_columns(w.contacts, [&](const char* n, auto& col) { get(cg.get(), n, col, m); });
+    h5::Handle ng = h5::open_group(c, "neighbor");
+    get(ng.get(), "x_ref", w.neighbor.x_ref, m);
+    get(ng.get(), "y_ref", w.neighbor.y_ref, m);
+  }
+  x.trackers.reset();
+  if (h5::exists(c, "trackers")) {
+    h5::Handle tg = h5::open_group(c, "trackers");
+    x.trackers.emplace();
+    for (int k = 0; k < 3; ++k) {
+      h5::Handle one = h5::open_group(tg.get(), tracker_groups[k]);
+      verify_seal(one.get(), m);
+      TrackerData& t = (*x.trackers)[k];
+      tracker_fields(t, [&](const char* n, auto& v) { get_attr(one.get(), n, v); });
+      get_events(one.get(), t.pending, m);
+    }
+  }
+  x.spectrum.reset();
+  if (h5::exists(c, "spectrum")) {
+    h5::Handle sg = h5::open_group(c, "spectrum");
+    verify_seal(sg.get(), m);
+    SpectrumData& s = x.spectrum.emplace();
+    get(sg.get(), "partial", s.partial, m);
+    get(sg.get(), "power_sum", s.power_sum, m);
+    get_attr(sg.get(), "segments", s.segments);
+    get_attr(sg.get(), "pushed", s.pushed);
+    get_attr(sg.get(), "prev_sigma", s.prev_sigma);
+    get_attr(sg.get(), "have_prev", s.have_prev);
+  }
+  x.has_last_good = h5::exists(c, "last_good");
+  if (x.has_last_good) {
+    h5::Handle lg = h5::open_group(c, "last_good");
+    verify_seal(lg.get(), m);
+    get_particles(lg.get(), x.last_good_particles, m);
+    get_box(lg.get(), x.last_good_box);
+  }
 }
 
 } // namespace
@@ -255,6 +352,7 @@ void write_checkpoint(hid_t parent, const std::string& name, const World& w,
       const TrackerData& t = (*x.trackers)[k];
       tracker_fields(t, [&](const char* n, auto v) { put_attr(one.get(), n, v); });
       put_events(one.get(), t.pending);
+      seal(one.get());
     }
   }
   if (x.spectrum) {
@@ -265,91 +363,49 @@ void write_checkpoint(hid_t parent, const std::string& name, const World& w,
     h5::write_attr(sg.get(), "pushed", x.spectrum->pushed);
     h5::write_attr(sg.get(), "prev_sigma", x.spectrum->prev_sigma);
     h5::write_attr(sg.get(), "have_prev", x.spectrum->have_prev);
+    seal(sg.get());
   }
   if (x.has_last_good) {
     h5::Handle lg = h5::create_group(c, "last_good");
     put_particles(lg.get(), x.last_good_particles);
     put_box(lg.get(), x.last_good_box);
+    seal(lg.get());
   }
+  seal(c);
   h5::write_attr(c, "complete", std::int64_t{1}); // last: marks the checkpoint usable
+}
+
+std::uint64_t checkpoint_bytes(const World& w, const CheckpointExtras& x) {
+  std::uint64_t b = 0;
+  particle_columns(w.particles, [&](const char*, const auto& col) { b += bytes_of_vector(col); });
+  contact_columns(w.contacts, [&](const char*, const auto& col) { b += bytes_of_vector(col); });
+  b += bytes_of_vector(w.neighbor.x_ref) + bytes_of_vector(w.neighbor.y_ref);
+  if (x.has_last_good)
+    particle_columns(x.last_good_particles,
+                     [&](const char*, const auto& col) { b += bytes_of_vector(col); });
+  if (x.trackers)
+    for (const TrackerData& t : *x.trackers)
+      b += t.pending.size() * std::size(event_columns) * sizeof(double);
+  if (x.spectrum)
+    b += bytes_of_vector(x.spectrum->partial) + bytes_of_vector(x.spectrum->power_sum);
+  return b;
 }
 
 bool checkpoint_complete(hid_t parent, const std::string& name) {
   if (!h5::exists(parent, name))
     return false;
   h5::Handle g = h5::open_group(parent, name);
-  if (H5Aexists(g.get(), "complete") <= 0)
-    return false;
-  std::int64_t done = 0;
-  get_attr(g.get(), "complete", done);
-  return done == 1;
+  return h5::attr_int(g.get(), "complete").value_or(0) == 1;
 }
 
 void read_checkpoint(hid_t parent, const std::string& name, World& w, CheckpointExtras& x) {
-  if (!checkpoint_complete(parent, name))
-    throw std::runtime_error("no complete checkpoint at /" + name);
-  h5::Handle g = h5::open_group(parent, name);
-  const hid_t c = g.get();
-  std::int64_t version = 0;
-  get_attr(c, "format_version", version);
-  if (version != checkpoint_format)
-    throw std::runtime_error("checkpoint format " + std::to_string(version) +
-                             " is not the supported " + std::to_string(checkpoint_format));
-  get_attr(c, "dt", w.dt);
-  get_attr(c, "strain_step", w.strain_step);
-  get_box(c, w.box);
-  observable_fields(w.obs,
-                    [&](const char* n, auto& v) { get_attr(c, std::string("obs.") + n, v); });
-  neighbor_fields(w.neighbor,
-                  [&](const char* n, auto& v) { get_attr(c, std::string("neighbor.") + n, v); });
-  std::int64_t valid = 0, reorder = 0;
-  get_attr(c, "neighbor.valid", valid);
-  get_attr(c, "neighbor.reorder", reorder);
-  w.neighbor.valid = valid != 0;
-  w.neighbor.reorder = reorder != 0;
-  get_attr(c, "next_snapshot_strain", x.next_snapshot_strain);
-  get_attr(c, "file.series_rows", x.counts.series_rows);
-  for (int k = 0; k < 3; ++k)
-    get_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
-  get_attr(c, "file.snapshots", x.counts.snapshots);
+  read(parent, name, w, x, true);
+}
 
-  {
-    h5::Handle pg = h5::open_group(c, "particles");
-    get_particles(pg.get(), w.particles);
-    h5::Handle cg = h5::open_group(c, "contacts");
-    contact_columns(w.contacts, [&](const char* n, auto& col) { get(cg.get(), n, col); });
-    h5::Handle ng = h5::open_group(c, "neighbor");
-    get(ng.get(), "x_ref", w.neighbor.x_ref);
-    get(ng.get(), "y_ref", w.neighbor.y_ref);
-  }
-  x.trackers.reset();
-  if (h5::exists(c, "trackers")) {
-    h5::Handle tg = h5::open_group(c, "trackers");
-    x.trackers.emplace();
-    for (int k = 0; k < 3; ++k) {
-      h5::Handle one = h5::open_group(tg.get(), tracker_groups[k]);
-      TrackerData& t = (*x.trackers)[k];
-      tracker_fields(t, [&](const char* n, auto& v) { get_attr(one.get(), n, v); });
-      get_events(one.get(), t.pending);
-    }
-  }
-  x.spectrum.reset();
-  if (h5::exists(c, "spectrum")) {
-    h5::Handle sg = h5::open_group(c, "spectrum");
-    SpectrumData& s = x.spectrum.emplace();
-    get(sg.get(), "partial", s.partial);
-    get(sg.get(), "power_sum", s.power_sum);
-    get_attr(sg.get(), "segments", s.segments);
-    get_attr(sg.get(), "pushed", s.pushed);
-    get_attr(sg.get(), "prev_sigma", s.prev_sigma);
-    get_attr(sg.get(), "have_prev", s.have_prev);
-  }
-  x.has_last_good = h5::exists(c, "last_good");
-  if (x.has_last_good) {
-    h5::Handle lg = h5::open_group(c, "last_good");
-    get_particles(lg.get(), x.last_good_particles);
-    get_box(lg.get(), x.last_good_box);
-  }
+void verify_checkpoint(hid_t parent, const std::string& name) {
+  World scratch;
+  CheckpointExtras x;
+  read(parent, name, scratch, x, false);
 }
 
 } // namespace av

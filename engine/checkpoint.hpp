@@ -4,7 +4,8 @@
 /// `/checkpoint` group (docs/HDF5_LAYOUT.md), so a restarted run continues exactly as the
 /// uninterrupted one would. The engine layer knows the stores, the box and the neighbor state;
 /// what the systems own (avalanche trackers, spectrum, the health check's last good state,
-/// the snapshot cadence) arrives here as plain data in CheckpointExtras.
+/// the snapshot cadence) arrives here as plain data in CheckpointExtras. Every dataset and every
+/// group's attributes carry a CRC-32 that a restart verifies, so a damaged checkpoint is refused.
 ///
 /// Nothing random runs after the packing: the packing generator is the only user of a random
 /// number generator (std::mt19937_64, seeded by particles.seed), so a checkpoint taken during
@@ -86,10 +87,16 @@ struct CheckpointExtras {
 /// group's `complete` attribute is written last, so a half-written checkpoint is recognisable.
 void write_checkpoint(hid_t parent, const std::string& name, const World& w,
                       const CheckpointExtras& x);
+/// Bytes of data write_checkpoint stores for `w` and `x` (the space a checkpoint needs).
+std::uint64_t checkpoint_bytes(const World& w, const CheckpointExtras& x);
 /// True if `parent/name` holds a checkpoint whose writing finished.
 bool checkpoint_complete(hid_t parent, const std::string& name);
-/// Reads a checkpoint written by write_checkpoint into `w` and `x` (replacing their contents).
-/// Throws std::runtime_error on a missing or malformed group.
+/// Reads a checkpoint written by write_checkpoint into `w` and `x` (replacing their contents),
+/// verifying the CRC-32 of every dataset and attribute set first (format 2). Throws
+/// h5::IoError on a checksum mismatch and std::runtime_error on a missing or malformed group.
 void read_checkpoint(hid_t parent, const std::string& name, World& w, CheckpointExtras& x);
+/// Reads and verifies a checkpoint one column at a time, keeping nothing (memory: its largest
+/// column). Throws like read_checkpoint.
+void verify_checkpoint(hid_t parent, const std::string& name);
 
 } // namespace av

@@ -1,153 +1,842 @@
 #include "engine/h5.hpp"
 
-#include <type_traits>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <boost/crc.hpp>
 
 namespace av::h5 {
 namespace {
 
+std::atomic<bool> verbose_errors{false};
+
+// HDF5 keeps its error-stack settings per thread (Debian builds it thread-safe): every entry
+// point switches the automatic printing off on the calling thread once.
+void quiet() {
+  thread_local bool done = false;
+  if (!done) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    done = true;
+  }
+}
+
+// ---- errors ------------------------------------------------------------------------------
+
+struct Cause {
+  std::string text;
+  int error_number = 0;
+  bool truncated = false;
+};
+
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r')
+      c = ' ';
+  return s;
+}
+
+// The most specific entry of the stack says what really went wrong; the low-level driver
+// entries carry "errno = N, error message = '...'" in their description.
+herr_t take_deepest(unsigned n, const H5E_error2_t* e, void* data) {
+  if (n != 0)
+    return 0;
+  Cause& c = *static_cast<Cause*>(data);
+  const std::string desc = one_line(e->desc ? e->desc : "");
+  if (const auto p = desc.find("errno = "); p != std::string::npos)
+    c.error_number = std::atoi(desc.c_str() + p + 8);
+  std::string os_message;
+  if (const auto p = desc.find("error message = '"); p != std::string::npos) {
+    const auto end = desc.find('\'', p + 17);
+    os_message = desc.substr(p + 17, end == std::string::npos ? end : end - p - 17);
+  }
+  c.truncated = e->min_num == H5E_TRUNCATED;
+  if (!os_message.empty())
+    c.text = desc.starts_with("unable to lock file")
+                 ? "the file is in use by another process (" + os_message + ")"
+                 : os_message;
+  else if (desc.starts_with("file signature not found"))
+    c.text = "not an HDF5 file (file signature not found)";
+  else if (!desc.empty())
+    c.text = desc;
+  else if (char* minor = H5Eget_minor(e->min_num)) {
+    c.text = minor;
+    H5free_memory(minor);
+  }
+  return 0;
+}
+
+// Reads (and clears) the current thread's error stack. Must run before any other HDF5 call,
+// which would reset the stack.
+Cause take_cause() {
+  Cause c;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, take_deepest, &c);
+  if (verbose_errors.load(std::memory_order_relaxed))
+    H5Eprint2(H5E_DEFAULT, stderr);
+  H5Eclear2(H5E_DEFAULT);
+  if (c.text.empty())
+    c.text = "HDF5 error";
+  return c;
+}
+
+bool storage_failure(const Cause& c) {
+  switch (c.error_number) {
+  case ENOSPC:
+  case EFBIG:
+  case EDQUOT:
+  case EIO:
+  case EROFS:
+    return true;
+  default:
+    return c.truncated;
+  }
+}
+
+[[noreturn]] void raise(const Cause& c, const std::string& doing) {
+  const std::string msg = c.text + " " + doing;
+  if (storage_failure(c))
+    throw IoError(msg, c.error_number);
+  throw Error(msg);
+}
+
+std::string join(const std::string& base, const std::string& name) {
+  if (name.empty())
+    return base;
+  if (name.starts_with('/') || base.empty())
+    return name;
+  return base == "/" ? "/" + name : base + "/" + name;
+}
+
+// "/series/sigma in out.h5" for `name` below `loc`.
+std::string where(hid_t loc, const std::string& name) {
+  const std::string file = file_name(loc);
+  return join(object_path(loc), name) + (file.empty() ? "" : " in " + file);
+}
+
+/// Throws for a failed call on `name` below `loc`; `doing` is a gerund ("writing").
+[[noreturn]] void fail(hid_t loc, const std::string& name, const std::string& doing) {
+  const Cause c = take_cause();
+  raise(c, doing + " " + where(loc, name));
+}
+
+void check(herr_t status, hid_t loc, const std::string& name, const std::string& doing) {
+  if (status < 0)
+    fail(loc, name, doing);
+}
+
+Handle checked(hid_t id, hid_t loc, const std::string& name, const std::string& doing) {
+  if (id < 0)
+    fail(loc, name, doing);
+  return Handle(id);
+}
+
+// ---- types -------------------------------------------------------------------------------
+
 template <class T> hid_t native() {
   if constexpr (std::is_same_v<T, double>)
     return H5T_NATIVE_DOUBLE;
-  else
+  else if constexpr (std::is_same_v<T, std::int64_t>)
     return H5T_NATIVE_INT64;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return H5T_NATIVE_UINT32;
+  else
+    return H5T_NATIVE_UINT8;
 }
 
-void check(herr_t e, const std::string& what) {
-  if (e < 0)
-    throw std::runtime_error("HDF5: " + what + " failed");
+// What is stored: little-endian IEEE and two's complement, whatever the writing machine.
+template <class T> hid_t stored() {
+  if constexpr (std::is_same_v<T, double>)
+    return H5T_IEEE_F64LE;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return H5T_STD_I64LE;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return H5T_STD_U32LE;
+  else
+    return H5T_STD_U8LE;
+}
+
+// ---- disk space --------------------------------------------------------------------------
+
+std::atomic<std::uint64_t> disk_limit{0};
+std::atomic<bool> reserve_enabled{true};
+
+void read_test_environment() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (const char* v = std::getenv("AVALANCHE_TEST_DISK_BYTES"); v && *v)
+      disk_limit = std::strtoull(v, nullptr, 10);
+    if (const char* v = std::getenv("AVALANCHE_TEST_NO_RESERVE"); v && std::strcmp(v, "1") == 0)
+      reserve_enabled = false;
+  });
+}
+
+int descriptor(hid_t file) {
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 || !handle)
+    fail(file, "", "getting the file descriptor of");
+  return *static_cast<int*>(handle); // the default (sec2) driver's handle is an int fd
+}
+
+std::string megabytes(double bytes) {
+  char buf[48];
+  if (bytes >= 1e9)
+    std::snprintf(buf, sizeof buf, "%.1f GB", bytes / 1e9);
+  else if (bytes >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f kB", std::ceil(bytes / 1e3));
+  return buf;
+}
+
+// What the file may still grow by: the file system's free space, the file-size limit.
+std::string room_left(int fd, off_t size) {
+  std::string room;
+  struct statvfs fs {};
+  if (fstatvfs(fd, &fs) == 0)
+    room = megabytes(static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize)) + " free";
+  struct rlimit lim {};
+  if (getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) {
+    const double left =
+        std::max(0.0, static_cast<double>(lim.rlim_cur) - static_cast<double>(size));
+    room += (room.empty() ? "" : ", ") + std::string("the file-size limit (ulimit -f) allows ") +
+            megabytes(left) + " more";
+  }
+  if (const std::uint64_t limit = disk_limit.load())
+    room = megabytes(std::max(0.0, static_cast<double>(limit) - static_cast<double>(size))) +
+           " free (AVALANCHE_TEST_DISK_BYTES)";
+  return room;
+}
+
+// ---- attributes --------------------------------------------------------------------------
+
+std::optional<std::string> read_string(hid_t attr) {
+  Handle type(H5Aget_type(attr));
+  if (!type || H5Tget_class(type.get()) != H5T_STRING)
+    return std::nullopt;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1));
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    char* buf = nullptr;
+    if (H5Aread(attr, mem.get(), &buf) < 0)
+      return std::nullopt;
+    std::string s = buf ? buf : "";
+    H5free_memory(buf);
+    return s;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  std::string s(size, '\0');
+  Handle mem(H5Tcopy(H5T_C_S1));
+  H5Tset_size(mem.get(), size);
+  H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);
+  H5Tset_cset(mem.get(), H5Tget_cset(type.get())); // no ASCII <-> UTF-8 conversion exists
+  if (H5Aread(attr, mem.get(), s.data()) < 0)
+    return std::nullopt;
+  s.resize(std::min(s.size(), s.find('\0')));
+  return s;
+}
+
+bool scalar(hid_t attr) {
+  Handle space(H5Aget_space(attr));
+  return space && H5Sget_simple_extent_npoints(space.get()) == 1;
+}
+
+std::optional<AttrValue> read_value(hid_t attr) {
+  Handle type(H5Aget_type(attr));
+  if (!type || !scalar(attr))
+    return std::nullopt;
+  switch (H5Tget_class(type.get())) {
+  case H5T_FLOAT: {
+    double v = 0;
+    if (H5Aread(attr, H5T_NATIVE_DOUBLE, &v) >= 0)
+      return v;
+    break;
+  }
+  case H5T_INTEGER: {
+    std::int64_t v = 0;
+    if (H5Aread(attr, H5T_NATIVE_INT64, &v) >= 0)
+      return v;
+    break;
+  }
+  case H5T_STRING:
+    if (auto s = read_string(attr))
+      return *s;
+    break;
+  default:
+    break;
+  }
+  return std::nullopt;
+}
+
+herr_t collect(hid_t obj, const char* name, const H5A_info_t*, void* op) {
+  Handle attr(H5Aopen(obj, name, H5P_DEFAULT));
+  if (attr)
+    if (auto v = read_value(attr.get()))
+      (*static_cast<std::map<std::string, AttrValue>*>(op))[name] = *v;
+  return 0;
+}
+
+Handle open_attr(hid_t obj, const std::string& name) {
+  return checked(H5Aopen(obj, name.c_str(), H5P_DEFAULT), obj, "",
+                 "opening attribute " + name + " of");
+}
+
+void write_attr_raw(hid_t obj, const std::string& name, hid_t file_type, hid_t mem_type,
+                    hid_t space, const void* data) {
+  if (H5Aexists(obj, name.c_str()) > 0)
+    check(H5Adelete(obj, name.c_str()), obj, "", "replacing attribute " + name + " of");
+  Handle a = checked(H5Acreate2(obj, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT), obj,
+                     "", "creating attribute " + name + " of");
+  check(H5Awrite(a.get(), mem_type, data), obj, "", "writing attribute " + name + " of");
+}
+
+struct CrcWalk {
+  boost::crc_32_type crc;
+  std::span<const char* const> skip;
+};
+
+herr_t crc_one(hid_t obj, const char* name, const H5A_info_t*, void* op) {
+  CrcWalk& w = *static_cast<CrcWalk*>(op);
+  for (const char* s : w.skip)
+    if (std::strcmp(s, name) == 0)
+      return 0;
+  w.crc.process_bytes(name, std::strlen(name) + 1);
+  Handle attr(H5Aopen(obj, name, H5P_DEFAULT));
+  Handle type(attr ? H5Aget_type(attr.get()) : H5I_INVALID_HID);
+  Handle space(attr ? H5Aget_space(attr.get()) : H5I_INVALID_HID);
+  if (!type || !space)
+    return -1;
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  switch (H5Tget_class(type.get())) {
+  case H5T_FLOAT: {
+    std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+    if (!v.empty() && H5Aread(attr.get(), H5T_NATIVE_DOUBLE, v.data()) < 0)
+      return -1;
+    w.crc.process_bytes(v.data(), v.size() * sizeof(double));
+    break;
+  }
+  case H5T_INTEGER: {
+    std::vector<std::int64_t> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+    if (!v.empty() && H5Aread(attr.get(), H5T_NATIVE_INT64, v.data()) < 0)
+      return -1;
+    w.crc.process_bytes(v.data(), v.size() * sizeof(std::int64_t));
+    break;
+  }
+  default: {
+    const auto s = read_string(attr.get());
+    if (!s)
+      return -1;
+    w.crc.process_bytes(s->data(), s->size());
+  }
+  }
+  return 0;
 }
 
 } // namespace
 
-Handle::Handle(hid_t id, herr_t (*closer)(hid_t), const std::string& what)
-    : id_(id), closer_(closer) {
-  if (id < 0)
-    throw std::runtime_error("HDF5: " + what + " failed");
+// ---- verbosity, handles -------------------------------------------------------------------
+
+void set_verbose(bool on) {
+  verbose_errors = on;
+}
+bool verbose() {
+  return verbose_errors;
 }
 
 Handle& Handle::operator=(Handle&& o) noexcept {
   if (this != &o) {
     reset();
     id_ = o.id_;
-    closer_ = o.closer_;
-    o.id_ = -1;
+    o.id_ = H5I_INVALID_HID;
   }
   return *this;
 }
 
-void Handle::reset() {
-  if (id_ >= 0 && closer_)
-    closer_(id_);
-  id_ = -1;
-}
-
-Handle create_group(hid_t parent, const std::string& name) {
-  return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                "create group " + name);
-}
-
-Handle open_group(hid_t parent, const std::string& name) {
-  return Handle(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), H5Gclose, "open group " + name);
-}
-
-bool exists(hid_t parent, const std::string& path) {
-  // Check each component, as H5Lexists requires the intermediate links to exist.
-  std::size_t pos = 0;
-  while (true) {
-    pos = path.find('/', pos + 1);
-    const std::string part = path.substr(0, pos);
-    if (!part.empty() && H5Lexists(parent, part.c_str(), H5P_DEFAULT) <= 0)
-      return false;
-    if (pos == std::string::npos)
-      return true;
-  }
-}
-
 namespace {
-void write_attr_raw(hid_t obj, const std::string& name, hid_t type, const void* data) {
-  if (H5Aexists(obj, name.c_str()) > 0)
-    check(H5Adelete(obj, name.c_str()), "delete attribute " + name);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
-  Handle a(H5Acreate2(obj, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-           "create attribute " + name);
-  check(H5Awrite(a.get(), type, data), "write attribute " + name);
+herr_t close_id(hid_t id) {
+  switch (H5Iget_type(id)) {
+  case H5I_FILE:
+    return H5Fclose(id);
+  case H5I_GROUP:
+    return H5Gclose(id);
+  case H5I_DATASET:
+    return H5Dclose(id);
+  case H5I_DATASPACE:
+    return H5Sclose(id);
+  case H5I_DATATYPE:
+    return H5Tclose(id);
+  case H5I_ATTR:
+    return H5Aclose(id);
+  case H5I_GENPROP_LST:
+    return H5Pclose(id);
+  default:
+    return H5Idec_ref(id) < 0 ? -1 : 0;
+  }
 }
 } // namespace
 
+void Handle::reset() noexcept {
+  if (id_ >= 0) {
+    quiet();
+    close_id(id_);
+    H5Eclear2(H5E_DEFAULT);
+  }
+  id_ = H5I_INVALID_HID;
+}
+
+void Handle::close() {
+  if (id_ < 0)
+    return;
+  quiet();
+  const bool is_file = H5Iget_type(id_) == H5I_FILE;
+  const std::string name = is_file ? file_name(id_) : where(id_, "");
+  const herr_t status = close_id(id_);
+  id_ = H5I_INVALID_HID;
+  if (status < 0) {
+    const Cause c = take_cause();
+    raise(c, "closing " + name);
+  }
+}
+
+// ---- files -------------------------------------------------------------------------------
+
+Handle create_file(const std::string& path, bool overwrite) {
+  quiet();
+  const hid_t f =
+      H5Fcreate(path.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0)
+    raise(take_cause(), "creating " + path);
+  return Handle(f);
+}
+
+Handle open_file(const std::string& path, bool writable) {
+  quiet();
+  const hid_t f = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0)
+    raise(take_cause(), std::string("opening ") + path + (writable ? " for writing" : ""));
+  return Handle(f);
+}
+
+std::string file_name(hid_t obj) {
+  quiet();
+  const ssize_t n = H5Fget_name(obj, nullptr, 0);
+  if (n <= 0)
+    return {};
+  std::string s(static_cast<std::size_t>(n) + 1, '\0');
+  H5Fget_name(obj, s.data(), s.size());
+  s.resize(static_cast<std::size_t>(n));
+  return s;
+}
+
+std::string object_path(hid_t obj) {
+  quiet();
+  const ssize_t n = H5Iget_name(obj, nullptr, 0);
+  if (n <= 0)
+    return {};
+  std::string s(static_cast<std::size_t>(n) + 1, '\0');
+  H5Iget_name(obj, s.data(), s.size());
+  s.resize(static_cast<std::size_t>(n));
+  return s;
+}
+
+void set_disk_limit_for_tests(std::uint64_t bytes) {
+  read_test_environment();
+  disk_limit = bytes;
+}
+
+void set_reserve_enabled_for_tests(bool on) {
+  read_test_environment();
+  reserve_enabled = on;
+}
+
+void reserve(hid_t file, std::uint64_t bytes, const std::string& what) {
+  quiet();
+  read_test_environment();
+  if (!reserve_enabled || bytes == 0)
+    return;
+  const int fd = descriptor(file);
+  struct stat st {};
+  if (fstat(fd, &st) != 0)
+    throw IoError(std::string(std::strerror(errno)) + " checking the size of " + file_name(file),
+                  errno);
+  const off_t size = st.st_size;
+  const std::uint64_t limit = disk_limit.load();
+  int rc = 0;
+  if (limit && static_cast<std::uint64_t>(size) + bytes > limit) {
+    rc = ENOSPC;
+  } else {
+    do
+      rc = posix_fallocate(fd, size, static_cast<off_t>(bytes));
+    while (rc == EINTR);
+    if (rc == EOPNOTSUPP || rc == ENOSYS || rc == EINVAL) {
+      // The file system cannot reserve: check that the space is there at least.
+      struct statvfs fs {};
+      rc = fstatvfs(fd, &fs) == 0 &&
+                   static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) <
+                       static_cast<double>(bytes)
+               ? ENOSPC
+               : 0;
+    }
+  }
+  if (rc == 0)
+    return;
+  if (ftruncate(fd, size) != 0) {
+    // Could not give back a partial reservation: the file keeps zeros past HDF5's end, which
+    // it ignores.
+  }
+  throw IoError(std::string(std::strerror(rc)) + " writing " + what + " to " + file_name(file) +
+                    " (needs about " + megabytes(static_cast<double>(bytes)) + "; " +
+                    room_left(fd, size) + ")",
+                rc);
+}
+
+void flush(hid_t file, bool give_back) {
+  quiet();
+  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+    const Cause c = take_cause();
+    raise(c, "flushing " + file_name(file));
+  }
+  // Give back the part of a reservation the burst did not use: HDF5 tracks the end of what it
+  // wrote itself and does not shrink a file it did not grow.
+  hsize_t used = 0;
+  if (!give_back || !reserve_enabled || H5Fget_filesize(file, &used) < 0)
+    return;
+  const int fd = descriptor(file);
+  struct stat st {};
+  if (fstat(fd, &st) == 0 && static_cast<hsize_t>(st.st_size) > used &&
+      ftruncate(fd, static_cast<off_t>(used)) != 0)
+    throw IoError(std::string(std::strerror(errno)) + " trimming " + file_name(file), errno);
+}
+
+std::uint64_t file_size(hid_t file) {
+  quiet();
+  hsize_t size = 0;
+  if (H5Fget_filesize(file, &size) < 0)
+    fail(file, "", "reading the size of");
+  return size;
+}
+
+// ---- groups and links --------------------------------------------------------------------
+
+Handle create_group(hid_t parent, const std::string& path) {
+  quiet();
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  return checked(H5Gcreate2(parent, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), parent,
+                 path, "creating group");
+}
+
+Handle open_group(hid_t parent, const std::string& path) {
+  quiet();
+  return checked(H5Gopen2(parent, path.c_str(), H5P_DEFAULT), parent, path, "opening group");
+}
+
+bool exists(hid_t parent, const std::string& path) {
+  quiet();
+  // H5Lexists needs every intermediate link checked, from the top.
+  std::size_t pos = path.starts_with('/') ? 1 : 0;
+  while (pos <= path.size()) {
+    std::size_t end = path.find('/', pos);
+    if (end == std::string::npos)
+      end = path.size();
+    if (end > pos && H5Lexists(parent, path.substr(0, end).c_str(), H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+    pos = end + 1;
+  }
+  return true;
+}
+
+void remove(hid_t parent, const std::string& name) {
+  quiet();
+  check(H5Ldelete(parent, name.c_str(), H5P_DEFAULT), parent, name, "removing");
+}
+
+void move(hid_t parent, const std::string& from, const std::string& to) {
+  quiet();
+  check(H5Lmove(parent, from.c_str(), parent, to.c_str(), H5P_DEFAULT, H5P_DEFAULT), parent, from,
+        "renaming to " + to);
+}
+
+std::vector<std::string> children(hid_t group) {
+  quiet();
+  H5G_info_t info{};
+  check(H5Gget_info(group, &info), group, "", "listing");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0)
+      fail(group, "", "listing");
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(),
+                       H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(len));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+// ---- attributes --------------------------------------------------------------------------
+
 void write_attr(hid_t obj, const std::string& name, double v) {
-  write_attr_raw(obj, name, H5T_NATIVE_DOUBLE, &v);
+  quiet();
+  Handle space(H5Screate(H5S_SCALAR));
+  write_attr_raw(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space.get(), &v);
 }
+
 void write_attr(hid_t obj, const std::string& name, std::int64_t v) {
-  write_attr_raw(obj, name, H5T_NATIVE_INT64, &v);
+  quiet();
+  Handle space(H5Screate(H5S_SCALAR));
+  write_attr_raw(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, space.get(), &v);
 }
+
 void write_attr(hid_t obj, const std::string& name, const std::string& v) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
-  check(H5Tset_size(type.get(), std::max<std::size_t>(1, v.size())), "string size");
-  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string cset");
-  write_attr_raw(obj, name, type.get(), v.c_str());
+  quiet();
+  Handle type(H5Tcopy(H5T_C_S1));
+  H5Tset_size(type.get(), v.size() + 1); // a C string: the terminator is stored
+  H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR));
+  write_attr_raw(obj, name, type.get(), type.get(), space.get(), v.c_str());
 }
 
-template <class T>
-static void write_dataset_t(hid_t parent, const std::string& name, std::span<const T> v,
-                            const std::string& units) {
+void write_attr(hid_t obj, const std::string& name, const std::vector<double>& v) {
+  quiet();
   const hsize_t n = v.size();
-  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose, "space " + name);
-  Handle ds(H5Dcreate2(parent, name.c_str(), native<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                       H5P_DEFAULT),
-            H5Dclose, "create dataset " + name);
+  Handle space(H5Screate_simple(1, &n, nullptr));
+  write_attr_raw(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space.get(), v.data());
+}
+
+bool has_attr(hid_t obj, const std::string& name) {
+  quiet();
+  const htri_t e = H5Aexists(obj, name.c_str());
+  if (e < 0)
+    fail(obj, "", "looking for attribute " + name + " of");
+  return e > 0;
+}
+
+void delete_attr(hid_t obj, const std::string& name) {
+  quiet();
+  check(H5Adelete(obj, name.c_str()), obj, "", "deleting attribute " + name + " of");
+}
+
+std::map<std::string, AttrValue> read_attributes(hid_t obj) {
+  quiet();
+  std::map<std::string, AttrValue> out;
+  hsize_t idx = 0;
+  check(H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, collect, &out), obj, "",
+        "reading the attributes of");
+  return out;
+}
+
+std::optional<double> attr_double(hid_t obj, const std::string& name) {
+  if (!has_attr(obj, name))
+    return std::nullopt;
+  Handle a = open_attr(obj, name);
+  const auto v = read_value(a.get());
+  if (v && std::holds_alternative<double>(*v))
+    return std::get<double>(*v);
+  if (v && std::holds_alternative<std::int64_t>(*v))
+    return static_cast<double>(std::get<std::int64_t>(*v));
+  return std::nullopt;
+}
+
+std::optional<std::int64_t> attr_int(hid_t obj, const std::string& name) {
+  if (!has_attr(obj, name))
+    return std::nullopt;
+  Handle a = open_attr(obj, name);
+  const auto v = read_value(a.get());
+  if (v && std::holds_alternative<std::int64_t>(*v))
+    return std::get<std::int64_t>(*v);
+  return std::nullopt;
+}
+
+std::optional<std::string> attr_string(hid_t obj, const std::string& name) {
+  if (!has_attr(obj, name))
+    return std::nullopt;
+  Handle a = open_attr(obj, name);
+  return read_string(a.get());
+}
+
+namespace {
+template <class T> T required(std::optional<T> v, hid_t obj, const std::string& name) {
+  if (!v)
+    throw Error("attribute " + name + " missing or of the wrong type on " + where(obj, ""));
+  return *v;
+}
+} // namespace
+
+double read_attr_double(hid_t obj, const std::string& name) {
+  return required(attr_double(obj, name), obj, name);
+}
+std::int64_t read_attr_int(hid_t obj, const std::string& name) {
+  return required(attr_int(obj, name), obj, name);
+}
+std::string read_attr_string(hid_t obj, const std::string& name) {
+  return required(attr_string(obj, name), obj, name);
+}
+
+std::uint32_t attributes_crc(hid_t obj, std::span<const char* const> skip) {
+  quiet();
+  CrcWalk walk;
+  walk.skip = skip;
+  hsize_t idx = 0;
+  check(H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, crc_one, &walk), obj, "",
+        "checksumming the attributes of");
+  return walk.crc.checksum();
+}
+
+std::uint32_t crc32(const void* data, std::size_t bytes) {
+  boost::crc_32_type crc;
+  crc.process_bytes(data, bytes);
+  return crc.checksum();
+}
+
+// ---- datasets ----------------------------------------------------------------------------
+
+template <Element T>
+Handle write_dataset(hid_t parent, const std::string& name, std::span<const T> v,
+                     const std::string& units) {
+  quiet();
+  const hsize_t n = v.size();
+  Handle space = checked(H5Screate_simple(1, &n, nullptr), parent, name, "sizing");
+  Handle ds = checked(H5Dcreate2(parent, name.c_str(), stored<T>(), space.get(), H5P_DEFAULT,
+                                 H5P_DEFAULT, H5P_DEFAULT),
+                      parent, name, "creating");
   if (n)
-    check(H5Dwrite(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-          "write " + name);
+    check(H5Dwrite(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), parent, name,
+          "writing");
+  if (!units.empty())
+    write_attr(ds.get(), "units", units);
+  return ds;
+}
+
+Handle write_scalar(hid_t parent, const std::string& name, double v, const std::string& units) {
+  quiet();
+  Handle space(H5Screate(H5S_SCALAR));
+  Handle ds = checked(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                 H5P_DEFAULT, H5P_DEFAULT),
+                      parent, name, "creating");
+  check(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v), parent, name,
+        "writing");
   write_attr(ds.get(), "units", units);
+  return ds;
 }
 
-void write_dataset(hid_t parent, const std::string& name, std::span<const double> v,
-                   const std::string& units) {
-  write_dataset_t(parent, name, v, units);
-}
-void write_dataset(hid_t parent, const std::string& name, std::span<const std::int64_t> v,
-                   const std::string& units) {
-  write_dataset_t(parent, name, v, units);
+Handle open_dataset(hid_t parent, const std::string& path) {
+  quiet();
+  return checked(H5Dopen2(parent, path.c_str(), H5P_DEFAULT), parent, path, "opening dataset");
 }
 
-template <class T>
+template <Element T> std::vector<T> read_dataset(hid_t parent, const std::string& path) {
+  std::vector<T> out(dataset_length(parent, path));
+  read_dataset_into(parent, path, std::span<T>(out));
+  return out;
+}
+
+template <Element T>
+void read_dataset_into(hid_t parent, const std::string& path, std::span<T> out) {
+  Handle ds = open_dataset(parent, path);
+  Handle space = checked(H5Dget_space(ds.get()), parent, path, "reading the extent of");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0 || static_cast<std::size_t>(n) != out.size())
+    throw Error(where(parent, path) + " holds " + std::to_string(n) + " elements, not " +
+                std::to_string(out.size()));
+  if (!out.empty())
+    check(H5Dread(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), parent, path,
+          "reading");
+}
+
+std::size_t dataset_length(hid_t parent, const std::string& path) {
+  Handle ds = open_dataset(parent, path);
+  Handle space = checked(H5Dget_space(ds.get()), parent, path, "reading the extent of");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  return static_cast<std::size_t>(std::max<hssize_t>(n, 0));
+}
+
+void truncate_dataset(hid_t parent, const std::string& path, std::size_t n) {
+  const std::size_t have = dataset_length(parent, path);
+  if (n > have)
+    throw Error(where(parent, path) + " holds " + std::to_string(have) +
+                " elements, fewer than the " + std::to_string(n) + " asked to keep");
+  if (n == have)
+    return;
+  Handle ds = open_dataset(parent, path);
+  const hsize_t want = n;
+  check(H5Dset_extent(ds.get(), &want), parent, path, "truncating");
+}
+
+template <Element T>
 Appendable<T>::Appendable(hid_t parent, const std::string& name, const std::string& units,
-                          std::size_t chunk) {
+                          std::size_t chunk)
+    : chunk_(chunk) {
+  quiet();
   const hsize_t zero = 0, unlimited = H5S_UNLIMITED, ch = chunk;
-  Handle space(H5Screate_simple(1, &zero, &unlimited), H5Sclose, "space " + name);
-  Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dcpl");
-  check(H5Pset_chunk(plist.get(), 1, &ch), "chunk " + name);
-  ds_ = Handle(H5Dcreate2(parent, name.c_str(), native<T>(), space.get(), H5P_DEFAULT, plist.get(),
-                          H5P_DEFAULT),
-               H5Dclose, "create dataset " + name);
+  Handle space = checked(H5Screate_simple(1, &zero, &unlimited), parent, name, "sizing");
+  Handle plist(H5Pcreate(H5P_DATASET_CREATE));
+  check(H5Pset_chunk(plist.get(), 1, &ch), parent, name, "chunking");
+  ds_ = checked(H5Dcreate2(parent, name.c_str(), stored<T>(), space.get(), H5P_DEFAULT, plist.get(),
+                           H5P_DEFAULT),
+                parent, name, "creating");
   write_attr(ds_.get(), "units", units);
 }
 
-template <class T> Appendable<T> Appendable<T>::open(hid_t parent, const std::string& name) {
+template <Element T> Appendable<T> Appendable<T>::open(hid_t parent, const std::string& name) {
   Appendable a;
-  a.ds_ = Handle(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
-  Handle space(H5Dget_space(a.ds_.get()), H5Sclose, "space " + name);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
-  a.size_ = n;
+  a.ds_ = open_dataset(parent, name);
+  a.size_ = dataset_length(parent, name);
+  Handle plist = checked(H5Dget_create_plist(a.ds_.get()), parent, name, "reading the layout of");
+  hsize_t ch = 0;
+  if (H5Pget_chunk(plist.get(), 1, &ch) < 1 || ch == 0)
+    throw Error(where(parent, name) + " is not chunked and cannot grow");
+  a.chunk_ = static_cast<std::size_t>(ch);
   return a;
 }
 
-template <class T> void Appendable<T>::append(std::span<const T> v) {
+template <Element T> void Appendable<T>::append(std::span<const T> v) {
   if (v.empty())
     return;
+  quiet();
   const hsize_t start = size_, count = v.size(), total = size_ + v.size();
-  check(H5Dset_extent(ds_.get(), &total), "extend dataset");
-  Handle file_space(H5Dget_space(ds_.get()), H5Sclose, "file space");
-  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr),
-        "select");
-  Handle mem_space(H5Screate_simple(1, &count, nullptr), H5Sclose, "mem space");
-  check(H5Dwrite(ds_.get(), native<T>(), mem_space.get(), file_space.get(), H5P_DEFAULT, v.data()),
-        "append");
+  const hid_t ds = ds_.get();
+  check(H5Dset_extent(ds, &total), ds, "", "extending");
+  Handle file_space = checked(H5Dget_space(ds), ds, "", "appending to");
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr), ds,
+        "", "appending to");
+  Handle mem_space = checked(H5Screate_simple(1, &count, nullptr), ds, "", "appending to");
+  check(H5Dwrite(ds, native<T>(), mem_space.get(), file_space.get(), H5P_DEFAULT, v.data()), ds, "",
+        "writing");
   size_ = total;
 }
 
-template class Appendable<double>;
-template class Appendable<std::int64_t>;
+std::uint64_t append_growth(std::size_t size, std::size_t n, std::size_t chunk,
+                            std::size_t element_bytes) {
+  const auto chunks = [&](std::size_t k) { return (k + chunk - 1) / chunk; };
+  return static_cast<std::uint64_t>(chunks(size + n) - chunks(size)) * chunk * element_bytes;
+}
+
+#define AV_H5_INSTANTIATE(T)                                                                       \
+  template Handle write_dataset<T>(hid_t, const std::string&, std::span<const T>,                  \
+                                   const std::string&);                                            \
+  template std::vector<T> read_dataset<T>(hid_t, const std::string&);                              \
+  template void read_dataset_into<T>(hid_t, const std::string&, std::span<T>);                     \
+  template class Appendable<T>;
+AV_H5_INSTANTIATE(double)
+AV_H5_INSTANTIATE(std::int64_t)
+AV_H5_INSTANTIATE(std::uint32_t)
+AV_H5_INSTANTIATE(std::uint8_t)
+#undef AV_H5_INSTANTIATE
 
 } // namespace av::h5

@@ -1,63 +1,199 @@
 #pragma once
 /// \file
-/// Thin RAII over the HDF5 C API: handles, attributes and appendable 1-D datasets.
+/// The one HDF5 layer: RAII handles, typed reads and writes, attributes, chunked appends,
+/// flushes and disk-space reservation. The engine's run file and checkpoint, the run-file
+/// reader (analysis, export, restart) and the analysis' STATS.h5 writer all use it, so every
+/// I/O rule lives here once.
+///
+/// Errors: every failed HDF5 call throws h5::Error with one line that names the cause, what
+/// was being done, the object and the file ("No space left on device writing /series/sigma in
+/// out.h5"). HDF5's automatic printing of its error stack is switched off; set_verbose(true)
+/// (the CLI's `--verbose`) prints the stack before the exception is thrown. Failures of the
+/// storage itself (no space left, file-size limit, quota, device error, a truncated file) and
+/// checksum mismatches throw h5::IoError.
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include <hdf5.h>
 
 namespace av::h5 {
 
-/// Owns one hid_t and closes it with the matching H5*close.
+/// An HDF5 operation failed; what() is one line naming the cause, the object and the file.
+class Error : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The storage failed or returned damaged data: no space left, file-size limit, quota, a
+/// device error, a truncated file, a checksum that does not match (CLI exit status 4).
+class IoError : public Error {
+public:
+  explicit IoError(const std::string& what, int error_number = 0)
+      : Error(what), errno_(error_number) {}
+  /// The errno of the failing system call (ENOSPC, EFBIG, ...), 0 if none.
+  int error_number() const { return errno_; }
+
+private:
+  int errno_;
+};
+
+/// Print HDF5's own error stack (to stderr) before each h5::Error is thrown.
+void set_verbose(bool on);
+bool verbose();
+
+/// Owns one HDF5 identifier (file, group, dataset, attribute, dataspace, datatype, property
+/// list) and closes it with the matching H5*close.
 class Handle {
 public:
   Handle() = default;
-  Handle(hid_t id, herr_t (*closer)(hid_t), const std::string& what);
+  explicit Handle(hid_t id) : id_(id) {}
   ~Handle() { reset(); }
-  Handle(Handle&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
+  Handle(Handle&& o) noexcept : id_(o.id_) { o.id_ = H5I_INVALID_HID; }
   Handle& operator=(Handle&& o) noexcept;
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   hid_t get() const { return id_; }
   explicit operator bool() const { return id_ >= 0; }
-  void reset();
+  /// Closes quietly (destructors cannot report).
+  void reset() noexcept;
+  /// Closes and throws h5::Error if closing failed (a file's last flush).
+  void close();
 
 private:
-  hid_t id_ = -1;
-  herr_t (*closer_)(hid_t) = nullptr;
+  hid_t id_ = H5I_INVALID_HID;
 };
 
-Handle create_group(hid_t parent, const std::string& name);
-Handle open_group(hid_t parent, const std::string& name);
-bool exists(hid_t parent, const std::string& path);
+/// The element types datasets and appends take.
+template <class T>
+concept Element = std::is_same_v<T, double> || std::is_same_v<T, std::int64_t> ||
+    std::is_same_v<T, std::uint32_t> || std::is_same_v<T, std::uint8_t>;
 
+// ---- files -------------------------------------------------------------------------------
+
+/// Creates `path`. Without `overwrite` an existing file is refused atomically (H5F_ACC_EXCL).
+Handle create_file(const std::string& path, bool overwrite);
+/// Opens an existing file read-only or read-write.
+Handle open_file(const std::string& path, bool writable = false);
+/// The name of the file `obj` belongs to.
+std::string file_name(hid_t obj);
+/// The absolute path of `obj` inside its file ("/series/sigma").
+std::string object_path(hid_t obj);
+
+/// Makes sure the file system holds `bytes` more for `file` before a write burst: reserves
+/// them with posix_fallocate at the end of the file, so the writes that follow cannot run out
+/// of space half-way (a half-written HDF5 file does not reopen). Throws h5::IoError naming
+/// `what`, the file, the bytes needed and the bytes free when the space is not there; the file
+/// is then exactly as before. flush() gives back what the burst did not use.
+void reserve(hid_t file, std::uint64_t bytes, const std::string& what);
+/// H5Fflush; with `give_back`, then trims what is left of a reservation (the end of a burst).
+void flush(hid_t file, bool give_back = true);
+/// The size of the file as HDF5 sees it (bytes).
+std::uint64_t file_size(hid_t file);
+
+/// Test hook (also the environment variable AVALANCHE_TEST_DISK_BYTES, read once): reserve()
+/// behaves as if the file system were full once a file would grow past `bytes` (0 = off).
+void set_disk_limit_for_tests(std::uint64_t bytes);
+/// Test hook (environment variable AVALANCHE_TEST_NO_RESERVE=1): reserve() does nothing, so a
+/// full disk surfaces inside HDF5's own writes.
+void set_reserve_enabled_for_tests(bool on);
+
+// ---- groups and links --------------------------------------------------------------------
+
+/// Creates a group; intermediate groups of a slash-separated path are created too.
+Handle create_group(hid_t parent, const std::string& path);
+Handle open_group(hid_t parent, const std::string& path);
+/// True if every link of the slash-separated `path` exists below `parent`.
+bool exists(hid_t parent, const std::string& path);
+/// Unlinks `name` (its space is reused by later writes).
+void remove(hid_t parent, const std::string& name);
+/// Renames a link within `parent`.
+void move(hid_t parent, const std::string& from, const std::string& to);
+/// The names of a group's links, in name order.
+std::vector<std::string> children(hid_t group);
+
+// ---- attributes --------------------------------------------------------------------------
+
+/// An attribute value as read back (integers as int64, every float as double).
+using AttrValue = std::variant<double, std::int64_t, std::string>;
+
+/// Scalar attributes; an existing attribute of the same name is replaced.
 void write_attr(hid_t obj, const std::string& name, double v);
 void write_attr(hid_t obj, const std::string& name, std::int64_t v);
 void write_attr(hid_t obj, const std::string& name, const std::string& v);
+/// A 1-D double attribute.
+void write_attr(hid_t obj, const std::string& name, const std::vector<double>& v);
+bool has_attr(hid_t obj, const std::string& name);
+void delete_attr(hid_t obj, const std::string& name);
 
-/// Writes a whole 1-D dataset at once, with a `units` attribute.
-void write_dataset(hid_t parent, const std::string& name, std::span<const double> v,
-                   const std::string& units);
-void write_dataset(hid_t parent, const std::string& name, std::span<const std::int64_t> v,
-                   const std::string& units);
+/// Every scalar attribute of an object (numbers and strings; arrays and other types skipped).
+std::map<std::string, AttrValue> read_attributes(hid_t obj);
+/// A numeric attribute as double (integers converted); nullopt if absent or not a number.
+std::optional<double> attr_double(hid_t obj, const std::string& name);
+std::optional<std::int64_t> attr_int(hid_t obj, const std::string& name);
+std::optional<std::string> attr_string(hid_t obj, const std::string& name);
+/// A required attribute; throws h5::Error naming it when it is missing or unreadable.
+double read_attr_double(hid_t obj, const std::string& name);
+std::int64_t read_attr_int(hid_t obj, const std::string& name);
+std::string read_attr_string(hid_t obj, const std::string& name);
+
+/// CRC-32 of an object's attributes in name order (name and value bytes, strings as text),
+/// leaving out those in `skip` (engine/checkpoint.cpp).
+std::uint32_t attributes_crc(hid_t obj, std::span<const char* const> skip);
+/// CRC-32 (the zlib/PNG polynomial, Boost.CRC) of raw bytes.
+std::uint32_t crc32(const void* data, std::size_t bytes);
+
+// ---- datasets ----------------------------------------------------------------------------
+
+/// Writes a whole 1-D dataset at once (contiguous, little-endian), with a `units` attribute
+/// unless `units` is empty. Returns the open dataset for more attributes.
+template <Element T>
+Handle write_dataset(hid_t parent, const std::string& name, std::span<const T> v,
+                     const std::string& units);
+/// A scalar double dataset with a `units` attribute.
+Handle write_scalar(hid_t parent, const std::string& name, double v, const std::string& units);
+/// Reads a whole 1-D numeric dataset converted to T; throws if it does not exist.
+template <Element T> std::vector<T> read_dataset(hid_t parent, const std::string& path);
+/// Reads a whole 1-D dataset into `out`, which must hold exactly dataset_length() elements.
+template <Element T>
+void read_dataset_into(hid_t parent, const std::string& path, std::span<T> out);
+/// Elements in a 1-D dataset.
+std::size_t dataset_length(hid_t parent, const std::string& path);
+/// Shrinks a chunked 1-D dataset to `n` elements (n must not exceed its length).
+void truncate_dataset(hid_t parent, const std::string& path, std::size_t n);
+Handle open_dataset(hid_t parent, const std::string& path);
+
+/// Bytes a chunked dataset of `size` elements may grow by when `n` more are appended: the whole
+/// chunks they start (a chunk is allocated in full when first written).
+std::uint64_t append_growth(std::size_t size, std::size_t n, std::size_t chunk,
+                            std::size_t element_bytes);
 
 /// A chunked, unlimited 1-D dataset that grows by appends.
-template <class T> class Appendable {
+template <Element T> class Appendable {
 public:
+  static constexpr std::size_t default_chunk = 4096;
   Appendable() = default;
   Appendable(hid_t parent, const std::string& name, const std::string& units,
-             std::size_t chunk = 4096);
+             std::size_t chunk = default_chunk);
   /// Reopens an existing dataset (restart).
   static Appendable open(hid_t parent, const std::string& name);
   void append(std::span<const T> v);
   std::size_t size() const { return size_; }
+  std::size_t chunk() const { return chunk_; }
+  /// Bytes the file may grow by when `n` more elements are appended: the whole chunks they
+  /// start (a chunk is allocated in full when first written).
+  std::uint64_t growth(std::size_t n) const;
 
 private:
   Handle ds_;
   std::size_t size_ = 0;
+  std::size_t chunk_ = default_chunk;
 };
 
 } // namespace av::h5

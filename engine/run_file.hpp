@@ -2,7 +2,9 @@
 /// \file
 /// The run file (docs/HDF5_LAYOUT.md). Everything is buffered in memory and written in short
 /// bursts that end with H5Fflush, so no HDF5 call touches the file between flushes: a run that
-/// is killed leaves the file as it was at the last flush, with `complete = 0`.
+/// is killed leaves the file as it was at the last flush, with `complete = 0`. Each burst first
+/// reserves the disk space it may need (h5::reserve): on a full disk it throws h5::IoError
+/// before it writes anything, so the file stays as of its last flush, readable and restartable.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -10,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/run_reader.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
 
@@ -35,8 +38,8 @@ inline constexpr std::array<const char*, 3> observable_groups = {"total", "norma
 
 class RunFile {
 public:
-  /// Creates `path`; refuses an existing file unless `overwrite`. Throws std::runtime_error
-  /// naming the path.
+  /// Creates `path`; refuses an existing file unless `overwrite` (atomically: an existing file
+  /// is never touched). Throws std::runtime_error / h5::Error naming the path.
   RunFile(const std::string& path, bool overwrite);
   /// Opens an existing run file read-write to continue it; nothing is changed until
   /// restore_checkpoint. Throws std::runtime_error naming the path.
@@ -46,6 +49,8 @@ public:
   RunFile& operator=(const RunFile&) = delete;
 
   const std::string& path() const { return path_; }
+  /// The root attributes as the run-file reader sees them (format, scene_toml, complete, ...).
+  RunHeader header() const;
 
   /// Root attributes: format, version, every scene key, derived constants; `complete = 0`.
   void write_header(const SceneConfig& scene, const Derived& derived);
@@ -71,9 +76,31 @@ public:
 
   std::int64_t snapshots_written() const { return snapshot_count_; }
 
+  // ---- failures ----
+  /// True once a burst after the header has reached the disk (before that, a failed start
+  /// leaves nothing worth keeping: discard()).
+  bool has_data() const;
+  /// True if a burst failed after its space was reserved (a device error, or a file system
+  /// that gave less than it promised): what HDF5 holds may not match the disk, so nothing
+  /// more is written.
+  bool damaged() const;
+  /// The latest checkpoint written or restored in this session: its step (-1 if none) and
+  /// strain; and the strain of the last flush that reached the disk (-1 if none).
+  std::int64_t last_checkpoint_step() const;
+  double last_checkpoint_strain() const;
+  double last_flush_strain() const;
+  /// Bursts that grew the file by more than they reserved (the estimates are meant as upper
+  /// bounds; tests check this stays 0).
+  std::int64_t reservation_overruns() const;
+  /// Writes `failure` = `cause` if the disk still takes it (best effort, never throws); the
+  /// run stays `complete = 0`. Returns whether it was written.
+  bool try_mark_failed(const std::string& cause) noexcept;
+  /// Closes the file, reporting a failed final flush as h5::Error.
+  void close();
+  /// Closes and removes the file (a start that failed before its first data burst).
+  void discard() noexcept;
+
   // ---- checkpoint and restart (engine/checkpoint.hpp) ----
-  /// The resolved scene the run was started with (root attribute `scene_toml`).
-  std::string scene_toml() const;
   /// True if the file holds a complete checkpoint.
   bool has_checkpoint() const;
   /// The step of that checkpoint (requires has_checkpoint()).
@@ -88,6 +115,10 @@ public:
   void restore_checkpoint(World& w, CheckpointExtras& x);
 
 private:
+  template <class F> void burst(std::uint64_t bytes, const std::string& what, bool data, F&& body);
+  std::uint64_t buffered_bytes() const;
+  void write_buffered(double strain_now);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_;

@@ -1,6 +1,6 @@
 #include "synthetic_run.hpp"
 
-#include "analysis/h5_io.hpp"
+#include "engine/h5.hpp"
 #include "systems/spectrum_accumulator.hpp"
 
 #include <cmath>
@@ -48,19 +48,19 @@ void write_catalog(hid_t file, const std::string& name, const std::string& obser
     inter.push_back(i == 0 ? std::nan("") : iv);
     gamma += t;
   }
-  H5Id g = create_group(file, "/avalanches/" + name);
-  write_attr(g.get(), "observable", observable);
-  write_attr(g.get(), "steady_from", 1.0);
-  write_attr(g.get(), "strain_step", dgamma);
-  write_attr(g.get(), "dt", dt);
-  write_attr(g.get(), "box_length", box);
-  write_attr(g.get(), "steady_strain", gamma - 1.0);
-  write_attr(g.get(), "count", static_cast<std::int64_t>(s.size()));
-  write_doubles(g.get(), "start_strain", start, "1");
-  write_doubles(g.get(), "size", size, "m d0^2/t0^2");
-  write_doubles(g.get(), "duration", dur, "1");
-  write_doubles(g.get(), "max_drop_rate", rate, "m/t0^3");
-  write_doubles(g.get(), "interval", inter, "1");
+  h5::Handle g = h5::create_group(file, "/avalanches/" + name);
+  h5::write_attr(g.get(), "observable", observable);
+  h5::write_attr(g.get(), "steady_from", 1.0);
+  h5::write_attr(g.get(), "strain_step", dgamma);
+  h5::write_attr(g.get(), "dt", dt);
+  h5::write_attr(g.get(), "box_length", box);
+  h5::write_attr(g.get(), "steady_strain", gamma - 1.0);
+  h5::write_attr(g.get(), "count", static_cast<std::int64_t>(s.size()));
+  h5::write_dataset<double>(g.get(), "start_strain", start, "1");
+  h5::write_dataset<double>(g.get(), "size", size, "m d0^2/t0^2");
+  h5::write_dataset<double>(g.get(), "duration", dur, "1");
+  h5::write_dataset<double>(g.get(), "max_drop_rate", rate, "m/t0^3");
+  h5::write_dataset<double>(g.get(), "interval", inter, "1");
 }
 
 } // namespace
@@ -69,22 +69,22 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
   const double ds = 2.0 / 2.4, dl = 1.4 * ds;
   const double box =
       std::sqrt(static_cast<double>(cfg.n) * std::numbers::pi * (ds * ds + dl * dl) / (8 * 0.9));
-  H5Id f = create_file(path);
-  H5Id root = open_group(f.get(), "/");
-  write_attr(root.get(), "format", std::string("avalanche-run"));
-  write_attr(root.get(), "format_version", std::int64_t{1});
-  write_attr(root.get(), "engine_version", std::string("synthetic (tests/analysis)"));
-  write_attr(root.get(), "complete", std::int64_t{1});
-  write_attr(root.get(), "scene_toml", std::string("# synthetic\n"));
-  write_attr(root.get(), "particles.n", cfg.n);
-  write_attr(root.get(), "particles.seed", cfg.seed);
-  write_attr(root.get(), "particles.phi", 0.9);
-  write_attr(root.get(), "contact.mu", cfg.mu);
-  write_attr(root.get(), "shear.strain_step", 1e-7);
-  write_attr(root.get(), "output.path", path);
-  write_attr(root.get(), "derived.box_length", box);
-  write_attr(root.get(), "derived.d_small", ds);
-  write_attr(root.get(), "derived.d_large", dl);
+  h5::Handle f = h5::create_file(path, true);
+  h5::Handle root = h5::open_group(f.get(), "/");
+  h5::write_attr(root.get(), "format", std::string("avalanche-run"));
+  h5::write_attr(root.get(), "format_version", std::int64_t{1});
+  h5::write_attr(root.get(), "engine_version", std::string("synthetic (tests/analysis)"));
+  h5::write_attr(root.get(), "complete", std::int64_t{1});
+  h5::write_attr(root.get(), "scene_toml", std::string("# synthetic\n"));
+  h5::write_attr(root.get(), "particles.n", cfg.n);
+  h5::write_attr(root.get(), "particles.seed", cfg.seed);
+  h5::write_attr(root.get(), "particles.phi", 0.9);
+  h5::write_attr(root.get(), "contact.mu", cfg.mu);
+  h5::write_attr(root.get(), "shear.strain_step", 1e-7);
+  h5::write_attr(root.get(), "output.path", path);
+  h5::write_attr(root.get(), "derived.box_length", box);
+  h5::write_attr(root.get(), "derived.d_small", ds);
+  h5::write_attr(root.get(), "derived.d_large", dl);
 
   const auto seed = static_cast<std::uint64_t>(cfg.seed) * 7919 + static_cast<std::uint64_t>(cfg.n);
   const auto s = sample_truncated_power_law(cfg.events, cfg.tau, cfg.s_lo, cfg.s_hi, seed);
@@ -120,17 +120,17 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
       st_[i] = cfg.tangential ? 0.001 + 1e-5 * b : 0.0;
       sig[i] = sn_[i] + st_[i];
     }
-    H5Id g = create_group(f.get(), "/series");
-    write_int64(g.get(), "step", step_i, "1");
-    write_doubles(g.get(), "strain", strain, "1");
-    write_doubles(g.get(), "time", time, "t0");
-    write_doubles(g.get(), "sigma", sig, "m/t0^2");
-    write_doubles(g.get(), "sigma_n", sn_, "m/t0^2");
-    write_doubles(g.get(), "sigma_t", st_, "m/t0^2");
-    write_doubles(g.get(), "pressure", std::vector<double>(m, 0.02), "m/t0^2");
-    write_int64(g.get(), "contacts", contacts, "1");
-    write_int64(g.get(), "sliding", sliding, "1");
-    write_doubles(g.get(), "kinetic_energy", zero, "m d0^2/t0^2");
+    h5::Handle g = h5::create_group(f.get(), "/series");
+    h5::write_dataset<std::int64_t>(g.get(), "step", step_i, "1");
+    h5::write_dataset<double>(g.get(), "strain", strain, "1");
+    h5::write_dataset<double>(g.get(), "time", time, "t0");
+    h5::write_dataset<double>(g.get(), "sigma", sig, "m/t0^2");
+    h5::write_dataset<double>(g.get(), "sigma_n", sn_, "m/t0^2");
+    h5::write_dataset<double>(g.get(), "sigma_t", st_, "m/t0^2");
+    h5::write_dataset<double>(g.get(), "pressure", std::vector<double>(m, 0.02), "m/t0^2");
+    h5::write_dataset<std::int64_t>(g.get(), "contacts", contacts, "1");
+    h5::write_dataset<std::int64_t>(g.get(), "sliding", sliding, "1");
+    h5::write_dataset<double>(g.get(), "kinetic_energy", zero, "m d0^2/t0^2");
   }
 
   if (cfg.spectrum) {
@@ -144,14 +144,14 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
         x = -x;
       acc.push(x);
     }
-    H5Id g = create_group(f.get(), "/spectrum");
-    write_doubles(g.get(), "omega", acc.omega(), "1/t0");
-    write_doubles(g.get(), "power", acc.power(), "(m/t0^3)^2 t0^2");
-    write_attr(g.get(), "segments", static_cast<std::int64_t>(acc.segments()));
-    write_attr(g.get(), "segment_length", static_cast<std::int64_t>(acc.segment_length()));
-    write_attr(g.get(), "sample_dt", acc.sample_dt());
-    write_attr(g.get(), "window", std::string("hann"));
-    write_attr(g.get(), "overlap", 0.5);
+    h5::Handle g = h5::create_group(f.get(), "/spectrum");
+    h5::write_dataset<double>(g.get(), "omega", acc.omega(), "1/t0");
+    h5::write_dataset<double>(g.get(), "power", acc.power(), "(m/t0^3)^2 t0^2");
+    h5::write_attr(g.get(), "segments", static_cast<std::int64_t>(acc.segments()));
+    h5::write_attr(g.get(), "segment_length", static_cast<std::int64_t>(acc.segment_length()));
+    h5::write_attr(g.get(), "sample_dt", acc.sample_dt());
+    h5::write_attr(g.get(), "window", std::string("hann"));
+    h5::write_attr(g.get(), "overlap", 0.5);
   }
 
   if (cfg.snapshots) {
@@ -183,25 +183,25 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
         ft.push_back(1e-4);
         sl.push_back(static_cast<std::int64_t>(i % 5 == 0));
       }
-      H5Id g = create_group(f.get(), "/snapshots/" + std::to_string(k));
-      write_attr(g.get(), "strain", 1.0 + k);
-      write_attr(g.get(), "step", static_cast<std::int64_t>((1.0 + k) / 1e-7));
-      write_attr(g.get(), "time", (1.0 + k) / 1e-6);
-      write_attr(g.get(), "box_length", box);
-      write_attr(g.get(), "box_offset", std::fmod((1.0 + k) * box, box) + 0.25 * box);
-      write_doubles(g.get(), "x", x, "d0");
-      write_doubles(g.get(), "y", y, "d0");
-      write_doubles(g.get(), "vx", v, "d0/t0");
-      write_doubles(g.get(), "vy", v, "d0/t0");
-      write_doubles(g.get(), "omega", v, "1/t0");
-      write_doubles(g.get(), "radius", rad, "d0");
-      write_int64(g.get(), "species", sp, "1");
-      H5Id c = create_group(g.get(), "contacts");
-      write_int64(c.get(), "i", ci, "1");
-      write_int64(c.get(), "j", cj, "1");
-      write_doubles(c.get(), "fn", fn, "m d0/t0^2");
-      write_doubles(c.get(), "ft", ft, "m d0/t0^2");
-      write_int64(c.get(), "sliding", sl, "1");
+      h5::Handle g = h5::create_group(f.get(), "/snapshots/" + std::to_string(k));
+      h5::write_attr(g.get(), "strain", 1.0 + k);
+      h5::write_attr(g.get(), "step", static_cast<std::int64_t>((1.0 + k) / 1e-7));
+      h5::write_attr(g.get(), "time", (1.0 + k) / 1e-6);
+      h5::write_attr(g.get(), "box_length", box);
+      h5::write_attr(g.get(), "box_offset", std::fmod((1.0 + k) * box, box) + 0.25 * box);
+      h5::write_dataset<double>(g.get(), "x", x, "d0");
+      h5::write_dataset<double>(g.get(), "y", y, "d0");
+      h5::write_dataset<double>(g.get(), "vx", v, "d0/t0");
+      h5::write_dataset<double>(g.get(), "vy", v, "d0/t0");
+      h5::write_dataset<double>(g.get(), "omega", v, "1/t0");
+      h5::write_dataset<double>(g.get(), "radius", rad, "d0");
+      h5::write_dataset<std::int64_t>(g.get(), "species", sp, "1");
+      h5::Handle c = h5::create_group(g.get(), "contacts");
+      h5::write_dataset<std::int64_t>(c.get(), "i", ci, "1");
+      h5::write_dataset<std::int64_t>(c.get(), "j", cj, "1");
+      h5::write_dataset<double>(c.get(), "fn", fn, "m d0/t0^2");
+      h5::write_dataset<double>(c.get(), "ft", ft, "m d0/t0^2");
+      h5::write_dataset<std::int64_t>(c.get(), "sliding", sl, "1");
     }
   }
   return path;

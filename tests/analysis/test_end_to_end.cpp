@@ -3,6 +3,7 @@
 #include "analysis/analyze.hpp"
 #include "analysis/commands.hpp"
 #include "analysis/export_xyz.hpp"
+#include "engine/h5.hpp"
 #include "synthetic_run.hpp"
 
 #include <algorithm>
@@ -168,7 +169,7 @@ TEST_CASE("end to end: runs -> STATS.h5 + JSON + figures + extxyz") {
 TEST_CASE("a file that is not a run is rejected with a message") {
   const fs::path dir = scratch("bad");
   const fs::path p = dir / "not_a_run.h5";
-  { H5Id f = create_file(p.string()); }
+  { av::h5::Handle f = av::h5::create_file(p.string(), true); }
   CHECK_THROWS_WITH_AS(analyze_runs({p.string()}, {}), doctest::Contains("not an avalanche run"),
                        std::runtime_error);
   CHECK_THROWS_AS(analyze_runs({(dir / "missing.h5").string()}, {}), std::runtime_error);

@@ -7,8 +7,8 @@
 
 #include <doctest/doctest.h>
 
-#include "analysis/run_file.hpp"
 #include "app/run_command.hpp"
+#include "engine/run_reader.hpp"
 #include "support/scene_runner.hpp"
 
 using namespace av;
@@ -93,7 +93,7 @@ TEST_CASE("an existing output file is refused unless --overwrite") {
   app::RunOptions o = quiet();
   o.overwrite = true;
   CHECK_NOTHROW(app::run_scene(s, o));
-  CHECK(analysis::read_run(s.output.path).complete);
+  CHECK(read_run(s.output.path).complete);
 }
 
 TEST_CASE("the CLI: bad scenes exit 2 naming the key and leave no run file") {

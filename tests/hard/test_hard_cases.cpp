@@ -7,9 +7,9 @@
 
 #include <doctest/doctest.h>
 
-#include "analysis/run_file.hpp"
 #include "app/run_command.hpp"
 #include "engine/blow_up.hpp"
+#include "engine/run_reader.hpp"
 #include "support/scene_runner.hpp"
 #include "support/tiny_world.hpp"
 
@@ -96,13 +96,13 @@ TEST_CASE("time step beyond the stability limit: blow-up detected, named, last g
   REQUIRE_FALSE(message.empty());
   CHECK(message.find("step") != std::string::npos);
   CHECK(message.find("last good state") != std::string::npos);
-  const analysis::Run run = analysis::read_run(s.output.path);
+  const Run run = read_run(s.output.path);
   CHECK_FALSE(run.complete);
   CHECK(run.attrs.count("failure") == 1);
   REQUIRE(!run.snapshots.empty());
   H5Fclose(H5Fopen(s.output.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
   const hid_t f = H5Fopen(s.output.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  const analysis::Snapshot good = analysis::read_snapshot(f, run.snapshots.back());
+  const Snapshot good = read_snapshot(f, run.snapshots.back());
   H5Fclose(f);
   bool finite = !good.x.empty();
   for (std::size_t k = 0; k < good.x.size(); ++k)

@@ -1,16 +1,27 @@
 #pragma once
-/// \file run_file.hpp
-/// Reader of the engine's run files (docs/HDF5_LAYOUT.md). Missing groups are not errors: they
-/// come back empty with `present = false`.
-
+/// \file
+/// The one reader of run files (docs/HDF5_LAYOUT.md), shared by `avalanche analyze`, `export`,
+/// the accuracy ladders and the restart path. Missing groups are not errors: they come back
+/// empty with `present = false`. A file that is not a run file is refused by read_header.
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "analysis/h5_io.hpp"
+#include "engine/h5.hpp"
 
-namespace av::analysis {
+namespace av {
+
+using h5::AttrValue;
+
+/// What a run file says about itself: its root attributes.
+struct RunHeader {
+  std::map<std::string, AttrValue> attrs; ///< every scalar root attribute
+  std::string scene_toml;                 ///< the resolved scene the run was started with
+  bool complete = false;                  ///< the run reached its end
+  std::string failure;                    ///< why it stopped early (blow-up, I/O error), or ""
+  std::int64_t restarts = 0;              ///< `run.restarts`
+};
 
 /// One avalanche catalogue, /avalanches/{total,normal,tangential}.
 struct Catalog {
@@ -28,7 +39,7 @@ struct Series {
 };
 
 /// The /spectrum group written by the engine's SpectrumAccumulator.
-struct SpectrumData {
+struct RunSpectrum {
   bool present = false;
   std::vector<double> omega, power;
   double segments = 0, segment_length = 0, sample_dt = 0;
@@ -54,12 +65,16 @@ struct Run {
   double box_length = 0;
   Series series;
   Catalog total, normal, tangential;
-  SpectrumData spectrum;
+  RunSpectrum spectrum;
   std::vector<std::string> snapshots; ///< snapshot group names in strain order
 };
 
-/// Reads everything but the snapshots; throws std::runtime_error on an unreadable file or a
-/// file whose `format` is not "avalanche-run".
+/// The root attributes of an open file; throws std::runtime_error naming the file when its
+/// `format` is not "avalanche-run".
+RunHeader read_header(hid_t file);
+
+/// Reads everything but the snapshots; throws h5::Error on an unreadable file and
+/// std::runtime_error on a file that is not a run file.
 Run read_run(const std::string& path);
 
 /// Reads /snapshots/<name> of an open run file.
@@ -68,4 +83,4 @@ Snapshot read_snapshot(hid_t file, const std::string& name);
 /// Numeric value of a root attribute (ints converted), or `fallback`.
 double attr_number(const Run& run, const std::string& key, double fallback);
 
-} // namespace av::analysis
+} // namespace av
