@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <signal.h>
@@ -14,6 +15,8 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "app/resources.hpp"
+#include "app/run_failure.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/checkpoint.hpp"
 #include "engine/run_file.hpp"
@@ -216,9 +219,11 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
   const std::int64_t fast = transient_steps(scene);
   const std::int64_t ckpt_every = scene.output.checkpoint_every;
   const double ckpt_seconds = scene.output.checkpoint_seconds;
-  std::int64_t kill_at = -1;
+  std::int64_t kill_at = -1, pause_at = -1;
   if (const char* env = std::getenv(sigkill_at_step_env))
     kill_at = std::atoll(env);
+  if (const char* env = std::getenv(sigstop_at_step_env))
+    pause_at = std::atoll(env);
   const bool use_graph = threads > 1;
   const auto t0 = Clock::now();
   auto last_flush = t0, last_print = t0, last_ckpt = t0;
@@ -265,6 +270,8 @@ RunSummary shear(const SceneConfig& scene, RunFile& out, World& w, sys::Plan& pl
       }
       if (w.box.step == kill_at)
         std::raise(SIGKILL);
+      if (w.box.step == pause_at)
+        std::raise(SIGSTOP);
     }
   } catch (const BlowUp& e) {
     if (tty)
@@ -328,21 +335,9 @@ int thread_count(const RunOptions& opt) {
   return opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
 }
 
-} // namespace
-
-RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
-  SceneConfig scene = scene_in;
-  if (!opt.output.empty())
-    scene.output.path = opt.output;
-  validate(scene);
-  const int threads = thread_count(opt);
-  tbb::global_control threads_ctl(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
-  const Derived d = derive(scene);
-  RunFile out(scene.output.path, opt.overwrite);
-  out.write_header(scene, d);
-
-  World w;
+/// Packs, prepares the shear and shears: the part of a fresh run after its header.
+RunSummary pack_and_shear(const SceneConfig& scene, const Derived& d, RunFile& out, World& w,
+                          const RunOptions& opt, int threads) {
   const auto t_pack = Clock::now();
   const sys::PackingReport pack = sys::make_packing(scene, d, w);
   RunSummary sum;
@@ -366,6 +361,29 @@ RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
     out.append_series(w.box, w.obs);
   sys::health_check(sys::HealthParams{}, w, plan.state->last_good); // the start is good
   return shear(scene, out, w, plan, opt, sum, threads);
+}
+
+} // namespace
+
+RunSummary run_scene(const SceneConfig& scene_in, const RunOptions& opt) {
+  SceneConfig scene = scene_in;
+  if (!opt.output.empty())
+    scene.output.path = opt.output;
+  validate(scene);
+  const int threads = thread_count(opt);
+  tbb::global_control threads_ctl(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+  const Derived d = derive(scene);
+  check_resources(scene, d, machine_resources(scene.output.path)); // before anything is written
+  RunFile out(scene.output.path, opt.overwrite);
+  const DiscardOnFailedStart guard(out); // a start that fails leaves no file
+  World w;
+  try {
+    out.write_header(scene, d);
+    return pack_and_shear(scene, d, out, w, opt, threads);
+  } catch (const h5::IoError& e) {
+    stop_on_io_error(out, e, w.box.step);
+  }
 }
 
 RunSummary restart_run(const RunOptions& opt) {
@@ -405,18 +423,26 @@ RunSummary restart_run(const RunOptions& opt) {
     throw SceneError(scene.shear.steps > 0 ? "shear.steps" : "shear.strain_end",
                      "the run would be " + std::to_string(total_steps(scene)) +
                          " steps long, but its checkpoint is at step " + std::to_string(at));
+  check_resources(
+      scene, d,
+      machine_resources(opt.restart, static_cast<double>(std::filesystem::file_size(opt.restart))),
+      at);
   World w;
   CheckpointExtras x;
-  out.restore_checkpoint(w, x);
-  out.write_header(scene, d);
-  sys::Plan plan = sys::make_plan(scene, d, &out);
-  restore(*plan.state, x, out);
-  sys::set_shear_rate(scene, w);
-  if (!opt.quiet)
-    std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n",
-                 opt.restart.c_str(), static_cast<long long>(w.box.step), w.box.strain,
-                 static_cast<long long>(total_steps(scene)));
-  return shear(scene, out, w, plan, opt, RunSummary{}, threads);
+  out.restore_checkpoint(w, x); // verifies first: a damaged checkpoint leaves the file as it was
+  try {
+    out.write_header(scene, d);
+    sys::Plan plan = sys::make_plan(scene, d, &out);
+    restore(*plan.state, x, out);
+    sys::set_shear_rate(scene, w);
+    if (!opt.quiet)
+      std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n",
+                   opt.restart.c_str(), static_cast<long long>(w.box.step), w.box.strain,
+                   static_cast<long long>(total_steps(scene)));
+    return shear(scene, out, w, plan, opt, RunSummary{}, threads);
+  } catch (const h5::IoError& e) {
+    stop_on_io_error(out, e, w.box.step);
+  }
 }
 
 } // namespace av::app

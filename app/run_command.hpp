@@ -53,6 +53,9 @@ void install_stop_handlers();
 /// loop sends itself SIGKILL right after step S, between two write bursts (crash tests need a
 /// kill that is not left to timing).
 inline constexpr const char* sigkill_at_step_env = "AVALANCHE_TEST_SIGKILL_AT_STEP";
+/// Test hook: AVALANCHE_TEST_SIGSTOP_AT_STEP=S stops the run (SIGSTOP) right after step S, so a
+/// test can fill its disk before letting it continue (SIGCONT).
+inline constexpr const char* sigstop_at_step_env = "AVALANCHE_TEST_SIGSTOP_AT_STEP";
 
 /// The plan of a scene as text.
 std::string plan_text(const SceneConfig& scene);

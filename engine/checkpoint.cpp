@@ -398,6 +398,14 @@ bool checkpoint_complete(hid_t parent, const std::string& name) {
   return h5::attr_int(g.get(), "complete").value_or(0) == 1;
 }
 
+std::string usable_checkpoint(hid_t file) {
+  if (checkpoint_complete(file, checkpoint_group))
+    return checkpoint_group;
+  if (checkpoint_complete(file, checkpoint_next_group))
+    return checkpoint_next_group;
+  return {};
+}
+
 void read_checkpoint(hid_t parent, const std::string& name, World& w, CheckpointExtras& x) {
   read(parent, name, w, x, true);
 }

@@ -87,6 +87,14 @@ struct CheckpointExtras {
 /// group's `complete` attribute is written last, so a half-written checkpoint is recognisable.
 void write_checkpoint(hid_t parent, const std::string& name, const World& w,
                       const CheckpointExtras& x);
+/// Where a run file keeps its checkpoint; a new copy is written as checkpoint_next_group and
+/// renamed over checkpoint_group once complete.
+inline constexpr const char* checkpoint_group = "checkpoint";
+inline constexpr const char* checkpoint_next_group = "checkpoint_new";
+/// The group of `file` holding its usable checkpoint: checkpoint_group, or checkpoint_next_group
+/// when a run was killed between writing a new copy and renaming it; "" if there is none.
+std::string usable_checkpoint(hid_t file);
+
 /// Bytes of data write_checkpoint stores for `w` and `x` (the space a checkpoint needs).
 std::uint64_t checkpoint_bytes(const World& w, const CheckpointExtras& x);
 /// True if `parent/name` holds a checkpoint whose writing finished.

@@ -36,7 +36,7 @@ void quiet() {
 struct Cause {
   std::string text;
   int error_number = 0;
-  bool truncated = false;
+  bool damaged_file = false;
 };
 
 std::string one_line(std::string s) {
@@ -60,7 +60,8 @@ herr_t take_deepest(unsigned n, const H5E_error2_t* e, void* data) {
     const auto end = desc.find('\'', p + 17);
     os_message = desc.substr(p + 17, end == std::string::npos ? end : end - p - 17);
   }
-  c.truncated = e->min_num == H5E_TRUNCATED;
+  // A file shorter than its superblock says, or addresses past its end: damaged on disk.
+  c.damaged_file = e->min_num == H5E_TRUNCATED || e->min_num == H5E_OVERFLOW;
   if (!os_message.empty())
     c.text = desc.starts_with("unable to lock file")
                  ? "the file is in use by another process (" + os_message + ")"
@@ -98,7 +99,7 @@ bool storage_failure(const Cause& c) {
   case EROFS:
     return true;
   default:
-    return c.truncated;
+    return c.damaged_file;
   }
 }
 
@@ -187,32 +188,22 @@ int descriptor(hid_t file) {
   return *static_cast<int*>(handle); // the default (sec2) driver's handle is an int fd
 }
 
-std::string megabytes(double bytes) {
-  char buf[48];
-  if (bytes >= 1e9)
-    std::snprintf(buf, sizeof buf, "%.1f GB", bytes / 1e9);
-  else if (bytes >= 1e6)
-    std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
-  else
-    std::snprintf(buf, sizeof buf, "%.0f kB", std::ceil(bytes / 1e3));
-  return buf;
-}
-
 // What the file may still grow by: the file system's free space, the file-size limit.
 std::string room_left(int fd, off_t size) {
   std::string room;
   struct statvfs fs {};
   if (fstatvfs(fd, &fs) == 0)
-    room = megabytes(static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize)) + " free";
+    room =
+        human_bytes(static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize)) + " free";
   struct rlimit lim {};
   if (getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) {
     const double left =
         std::max(0.0, static_cast<double>(lim.rlim_cur) - static_cast<double>(size));
     room += (room.empty() ? "" : ", ") + std::string("the file-size limit (ulimit -f) allows ") +
-            megabytes(left) + " more";
+            human_bytes(left) + " more";
   }
   if (const std::uint64_t limit = disk_limit.load())
-    room = megabytes(std::max(0.0, static_cast<double>(limit) - static_cast<double>(size))) +
+    room = human_bytes(std::max(0.0, static_cast<double>(limit) - static_cast<double>(size))) +
            " free (AVALANCHE_TEST_DISK_BYTES)";
   return room;
 }
@@ -344,7 +335,23 @@ herr_t crc_one(hid_t obj, const char* name, const H5A_info_t*, void* op) {
 
 } // namespace
 
+std::string human_bytes(double bytes) {
+  char buf[48];
+  const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
+  int k = 0;
+  while (bytes >= 1024 && k < 5) {
+    bytes /= 1024;
+    ++k;
+  }
+  std::snprintf(buf, sizeof buf, k == 0 ? "%.0f %s" : "%.3g %s", bytes, units[k]);
+  return buf;
+}
+
 // ---- verbosity, handles -------------------------------------------------------------------
+
+void skip_cleanup_at_exit() {
+  H5dont_atexit();
+}
 
 void set_verbose(bool on) {
   verbose_errors = on;
@@ -495,7 +502,7 @@ void reserve(hid_t file, std::uint64_t bytes, const std::string& what) {
     // it ignores.
   }
   throw IoError(std::string(std::strerror(rc)) + " writing " + what + " to " + file_name(file) +
-                    " (needs about " + megabytes(static_cast<double>(bytes)) + "; " +
+                    " (needs about " + human_bytes(static_cast<double>(bytes)) + "; " +
                     room_left(fd, size) + ")",
                 rc);
 }

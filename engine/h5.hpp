@@ -44,6 +44,15 @@ private:
   int errno_;
 };
 
+/// Bytes as the layer's messages (and the resource checks) write them: "118 GB", "3.2 MB".
+std::string human_bytes(double bytes);
+
+/// Keeps HDF5 from closing files in an exit handler (H5dont_atexit; call before any other HDF5
+/// call). A file whose last flush failed half-way stays open inside HDF5, and closing it again
+/// at exit crashes the library; the operating system closes the descriptor anyway. The CLI
+/// calls this; every file it opens is closed by its Handle before exit.
+void skip_cleanup_at_exit();
+
 /// Print HDF5's own error stack (to stderr) before each h5::Error is thrown.
 void set_verbose(bool on);
 bool verbose();

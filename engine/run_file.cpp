@@ -16,9 +16,6 @@ namespace {
 constexpr std::uint64_t burst_slack = 256 * 1024;
 constexpr std::uint64_t per_object = 8 * 1024;
 
-constexpr const char* checkpoint_name = "checkpoint";
-constexpr const char* checkpoint_next = "checkpoint_new";
-
 struct SeriesColumn {
   const char* name;
   const char* units;
@@ -154,6 +151,7 @@ RunFile::RunFile(const std::string& path, Reopen) : impl_(std::make_unique<Impl>
   if (!std::filesystem::exists(path))
     throw std::runtime_error(path + ": no such run file");
   impl_->file = h5::open_file(path, true);
+  impl_->has_data = true; // it is a run's file: never discarded
 }
 
 RunFile::~RunFile() = default;
@@ -443,14 +441,11 @@ void RunFile::discard() noexcept {
 // ---- checkpoint and restart --------------------------------------------------------------
 
 bool RunFile::has_checkpoint() const {
-  const hid_t f = impl_->file.get();
-  return checkpoint_complete(f, checkpoint_name) || checkpoint_complete(f, checkpoint_next);
+  return !usable_checkpoint(impl_->file.get()).empty();
 }
 
 std::int64_t RunFile::checkpoint_step() const {
-  const hid_t f = impl_->file.get();
-  h5::Handle g = h5::open_group(f, checkpoint_complete(f, checkpoint_name) ? checkpoint_name
-                                                                           : checkpoint_next);
+  h5::Handle g = h5::open_group(impl_->file.get(), usable_checkpoint(impl_->file.get()));
   return h5::read_attr_int(g.get(), "box.step");
 }
 
@@ -465,13 +460,13 @@ void RunFile::write_checkpoint(const World& w, CheckpointExtras& x) {
     x.counts.snapshots = snapshot_count_;
     const hid_t f = m.file.get();
     // New copy first, complete on disk, then the swap: a kill at any point leaves one usable.
-    if (h5::exists(f, checkpoint_next))
-      h5::remove(f, checkpoint_next);
-    av::write_checkpoint(f, checkpoint_next, w, x);
+    if (h5::exists(f, checkpoint_next_group))
+      h5::remove(f, checkpoint_next_group);
+    av::write_checkpoint(f, checkpoint_next_group, w, x);
     h5::flush(f, false); // keep the rest of the reservation for the swap
-    if (h5::exists(f, checkpoint_name))
-      h5::remove(f, checkpoint_name);
-    h5::move(f, checkpoint_next, checkpoint_name);
+    if (h5::exists(f, checkpoint_group))
+      h5::remove(f, checkpoint_group);
+    h5::move(f, checkpoint_next_group, checkpoint_group);
   });
   m.checkpoint_step = w.box.step;
   m.checkpoint_strain = w.box.strain;
@@ -480,19 +475,20 @@ void RunFile::write_checkpoint(const World& w, CheckpointExtras& x) {
 void RunFile::restore_checkpoint(World& w, CheckpointExtras& x) {
   Impl& m = *impl_;
   const hid_t f = m.file.get();
-  const bool main_ok = checkpoint_complete(f, checkpoint_name);
-  if (!main_ok && !checkpoint_complete(f, checkpoint_next))
+  const std::string usable = usable_checkpoint(f);
+  if (usable.empty())
     throw std::runtime_error(path_ + ": no checkpoint to restart from");
+  const bool main_ok = usable == checkpoint_group;
   // Read (and verify) before anything in the file changes: a refusal leaves it as it was.
-  read_checkpoint(f, main_ok ? checkpoint_name : checkpoint_next, w, x);
+  read_checkpoint(f, usable, w, x);
 
   burst(0, "the restart", true, [&] {
     if (!main_ok) { // killed between writing the new copy and the swap
-      if (h5::exists(f, checkpoint_name))
-        h5::remove(f, checkpoint_name);
-      h5::move(f, checkpoint_next, checkpoint_name);
-    } else if (h5::exists(f, checkpoint_next)) {
-      h5::remove(f, checkpoint_next);
+      if (h5::exists(f, checkpoint_group))
+        h5::remove(f, checkpoint_group);
+      h5::move(f, checkpoint_next_group, checkpoint_group);
+    } else if (h5::exists(f, checkpoint_next_group)) {
+      h5::remove(f, checkpoint_next_group);
     }
 
     const FileCounts& c = x.counts;
