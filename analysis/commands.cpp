@@ -2,6 +2,7 @@
 
 #include "analysis/analyze.hpp"
 #include "analysis/export_xyz.hpp"
+#include "engine/h5.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -165,6 +166,8 @@ void register_commands(CLI::App& app) {
       do_analyze(*aa);
     } catch (const CLI::Error&) {
       throw;
+    } catch (const h5::IoError&) {
+      throw; // the CLI's I/O status (4)
     } catch (const std::exception& e) {
       fail("analyze", e);
     }
@@ -183,6 +186,8 @@ void register_commands(CLI::App& app) {
         throw std::runtime_error("figures.py exited with status " + std::to_string(rc));
     } catch (const CLI::Error&) {
       throw;
+    } catch (const h5::IoError&) {
+      throw; // the CLI's I/O status (4)
     } catch (const std::exception& e) {
       fail("figures", e);
     }
@@ -205,6 +210,8 @@ void register_commands(CLI::App& app) {
       std::cout << "wrote " << n << " frame(s) to " << out << "\n";
     } catch (const CLI::Error&) {
       throw;
+    } catch (const h5::IoError&) {
+      throw; // the CLI's I/O status (4)
     } catch (const std::exception& e) {
       fail("export", e);
     }

@@ -1,6 +1,11 @@
-// avalanche: the command-line entry point.
+// avalanche: the command-line entry point. Exit status (README): 0 done; 1 other errors; 2 bad
+// input (a bad scene or command line, CLI11's own errors included; a run that cannot fit in
+// memory or on disk); 3 a numerical blow-up; 4 an I/O error (no space left, file-size limit,
+// device error, a damaged checkpoint); 128 + signal after SIGINT/SIGTERM (130, 143).
+#include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -9,11 +14,25 @@
 #include "app/accuracy_command.hpp"
 #include "app/run_command.hpp"
 #include "engine/blow_up.hpp"
+#include "engine/h5.hpp"
 #include "engine/scene.hpp"
 
+namespace {
+constexpr int status_error = 1, status_bad_input = 2, status_blow_up = 3, status_io_error = 4;
+}
+
 int main(int argc, char** argv) {
+  av::h5::skip_cleanup_at_exit(); // before any HDF5 call
+  // Beyond a file-size limit (ulimit -f) writes then fail with EFBIG, reported like a full disk,
+  // instead of the signal killing the run mid-write.
+  std::signal(SIGXFSZ, SIG_IGN);
+
   CLI::App app{"avalanche: sheared frictional disks and their avalanches"};
   app.require_subcommand(1);
+  app.fallthrough(); // --verbose may follow the subcommand
+  app.add_flag_callback(
+      "--verbose", [] { av::h5::set_verbose(true); },
+      "with an I/O error, also print HDF5's own error stack");
 
   av::app::RunOptions ro;
   auto* run = app.add_subcommand("run", "pack, shear and record a scene into an HDF5 run file");
@@ -99,16 +118,25 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int status = app.exit(e); // prints the help or CLI11's one-line message
+    // CLI::RuntimeError carries a subcommand's own status; CLI11's errors (codes 100-114:
+    // unknown option, bad value, missing argument) are bad input.
+    return status == 0 || dynamic_cast<const CLI::RuntimeError*>(&e) ? status : status_bad_input;
   } catch (const av::SceneError& e) {
     std::fprintf(stderr, "avalanche: scene error: %s\n", e.what());
-    return 2;
+    return status_bad_input;
   } catch (const av::BlowUp& e) {
     std::fprintf(stderr, "avalanche: stopped: %s\n", e.what());
-    return 3;
+    return status_blow_up;
+  } catch (const av::h5::IoError& e) {
+    std::fprintf(stderr, "avalanche: I/O error: %s\n", e.what());
+    return status_io_error;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "avalanche: error: out of memory\n");
+    return status_error;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avalanche: error: %s\n", e.what());
-    return 1;
+    return status_error;
   }
   return run_status;
 }
