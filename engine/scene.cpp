@@ -356,6 +356,23 @@ void validate(const SceneConfig& s) {
     if (s.shear.steps == 0 && s.shear.transient_strain >= s.shear.strain_end)
       throw SceneError("shear.transient_strain", "must be below shear.strain_end");
   }
+  // The step count is an int64 and a run needs at least one step: strain_end / strain_step (and
+  // the transient's ratio) must give a count in [1, 1e15].
+  if (s.shear.steps == 0 && s.shear.strain_step > 0) {
+    const bool fast = s.shear.transient_strain_step > 0 && s.shear.transient_strain > 0;
+    const double transient = fast ? s.shear.transient_strain / s.shear.transient_strain_step : 0;
+    const double rest = (s.shear.strain_end - (fast ? s.shear.transient_strain : 0.0)) /
+                        s.shear.strain_step;
+    if (!(transient <= 1e15))
+      throw SceneError("shear.transient_strain_step",
+                       "gives " + format_number(transient) + " steps (at most 1e15)");
+    if (!(rest <= 1e15))
+      throw SceneError("shear.strain_step", "gives " + format_number(rest) +
+                                                " steps to shear.strain_end (at most 1e15)");
+    if (std::llround(transient) + std::llround(rest) < 1)
+      throw SceneError("shear.strain_end",
+                       "is less than half a strain step: the run would take no step");
+  }
   if (s.packing.phi_start >= s.particles.phi)
     throw SceneError("packing.phi_start", "must be below particles.phi");
   const Derived d = derive(s);
@@ -396,7 +413,7 @@ SceneConfig parse_scene(const std::string& text, std::span<const std::string> ov
     const auto eq = ov.find('=');
     const auto dot = ov.find('.');
     if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-      throw SceneError(ov, "an override reads section.key=value");
+      throw SceneError(ov.empty() ? "--set ''" : ov, "an override reads section.key=value");
     const std::string sec = ov.substr(0, dot);
     const std::string key = ov.substr(dot + 1, eq - dot - 1);
     const Entry* e = find_entry(sec, key);

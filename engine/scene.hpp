@@ -83,14 +83,30 @@ std::int64_t total_steps(const SceneConfig& scene);
 /// below this use it, the rest shear.strain_step.
 std::int64_t transient_steps(const SceneConfig& scene);
 
-/// A scene problem: `key` names the offending `section.key` (or the file), `what()` the problem.
+/// A scene problem: `key` names the offending `section.key` (or the file), `what()` the problem,
+/// on one line: control characters the input carried (a newline in a quoted key, a value the
+/// TOML parser quotes back) are shown escaped.
 class SceneError : public std::runtime_error {
 public:
   SceneError(std::string key, const std::string& problem)
-      : std::runtime_error(key + ": " + problem), key_(std::move(key)) {}
+      : std::runtime_error(one_line(key + ": " + problem)), key_(std::move(key)) {}
   const std::string& key() const { return key_; }
 
 private:
+  static std::string one_line(const std::string& s) {
+    static constexpr char hex[] = "0123456789abcdef";
+    std::string out;
+    for (const char c : s) {
+      const auto u = static_cast<unsigned char>(c);
+      if (c == '\n')
+        out += "\\n";
+      else if (u < 0x20 || u == 0x7f)
+        out += std::string("\\x") + hex[u >> 4] + hex[u & 15];
+      else
+        out += c;
+    }
+    return out;
+  }
   std::string key_;
 };
 

@@ -4,6 +4,7 @@ find_package(doctest REQUIRED)
 add_executable(test_engine
   main.cpp
   engine/test_scene.cpp
+  engine/test_scene_fuzz.cpp
   engine/test_schedule.cpp
   kernels/test_simd_kernels.cpp
   systems/test_collision.cpp
@@ -19,7 +20,10 @@ add_executable(test_engine
   systems/test_tracker.cpp)
 target_link_libraries(test_engine PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME engine COMMAND test_engine)
+target_compile_definitions(test_engine PRIVATE AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME engine COMMAND test_engine --test-suite-exclude=fuzz)
+# The seeded mutation fuzzer of the scene parser (bounded: a few thousand mutants, seconds).
+add_test(NAME scene_fuzz COMMAND test_engine --test-suite=fuzz)
 
 add_subdirectory(analysis)
 
