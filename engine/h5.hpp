@@ -195,9 +195,8 @@ public:
   void append(std::span<const T> v);
   std::size_t size() const { return size_; }
   std::size_t chunk() const { return chunk_; }
-  /// Bytes the file may grow by when `n` more elements are appended: the whole chunks they
-  /// start (a chunk is allocated in full when first written).
-  std::uint64_t growth(std::size_t n) const;
+  /// Bytes the file may grow by when `n` more elements are appended (append_growth).
+  std::uint64_t growth(std::size_t n) const { return append_growth(size_, n, chunk_, sizeof(T)); }
 
 private:
   Handle ds_;

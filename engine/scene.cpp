@@ -361,8 +361,8 @@ void validate(const SceneConfig& s) {
   if (s.shear.steps == 0 && s.shear.strain_step > 0) {
     const bool fast = s.shear.transient_strain_step > 0 && s.shear.transient_strain > 0;
     const double transient = fast ? s.shear.transient_strain / s.shear.transient_strain_step : 0;
-    const double rest = (s.shear.strain_end - (fast ? s.shear.transient_strain : 0.0)) /
-                        s.shear.strain_step;
+    const double rest =
+        (s.shear.strain_end - (fast ? s.shear.transient_strain : 0.0)) / s.shear.strain_step;
     if (!(transient <= 1e15))
       throw SceneError("shear.transient_strain_step",
                        "gives " + format_number(transient) + " steps (at most 1e15)");

@@ -3,6 +3,7 @@ find_package(doctest REQUIRED)
 # One executable per layer; each test file drives one system alone on a tiny scene.
 add_executable(test_engine
   main.cpp
+  engine/test_h5.cpp
   engine/test_scene.cpp
   engine/test_scene_fuzz.cpp
   engine/test_schedule.cpp
@@ -40,13 +41,18 @@ set_tests_properties(hard PROPERTIES TIMEOUT 600)
 
 # The run loop through the library and the built CLI (checkpoint, restart, signals; issue 6).
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_executable(test_app main.cpp app/test_restart.cpp)
+# Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
+add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
+                        app/test_exit_codes.cpp app/test_resources.cpp)
 target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
 add_dependencies(test_app avalanche)
-add_test(NAME app COMMAND test_app)
+add_test(NAME app COMMAND test_app --test-suite-exclude=tmpfs)
 set_tests_properties(app PROPERTIES TIMEOUT 120)
+# A real file system that fills: needs the right to mount a tmpfs, and says "Skipped" without it.
+add_test(NAME app.full_disk_tmpfs COMMAND test_app --test-suite=tmpfs)
+set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
 # The campaign workflow end to end on campaigns/tiny (Snakemake; skipped when it is missing).
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh

@@ -19,56 +19,14 @@
 #include "app/run_command.hpp"
 #include "engine/checkpoint.hpp"
 #include "engine/scene.hpp"
+#include "support/run_files.hpp"
 #include "support/scene_runner.hpp"
 
 namespace fs = std::filesystem;
 using namespace av;
+using namespace av::test;
 
 namespace {
-
-// N = 128 at a large strain step: a few thousand steps hold dozens of rebuilds and avalanches,
-// and the whole file runs in a few seconds.
-const char* scene_text = R"(
-[particles]
-n = 128
-seed = 3
-[contact]
-mu = 0.1
-[packing]
-grow_steps = 2000
-relax_steps = 2000
-[shear]
-strain_step = 1e-4
-steady_from = 0.05
-steps = 3000
-[output]
-series_every = 10
-snapshot_every = 0.07
-checkpoint_every = 500
-[analysis]
-spectrum = true
-spectrum_segment = 256
-)";
-
-/// A fresh directory per test case, removed at the end.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() /
-             ("avalanche_test_app_" + name + "_" + std::to_string(getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-  std::string scene() const {
-    const std::string p = file("scene.toml");
-    std::FILE* f = std::fopen(p.c_str(), "w");
-    std::fputs(scene_text, f);
-    std::fclose(f);
-    return p;
-  }
-};
 
 app::RunOptions options(const std::string& out, int threads = 1) {
   app::RunOptions o;
@@ -77,143 +35,6 @@ app::RunOptions options(const std::string& out, int threads = 1) {
   o.progress = false;
   o.quiet = true;
   return o;
-}
-
-// ---- reading a run file back: every object's bytes, keyed by path ----------------------------
-
-/// path -> raw bytes (in native layout) of each dataset, and path@attr -> bytes of each
-/// attribute, strings as their text.
-using Contents = std::map<std::string, std::vector<unsigned char>>;
-
-std::vector<unsigned char> read_attr_bytes(hid_t attr) {
-  const hid_t ftype = H5Aget_type(attr);
-  std::vector<unsigned char> bytes;
-  if (H5Tget_class(ftype) == H5T_STRING) {
-    bytes.resize(H5Tget_size(ftype));
-    H5Aread(attr, ftype, bytes.data());
-  } else {
-    const hid_t mtype = H5Tget_native_type(ftype, H5T_DIR_ASCEND);
-    const hid_t space = H5Aget_space(attr);
-    bytes.resize(H5Tget_size(mtype) *
-                 static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
-    H5Aread(attr, mtype, bytes.data());
-    H5Sclose(space);
-    H5Tclose(mtype);
-  }
-  H5Tclose(ftype);
-  return bytes;
-}
-
-struct Walk {
-  Contents* out;
-  const std::set<std::string>* skip_attrs;
-};
-
-void read_attrs(hid_t obj, const std::string& path, Walk& walk) {
-  const int n = H5Aget_num_attrs(obj);
-  for (int k = 0; k < n; ++k) {
-    const hid_t a = H5Aopen_idx(obj, static_cast<unsigned>(k));
-    char name[256] = {};
-    H5Aget_name(a, sizeof name, name);
-    if (!walk.skip_attrs->count(name))
-      (*walk.out)[path + "@" + name] = read_attr_bytes(a);
-    H5Aclose(a);
-  }
-}
-
-herr_t visit(hid_t root, const char* name, const H5O_info_t* info, void* data) {
-  Walk& walk = *static_cast<Walk*>(data);
-  const std::string path = name;
-  const hid_t obj = H5Oopen(root, name, H5P_DEFAULT);
-  read_attrs(obj, path, walk);
-  if (info->type == H5O_TYPE_DATASET) {
-    const hid_t ftype = H5Dget_type(obj);
-    const hid_t mtype = H5Tget_native_type(ftype, H5T_DIR_ASCEND);
-    const hid_t space = H5Dget_space(obj);
-    std::vector<unsigned char> bytes(H5Tget_size(mtype) *
-                                     static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
-    if (!bytes.empty())
-      H5Dread(obj, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
-    (*walk.out)[path] = std::move(bytes);
-    H5Sclose(space);
-    H5Tclose(mtype);
-    H5Tclose(ftype);
-  } else {
-    (*walk.out)[path + "/"] = {};
-  }
-  H5Oclose(obj);
-  return 0;
-}
-
-/// Everything in a run file except the attributes named in `skip`.
-Contents contents(const std::string& path, const std::set<std::string>& skip) {
-  Contents out;
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  REQUIRE_MESSAGE(f >= 0, "cannot open ", path);
-  Walk walk{&out, &skip};
-  const hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
-  read_attrs(root, "", walk);
-  H5Gclose(root);
-  H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, visit, &walk);
-  H5Fclose(f);
-  return out;
-}
-
-/// Checks that two run files hold the same objects with the same bytes.
-void check_identical(const std::string& a, const std::string& b, std::set<std::string> skip = {},
-                     std::size_t min_objects = 100) {
-  // Where the file lives and how often it was restarted may differ; the physics may not.
-  skip.insert({"output.path", "scene_toml", "run.restarts"});
-  const Contents ca = contents(a, skip), cb = contents(b, skip);
-  std::vector<std::string> only_a, only_b, differ;
-  for (const auto& [k, v] : ca) {
-    auto it = cb.find(k);
-    if (it == cb.end())
-      only_a.push_back(k);
-    else if (it->second != v)
-      differ.push_back(k);
-  }
-  for (const auto& [k, v] : cb)
-    if (!ca.count(k))
-      only_b.push_back(k);
-  auto join = [](const std::vector<std::string>& v) {
-    std::string s;
-    for (std::size_t k = 0; k < v.size() && k < 12; ++k)
-      s += v[k] + " ";
-    return s;
-  };
-  CHECK_MESSAGE(only_a.empty(), "only in ", a, ": ", join(only_a));
-  CHECK_MESSAGE(only_b.empty(), "only in ", b, ": ", join(only_b));
-  CHECK_MESSAGE(differ.empty(), "different: ", join(differ));
-  CHECK(ca.size() > min_objects); // the walk saw the file (series, events, snapshots, checkpoint)
-}
-
-template <class T> std::vector<T> read_dataset(const std::string& file, const std::string& name) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  REQUIRE(f >= 0);
-  const hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
-  REQUIRE_MESSAGE(ds >= 0, name, " in ", file);
-  const hid_t space = H5Dget_space(ds);
-  std::vector<T> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
-  const hid_t type = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
-  if (!v.empty())
-    H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(space);
-  H5Dclose(ds);
-  H5Fclose(f);
-  return v;
-}
-
-std::int64_t int_attr(const std::string& file, const std::string& object, const std::string& name) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  REQUIRE(f >= 0);
-  const hid_t a = H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
-  REQUIRE_MESSAGE(a >= 0, object, "@", name, " in ", file);
-  std::int64_t v = -1;
-  H5Aread(a, H5T_NATIVE_INT64, &v);
-  H5Aclose(a);
-  H5Fclose(f);
-  return v;
 }
 
 app::RunSummary run_fresh(const std::string& scene, const std::string& out,
@@ -232,44 +53,12 @@ app::RunSummary run_restart(const std::string& file, std::vector<std::string> ov
   return app::run(o);
 }
 
-// ---- child processes: the built `avalanche` binary ------------------------------------------
-
-pid_t spawn(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    for (const std::string& e : env)
-      putenv(const_cast<char*>(e.c_str()));
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(AVALANCHE_BIN));
-    for (const std::string& a : args)
-      argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(AVALANCHE_BIN, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_status(pid_t pid) {
-  int status = 0;
-  REQUIRE(waitpid(pid, &status, 0) == pid);
-  return status;
-}
-
-/// Exit code of a child that must have exited (not been killed).
-int run_binary(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-  const int status = wait_status(spawn(args, env));
-  REQUIRE_MESSAGE(WIFEXITED(status), "avalanche was killed by signal ", WTERMSIG(status));
-  return WEXITSTATUS(status);
-}
-
 } // namespace
 
 TEST_CASE("a restarted run is bitwise identical to an uninterrupted one") {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   TempDir dir("bitwise");
-  const std::string scene = dir.scene();
+  const std::string scene = dir.write("scene.toml", checkpointed_scene);
   const std::string full = dir.file("full.h5"), part = dir.file("part.h5");
 
   SUBCASE("one rate, online spectrum, snapshots, rebuilds and avalanches across the restart") {
@@ -316,7 +105,7 @@ TEST_CASE("a restart may change the run's length, not its physics") {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   TempDir dir("refuse");
   const std::string part = dir.file("part.h5");
-  run_fresh(dir.scene(), part, {"shear.steps=600"});
+  run_fresh(dir.write("scene.toml", checkpointed_scene), part, {"shear.steps=600"});
   auto key_of = [&](std::vector<std::string> ov) -> std::string {
     try {
       run_restart(part, std::move(ov));
@@ -336,7 +125,7 @@ TEST_CASE("a restart may change the run's length, not its physics") {
 TEST_CASE("a run killed with SIGKILL is readable and restarts to the uninterrupted result") {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   TempDir dir("sigkill");
-  const std::string scene = dir.scene();
+  const std::string scene = dir.write("scene.toml", checkpointed_scene);
   const std::string full = dir.file("full.h5"), killed = dir.file("killed.h5");
   const std::vector<std::string> common = {"--threads", "1", "--quiet", "--set",
                                            "shear.steps=3000"};
@@ -375,8 +164,9 @@ TEST_CASE("SIGTERM and SIGINT write a checkpoint and stop cleanly") {
     TempDir dir("signal" + std::to_string(sig));
     const std::string out = dir.file("run.h5");
     // Far longer than the test waits; the signal arrives while it shears.
-    const pid_t pid = spawn({"run", dir.scene(), "-o", out, "--threads", "1", "--quiet", "--set",
-                             "shear.steps=100000000", "--set", "output.checkpoint_every=0"});
+    const pid_t pid =
+        spawn({"run", dir.write("scene.toml", checkpointed_scene), "-o", out, "--threads", "1",
+               "--quiet", "--set", "shear.steps=100000000", "--set", "output.checkpoint_every=0"});
     std::this_thread::sleep_for(std::chrono::milliseconds(700));
     kill(pid, sig);
     const int status = wait_status(pid);
