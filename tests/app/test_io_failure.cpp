@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "app/run_failure.hpp"
 #include "engine/run_reader.hpp"
 #include "support/run_files.hpp"
 
@@ -167,6 +168,32 @@ TEST_CASE("a start whose first data burst finds the disk full leaves no file") {
   CHECK(r.err.find("No space left on device") != std::string::npos);
   CHECK(r.err.find("was removed") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("any error before the first data burst removes the file; after it the file stays") {
+  TempDir dir("failed_start");
+  const SceneConfig s = parse_scene(checkpointed_scene);
+  for (const bool flushed : {false, true}) {
+    CAPTURE(flushed);
+    const std::string path = dir.file("run.h5");
+    try {
+      RunFile out(path, true);
+      const app::DiscardOnFailedStart guard(out);
+      out.write_header(s, derive(s));
+      if (flushed)
+        out.flush(0.0);
+      throw std::runtime_error("packing failed"); // any error, not only I/O
+    } catch (const std::runtime_error&) {
+    }
+    CHECK(fs::exists(path) == flushed);
+  }
+  { // no error: the file stays even without data
+    const std::string path = dir.file("ok.h5");
+    RunFile out(path, true);
+    const app::DiscardOnFailedStart guard(out);
+    out.write_header(s, derive(s));
+  }
+  CHECK(fs::exists(dir.file("ok.h5")));
 }
 
 TEST_CASE("the kernel's file-size limit reached during a run: the same clean stop and restart") {
