@@ -13,6 +13,7 @@ endif()
 option(AVALANCHE_WERROR "Treat compiler warnings as errors" OFF)
 option(AVALANCHE_BUILD_TESTS "Build the doctest suite" ON)
 option(AVALANCHE_BUILD_BENCH "Build bench/ (avalanche-bench)" ON)
+option(AVALANCHE_FUZZ "Build the libFuzzer harness of the scene parser (clang only; preset fuzz)" OFF)
 
 # ---- dependencies (all from the distribution; nothing is downloaded) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -462,7 +462,8 @@ std::string to_toml(const SceneConfig& scene) {
     if (!root.contains(k.section))
       root.insert(k.section, toml::table{});
     toml::table& t = *root[k.section].as_table();
-    std::visit([&](const auto& x) { t.insert(k.key, x); }, v);
+    const char* key = k.key; // lambdas capture structured bindings only from clang 16
+    std::visit([&](const auto& x) { t.insert(key, x); }, v);
   }
   std::ostringstream os;
   os << root;

@@ -58,3 +58,20 @@ set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
                                $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# libFuzzer harness of the scene parser (clang only: `cmake --preset fuzz`); ctest runs it on the
+# shipped scenes for a bounded number of inputs. The seeded mutation test above (scene_fuzz)
+# checks the same property with any compiler.
+if(AVALANCHE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AVALANCHE_FUZZ needs clang (libFuzzer)")
+  endif()
+  add_executable(fuzz_scene fuzz/fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/engine/scene.cpp)
+  target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fuzz_scene PRIVATE tomlplusplus::tomlplusplus avalanche_warnings)
+  target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined -g)
+  target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_test(NAME scene_libfuzzer
+           COMMAND fuzz_scene -runs=20000 -seed=1 -dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene.dict
+                   ${PROJECT_SOURCE_DIR}/scenes)
+endif()

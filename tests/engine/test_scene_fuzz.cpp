@@ -4,12 +4,14 @@
 // run tries the same inputs and a failure names the one that broke. Each mutant must either
 // parse into a scene that validates, derives finite constants and a positive step count, or be
 // refused with a SceneError whose one-line message names a key (of the key table, or one the
-// input spelled) or a line of the file. Anything else (another exception, a crash, a sanitizer
-// report under the asan preset) fails.
+// input spelled) or a line of the file (tests/support/scene_check.hpp; tests/fuzz/fuzz_scene.cpp
+// checks the same with libFuzzer). Anything else (another exception, a crash, a sanitizer report
+// under the asan preset) fails.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -20,6 +22,7 @@
 
 #include "app/resources.hpp"
 #include "engine/scene.hpp"
+#include "support/scene_check.hpp"
 
 using namespace av;
 
@@ -89,20 +92,6 @@ const std::vector<std::string> tokens = {"0",
                                          std::string(70000, 'x'),
                                          "\xff\xfe",
                                          std::string(1, '\0')};
-
-const std::vector<std::string> all_keys = [] {
-  std::vector<std::string> k;
-  for (const auto& [key, value] : scene_values(SceneConfig{}))
-    k.push_back(std::string(key.section) + "." + key.key);
-  return k;
-}();
-
-std::set<std::string> sections() {
-  std::set<std::string> s;
-  for (const auto& [key, value] : scene_values(SceneConfig{}))
-    s.insert(key.section);
-  return s;
-}
 
 std::vector<std::string> split_lines(const std::string& text) {
   std::vector<std::string> lines;
@@ -183,7 +172,7 @@ private:
       const auto eq = l.find('=');
       if (eq == std::string::npos)
         return join_lines(lines);
-      const std::string& other = all_keys[pick(all_keys.size())];
+      const std::string& other = test::scene_key_names()[pick(test::scene_key_names().size())];
       const std::string name = pick(2) ? other.substr(other.find('.') + 1) : other;
       l = name + " " + l.substr(eq);
       return join_lines(lines);
@@ -205,64 +194,28 @@ private:
   }
 };
 
-bool contains(const std::string& hay, const std::string& needle) {
-  return !needle.empty() && hay.find(needle) != std::string::npos;
-}
-
-/// Why a rejection does not name a key or a line, or "" if it does.
-std::string unnamed(const SceneError& e, const std::string& input, const std::string& source) {
-  const std::string msg = e.what(), key = e.key();
-  if (msg.empty() || msg.find('\n') != std::string::npos)
-    return "not one line";
-  if (std::find(all_keys.begin(), all_keys.end(), key) != all_keys.end())
-    return "";
-  static const std::set<std::string> known = sections();
-  if (known.count(key))
-    return "";
-  if (key == source)
-    return contains(msg, "(line ") ? "" : "names the file but no line";
-  if (key == "--set ''") // an empty override
-    return "";
-  // An unknown key or section the input spelled (it, or its last component, is in the input).
-  const std::string last = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
-  return contains(input, key) || contains(input, last)
-             ? ""
-             : "names '" + key + "', which is neither a key nor in the input";
-}
-
-/// Checks one mutant; returns a failure description or "".
+/// The scene property (tests/support/scene_check.hpp), and for an accepted scene a meaningful
+/// resource estimate and refusals that name their key too.
 std::string try_scene(const std::string& text, const std::vector<std::string>& overrides) {
-  const std::string source = "fuzz.toml";
-  std::string input = text;
-  for (const auto& o : overrides)
-    input += "\n" + o;
+  std::optional<SceneConfig> accepted;
+  if (std::string problem = test::scene_problem(text, overrides, &accepted); !problem.empty())
+    return problem;
+  if (!accepted)
+    return ""; // refused, as it should be
+  const SceneConfig& s = *accepted;
+  const Derived d = derive(s);
+  const app::ResourceEstimate r = app::estimate_resources(s, d);
+  if (!(r.memory_bytes > 0) || !(r.disk_bytes() > 0) || std::isnan(r.memory_bytes + r.disk_bytes()))
+    return "accepted with a meaningless resource estimate";
+  app::MachineResources roomy;
+  roomy.memory_bytes = roomy.disk_free_bytes = INFINITY;
   try {
-    const SceneConfig s = parse_scene(text, overrides, source);
-    const Derived d = derive(s);
-    for (double v : {d.k_n, d.eta_n, d.k_t, d.eta_t, d.d_small, d.d_large, d.box_length})
-      if (!std::isfinite(v))
-        return "accepted with a non-finite derived constant";
-    if (total_steps(s) <= 0)
-      return "accepted with total_steps " + std::to_string(total_steps(s));
-    const app::ResourceEstimate r = app::estimate_resources(s, d);
-    if (!(r.memory_bytes > 0) || !(r.disk_bytes() > 0) ||
-        std::isnan(r.memory_bytes + r.disk_bytes()))
-      return "accepted with a meaningless resource estimate";
-    app::MachineResources roomy;
-    roomy.memory_bytes = roomy.disk_free_bytes = INFINITY;
-    try {
-      app::check_resources(s, d, roomy);
-    } catch (const SceneError& e) {
-      if (const std::string why = unnamed(e, input, source); !why.empty())
-        return "resource refusal " + why + ": " + e.what();
-    }
-    return "";
+    app::check_resources(s, d, roomy);
   } catch (const SceneError& e) {
-    const std::string why = unnamed(e, input, source);
-    return why.empty() ? "" : "rejection " + why + ": " + e.what();
-  } catch (const std::exception& e) {
-    return std::string("threw something else than SceneError: ") + e.what();
+    if (e.key() != "particles.n" || std::string(e.what()).find('\n') != std::string::npos)
+      return std::string("resource refusal does not name particles.n on one line: ") + e.what();
   }
+  return "";
 }
 
 std::string printable(const std::string& s) {
@@ -304,7 +257,8 @@ TEST_SUITE("fuzz") {
     const std::string base = seed_scenes()[0];
     Mutator m(7);
     for (int k = 0; k < 2000; ++k) {
-      const std::string& key = all_keys[static_cast<std::size_t>(k) % all_keys.size()];
+      const std::string& key =
+          test::scene_key_names()[static_cast<std::size_t>(k) % test::scene_key_names().size()];
       std::string ov = key + "=" + tokens[static_cast<std::size_t>(k) % tokens.size()];
       if (k % 3 == 0)
         ov = m.mutate(ov, {ov});
