@@ -482,8 +482,10 @@ void reserve(hid_t file, std::uint64_t bytes, const std::string& what) {
   if (limit && static_cast<std::uint64_t>(size) + bytes > limit) {
     rc = ENOSPC;
   } else {
+    // Linux fallocate, not posix_fallocate: where the file system cannot reserve (NFS v3, some
+    // FUSE), glibc's emulation would write a byte into every block of a checkpoint-sized range.
     do
-      rc = posix_fallocate(fd, size, static_cast<off_t>(bytes));
+      rc = fallocate(fd, 0, size, static_cast<off_t>(bytes)) == 0 ? 0 : errno;
     while (rc == EINTR);
     if (rc == EOPNOTSUPP || rc == ENOSYS || rc == EINVAL) {
       // The file system cannot reserve: check that the space is there at least.

@@ -96,7 +96,7 @@ std::string file_name(hid_t obj);
 std::string object_path(hid_t obj);
 
 /// Makes sure the file system holds `bytes` more for `file` before a write burst: reserves
-/// them with posix_fallocate at the end of the file, so the writes that follow cannot run out
+/// them with fallocate(2) at the end of the file, so the writes that follow cannot run out
 /// of space half-way (a half-written HDF5 file does not reopen). Throws h5::IoError naming
 /// `what`, the file, the bytes needed and the bytes free when the space is not there; the file
 /// is then exactly as before. flush() gives back what the burst did not use.
