@@ -143,27 +143,26 @@ Handle checked(hid_t id, hid_t loc, const std::string& name, const std::string& 
 
 // ---- types -------------------------------------------------------------------------------
 
-template <class T> hid_t native() {
+/// The HDF5 types of an element: in memory, and as stored (little-endian IEEE and two's
+/// complement, whatever the writing machine).
+struct Types {
+  hid_t memory, stored;
+};
+template <class T> Types types_of() {
   if constexpr (std::is_same_v<T, double>)
-    return H5T_NATIVE_DOUBLE;
+    return {H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE};
   else if constexpr (std::is_same_v<T, std::int64_t>)
-    return H5T_NATIVE_INT64;
+    return {H5T_NATIVE_INT64, H5T_STD_I64LE};
   else if constexpr (std::is_same_v<T, std::uint32_t>)
-    return H5T_NATIVE_UINT32;
+    return {H5T_NATIVE_UINT32, H5T_STD_U32LE};
   else
-    return H5T_NATIVE_UINT8;
+    return {H5T_NATIVE_UINT8, H5T_STD_U8LE};
 }
-
-// What is stored: little-endian IEEE and two's complement, whatever the writing machine.
+template <class T> hid_t native() {
+  return types_of<T>().memory;
+}
 template <class T> hid_t stored() {
-  if constexpr (std::is_same_v<T, double>)
-    return H5T_IEEE_F64LE;
-  else if constexpr (std::is_same_v<T, std::int64_t>)
-    return H5T_STD_I64LE;
-  else if constexpr (std::is_same_v<T, std::uint32_t>)
-    return H5T_STD_U32LE;
-  else
-    return H5T_STD_U8LE;
+  return types_of<T>().stored;
 }
 
 // ---- disk space --------------------------------------------------------------------------
@@ -434,26 +433,27 @@ Handle open_file(const std::string& path, bool writable) {
   return Handle(f);
 }
 
-std::string file_name(hid_t obj) {
-  quiet();
-  const ssize_t n = H5Fget_name(obj, nullptr, 0);
+namespace {
+// HDF5's two-call name getters: the length first, then the text.
+template <class Get> std::string name_from(Get&& get) {
+  const ssize_t n = get(nullptr, 0);
   if (n <= 0)
     return {};
   std::string s(static_cast<std::size_t>(n) + 1, '\0');
-  H5Fget_name(obj, s.data(), s.size());
+  get(s.data(), s.size());
   s.resize(static_cast<std::size_t>(n));
   return s;
+}
+} // namespace
+
+std::string file_name(hid_t obj) {
+  quiet();
+  return name_from([&](char* buf, std::size_t size) { return H5Fget_name(obj, buf, size); });
 }
 
 std::string object_path(hid_t obj) {
   quiet();
-  const ssize_t n = H5Iget_name(obj, nullptr, 0);
-  if (n <= 0)
-    return {};
-  std::string s(static_cast<std::size_t>(n) + 1, '\0');
-  H5Iget_name(obj, s.data(), s.size());
-  s.resize(static_cast<std::size_t>(n));
-  return s;
+  return name_from([&](char* buf, std::size_t size) { return H5Iget_name(obj, buf, size); });
 }
 
 void set_disk_limit_for_tests(std::uint64_t bytes) {
@@ -583,17 +583,10 @@ std::vector<std::string> children(hid_t group) {
   H5G_info_t info{};
   check(H5Gget_info(group, &info), group, "", "listing");
   std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len =
-        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len < 0)
-      fail(group, "", "listing");
-    std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(),
-                       H5P_DEFAULT);
-    name.resize(static_cast<std::size_t>(len));
-    names.push_back(std::move(name));
-  }
+  for (hsize_t i = 0; i < info.nlinks; ++i)
+    names.push_back(name_from([&](char* buf, std::size_t size) {
+      return H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, size, H5P_DEFAULT);
+    }));
   return names;
 }
 
