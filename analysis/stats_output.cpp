@@ -14,15 +14,18 @@ namespace {
 
 using nlohmann::json;
 
-const char* kSizeUnits = "m d0^2/t0^2";
-const char* kRateUnits = "m/t0^3";
+/// Units of sizes and drop rates in a group's size unit (GroupStats::size_unit).
+struct Units {
+  std::string size, rate;
+  explicit Units(const std::string& unit) : size(size_units(unit)), rate(rate_units(unit)) {}
+};
 
 /// Units of each PDF's abscissa.
-std::string pdf_units(const std::string& name) {
+std::string pdf_units(const std::string& name, const Units& u) {
   if (name == "S" || name == "S_n" || name == "S_t")
-    return kSizeUnits;
+    return u.size;
   if (name == "M")
-    return kRateUnits;
+    return u.rate;
   return "1"; // T and dgamma are strains
 }
 
@@ -32,10 +35,16 @@ json num(double v) {
 json pair(double a, double b) {
   return json::array({num(a), num(b)});
 }
+json nums(const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v)
+    a.push_back(num(x));
+  return a;
+}
 
-void write_pdf(hid_t loc, const std::string& name, const LogPdf& p) {
+void write_pdf(hid_t loc, const std::string& name, const LogPdf& p, const Units& units) {
   h5::Handle g = h5::create_group(loc, name);
-  const std::string u = pdf_units(name);
+  const std::string u = pdf_units(name, units);
   h5::write_dataset<double>(g.get(), "edges", p.edges, u);
   h5::write_dataset<double>(g.get(), "centers", p.centers, u);
   h5::write_dataset<double>(g.get(), "density", p.density, "1/(" + u + ")");
@@ -77,10 +86,10 @@ void write_fit(hid_t loc, const std::string& name, const ExponentFit& f) {
 }
 
 void write_binned(hid_t loc, const std::string& name, const BinnedAverage& b,
-                  const std::string& yunits) {
+                  const std::string& xunits, const std::string& yunits) {
   h5::Handle g = h5::create_group(loc, name);
-  h5::write_dataset<double>(g.get(), "edges", b.edges, kSizeUnits);
-  h5::write_dataset<double>(g.get(), "centers", b.centers, kSizeUnits);
+  h5::write_dataset<double>(g.get(), "edges", b.edges, xunits);
+  h5::write_dataset<double>(g.get(), "centers", b.centers, xunits);
   h5::write_dataset<double>(g.get(), "mean", b.mean_y, yunits);
   h5::write_dataset<double>(g.get(), "se", b.se_y, yunits);
   h5::write_dataset<double>(g.get(), "count", b.count, "1");
@@ -95,11 +104,11 @@ void write_power_fit(hid_t obj, const PowerFit& f, Window w) {
   h5::write_attr(obj, "points", static_cast<std::int64_t>(f.points));
 }
 
-std::string mean_units(const std::string& k) {
+std::string mean_units(const std::string& k, const Units& u) {
   if (k.starts_with("S"))
-    return kSizeUnits;
+    return u.size;
   if (k == "M")
-    return kRateUnits;
+    return u.rate;
   return "1";
 }
 
@@ -127,17 +136,22 @@ void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
   h5::write_attr(h.get(), "notes", notes);
   for (const auto& [k, v] : g.events)
     h5::write_attr(h.get(), "events_" + k, static_cast<std::int64_t>(v));
+  const Units u(g.size_unit);
+  h5::write_attr(h.get(), "size_unit", g.size_unit);
+  h5::write_attr(h.get(), "size_scale", g.size_scale);
+  for (const auto& [k, v] : g.scale)
+    h5::write_attr(h.get(), "scale_" + k, v);
 
   for (const auto& [name, p] : g.pdfs)
-    write_pdf(h.get(), "pdf/" + name, p);
+    write_pdf(h.get(), "pdf/" + name, p, u);
   for (const auto& [name, f] : g.fits)
     write_fit(h.get(), "fits/" + name, f);
 
   h5::Handle sc = h5::create_group(h.get(), "scaling");
-  write_binned(sc.get(), "T_vs_S", g.t_vs_s, "1");
-  write_binned(sc.get(), "M_vs_S", g.m_vs_s, kRateUnits);
-  write_binned(sc.get(), "T_shape", g.t_shape, "(m d0^2/t0^2)^-1/2");
-  write_binned(sc.get(), "M_shape", g.m_shape, "m/t0^3 (m d0^2/t0^2)^-1/2");
+  write_binned(sc.get(), "T_vs_S", g.t_vs_s, u.size, "1");
+  write_binned(sc.get(), "M_vs_S", g.m_vs_s, u.size, u.rate);
+  write_binned(sc.get(), "T_shape", g.t_shape, u.size, "(" + u.size + ")^-1/2");
+  write_binned(sc.get(), "M_shape", g.m_shape, u.size, u.rate + " (" + u.size + ")^-1/2");
   {
     h5::Handle a = h5::open_group(sc.get(), "T_vs_S");
     write_power_fit(a.get(), g.t_fit, opt.scaling);
@@ -145,14 +159,14 @@ void write_group(hid_t root, const GroupStats& g, const AnalyzeOptions& opt) {
     write_power_fit(b.get(), g.m_fit, opt.scaling);
   }
   h5::Handle ev = h5::create_group(sc.get(), "events");
-  h5::write_dataset<double>(ev.get(), "S", g.scatter_s, kSizeUnits);
+  h5::write_dataset<double>(ev.get(), "S", g.scatter_s, u.size);
   h5::write_dataset<double>(ev.get(), "T", g.scatter_t, "1");
-  h5::write_dataset<double>(ev.get(), "M", g.scatter_m, kRateUnits);
+  h5::write_dataset<double>(ev.get(), "M", g.scatter_m, u.rate);
 
   h5::Handle me = h5::create_group(h.get(), "means");
   for (const auto& k : kMeanKeys) {
     const MeanSe& m = g.means.at(k);
-    const h5::Handle ds = h5::write_scalar(me.get(), k, m.mean, mean_units(k));
+    const h5::Handle ds = h5::write_scalar(me.get(), k, m.mean, mean_units(k, u));
     h5::write_attr(ds.get(), "se", m.se);
     h5::write_attr(ds.get(), "count", static_cast<std::int64_t>(m.n));
   }
@@ -236,14 +250,21 @@ void write_across(hid_t root, const AnalysisResult& r) {
   }
   h5::write_dataset<double>(t.get(), "mu", mu, "1");
   h5::write_dataset<double>(t.get(), "n", n, "1");
+  // One unit for the table: the groups' if they agree, else the table says "mixed".
+  std::string unit = r.groups.empty() ? "stress" : r.groups.front().size_unit;
+  for (const auto& g : r.groups)
+    if (g.size_unit != unit)
+      unit = "mixed";
+  h5::write_attr(t.get(), "size_unit", unit);
+  const Units u(unit);
   for (const auto& k : kMeanKeys) {
     std::vector<double> m, se;
     for (const auto& g : r.groups) {
       m.push_back(g.means.at(k).mean);
       se.push_back(g.means.at(k).se);
     }
-    h5::write_dataset<double>(t.get(), "mean_" + k, m, mean_units(k));
-    h5::write_dataset<double>(t.get(), "se_" + k, se, mean_units(k));
+    h5::write_dataset<double>(t.get(), "mean_" + k, m, mean_units(k, u));
+    h5::write_dataset<double>(t.get(), "se_" + k, se, mean_units(k, u));
   }
   std::string gid;
   for (const auto& g : r.groups)
@@ -256,11 +277,13 @@ void write_across(hid_t root, const AnalysisResult& r) {
     std::snprintf(name, sizeof name, "fss/f%03zu", i);
     h5::Handle g = h5::create_group(a.get(), name);
     h5::write_attr(g.get(), "mu", f.mu);
+    h5::write_attr(g.get(), "size_unit", f.size_unit);
+    const std::string su = size_units(f.size_unit);
     h5::write_dataset<double>(g.get(), "n", f.n, "1");
-    h5::write_dataset<double>(g.get(), "mean_S", f.mean_s, kSizeUnits);
-    h5::write_dataset<double>(g.get(), "se_S", f.se_s, kSizeUnits);
-    h5::write_dataset<double>(g.get(), "S_c", f.s_c, kSizeUnits);
-    h5::write_dataset<double>(g.get(), "se_S_c", f.se_s_c, kSizeUnits);
+    h5::write_dataset<double>(g.get(), "mean_S", f.mean_s, su);
+    h5::write_dataset<double>(g.get(), "se_S", f.se_s, su);
+    h5::write_dataset<double>(g.get(), "S_c", f.s_c, su);
+    h5::write_dataset<double>(g.get(), "se_S_c", f.se_s_c, su);
     h5::write_dataset<double>(g.get(), "mean_dgamma", f.mean_dg, "1");
     h5::write_dataset<double>(g.get(), "se_dgamma", f.se_dg, "1");
     h5::write_attr(g.get(), "alpha", f.alpha);
@@ -390,6 +413,30 @@ json summary_json(const AnalysisResult& r) {
     j["runs"] = g.runs;
     j["complete"] = g.all_complete;
     j["events"] = g.events;
+    j["size_unit"] = g.size_unit;
+    j["size_scale"] = num(g.size_scale);
+    json checks = json::object();
+    for (const auto& [k, v] : g.scale)
+      checks[k] = num(v);
+    j["scale_checks"] = checks;
+    // The binned curves behind the figures, so that reports can draw and read them without
+    // STATS.h5: PDFs (centers, density, counts) and the binned scaling averages.
+    json pdfs = json::object();
+    for (const auto& [name, pdf] : g.pdfs)
+      pdfs[name] = {{"centers", nums(pdf.centers)},
+                    {"density", nums(pdf.density)},
+                    {"counts", nums(pdf.counts)}};
+    j["pdfs"] = pdfs;
+    json binned = json::object();
+    for (const auto& [name, b] : {std::pair<const char*, const BinnedAverage*>{"T_vs_S", &g.t_vs_s},
+                                  {"M_vs_S", &g.m_vs_s},
+                                  {"T_shape", &g.t_shape},
+                                  {"M_shape", &g.m_shape}})
+      binned[name] = {{"centers", nums(b->centers)},
+                      {"mean", nums(b->mean_y)},
+                      {"se", nums(b->se_y)},
+                      {"count", nums(b->count)}};
+    j["binned"] = binned;
     j["steady_strain"] = num(g.steady_strain);
     json fits;
     for (const auto& [name, f] : g.fits)

@@ -11,6 +11,7 @@ add_executable(test_engine
   systems/test_collision.cpp
   systems/test_contact_force.cpp
   systems/test_friction.cpp
+  systems/test_friction_variants.cpp
   systems/test_lees_edwards.cpp
   systems/test_momentum.cpp
   systems/test_neighbor.cpp
@@ -58,6 +59,11 @@ set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
                                $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# The convention study's workflow and report on campaigns/conventions/tiny.yaml.
+add_test(NAME conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/conventions_smoke.sh
+                                  $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
+set_tests_properties(conventions PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 # libFuzzer harness of the scene parser (clang only: `cmake --preset fuzz`); ctest runs it on the
 # shipped scenes for a bounded number of inputs. The seeded mutation test above (scene_fuzz)
