@@ -13,6 +13,7 @@ endif()
 option(AVALANCHE_WERROR "Treat compiler warnings as errors" OFF)
 option(AVALANCHE_BUILD_TESTS "Build the doctest suite" ON)
 option(AVALANCHE_BUILD_BENCH "Build bench/ (avalanche-bench)" ON)
+option(AVALANCHE_FUZZ "Build the libFuzzer harness of the scene parser (clang only; preset fuzz)" OFF)
 
 # ---- dependencies (all from the distribution; nothing is downloaded) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -21,6 +22,7 @@ find_package(xsimd 8 REQUIRED)
 find_package(TBB 2021 REQUIRED COMPONENTS tbb)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
+find_package(Boost 1.74 REQUIRED) # header-only: CRC-32 (checkpoints), Brent minimizer, t quantiles
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)

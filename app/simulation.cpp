@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <signal.h>
 #include <stdexcept>
@@ -14,6 +15,8 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "app/resources.hpp"
+#include "app/run_failure.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/checkpoint.hpp"
 #include "engine/schedule.hpp"
@@ -214,15 +217,30 @@ Simulation::Simulation(const SceneConfig& scene_in, const SimulationOptions& opt
   const int threads = thread_count(opt.threads);
   const auto limit = thread_limit(threads);
   const Derived d = derive(scene);
+  check_resources(scene, d, machine_resources(scene.output.path)); // before anything is written
   s_ = std::make_unique<State>(scene.output.path, opt.overwrite);
   State& st = *s_;
   st.scene = scene;
   st.d = d;
   st.threads = threads;
   RunFile& out = *st.out;
-  out.write_header(scene, d);
-
+  const DiscardOnFailedStart guard(out); // a start that fails leaves no file
   World& w = st.w;
+  try {
+    start(opt);
+  } catch (const h5::IoError& e) {
+    st.failed = "I/O error";
+    stop_on_io_error(out, e, w.box.step);
+  }
+}
+
+void Simulation::start(const SimulationOptions& opt) {
+  State& st = *s_;
+  const SceneConfig& scene = st.scene;
+  const Derived& d = st.d;
+  RunFile& out = *st.out;
+  World& w = st.w;
+  out.write_header(scene, d);
   const auto t_pack = Clock::now();
   st.pack = sys::make_packing(scene, d, w);
   st.packing_seconds = seconds_since(t_pack);
@@ -256,7 +274,7 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
   if (!out.has_checkpoint())
     throw std::runtime_error(path + ": no checkpoint to restart from (written by "
                                     "avalanche run every output.checkpoint_every steps)");
-  const std::string toml = out.scene_toml();
+  const std::string toml = out.header().scene_toml;
   const std::string source = path + " (scene_toml)";
   const SceneConfig before = parse_scene(toml, {}, source);
   SceneConfig scene = parse_scene(toml, overrides, source);
@@ -287,21 +305,28 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
     throw SceneError(scene.shear.steps > 0 ? "shear.steps" : "shear.strain_end",
                      "the run would be " + std::to_string(total_steps(scene)) +
                          " steps long, but its checkpoint is at step " + std::to_string(at));
+  check_resources(
+      scene, d, machine_resources(path, static_cast<double>(std::filesystem::file_size(path))), at);
   st.scene = scene;
   st.d = d;
   st.threads = threads;
   World& w = st.w;
   CheckpointExtras x;
-  out.restore_checkpoint(w, x);
-  out.write_header(scene, d);
-  st.plan = sys::make_plan(scene, d, &out);
-  restore(*st.plan.state, x, out);
-  sys::set_shear_rate(scene, w);
-  if (!opt.quiet)
-    std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n", path.c_str(),
-                 static_cast<long long>(w.box.step), w.box.strain,
-                 static_cast<long long>(total_steps(scene)));
-  st.schedule = std::make_unique<Schedule>(st.plan.systems);
+  out.restore_checkpoint(w, x); // verifies first: a damaged checkpoint leaves the file as it was
+  try {
+    out.write_header(scene, d);
+    st.plan = sys::make_plan(scene, d, &out);
+    restore(*st.plan.state, x, out);
+    sys::set_shear_rate(scene, w);
+    if (!opt.quiet)
+      std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n",
+                   path.c_str(), static_cast<long long>(w.box.step), w.box.strain,
+                   static_cast<long long>(total_steps(scene)));
+    st.schedule = std::make_unique<Schedule>(st.plan.systems);
+  } catch (const h5::IoError& e) {
+    st.failed = "I/O error";
+    stop_on_io_error(out, e, w.box.step);
+  }
   return Simulation(std::move(s));
 }
 
@@ -334,6 +359,16 @@ bool Simulation::closed() const {
 }
 
 RunSummary Simulation::advance(const Target& target, const Control& control) {
+  try {
+    return advance_steps(target, control);
+  } catch (const h5::IoError& e) {
+    // A storage failure: the file keeps its last flush; say where its last good checkpoint is.
+    s_->failed = "I/O error";
+    stop_on_io_error(s_->file(), e, s_->w.box.step);
+  }
+}
+
+RunSummary Simulation::advance_steps(const Target& target, const Control& control) {
   State& st = *s_;
   if (!st.failed.empty())
     throw std::runtime_error(st.scene.output.path + ": the run stopped for good (" + st.failed +
@@ -358,9 +393,11 @@ RunSummary Simulation::advance(const Target& target, const Control& control) {
   const std::int64_t fast = transient_steps(scene);
   const std::int64_t ckpt_every = scene.output.checkpoint_every;
   const double ckpt_seconds = scene.output.checkpoint_seconds;
-  std::int64_t kill_at = -1;
+  std::int64_t kill_at = -1, pause_at = -1;
   if (const char* env = std::getenv(sigkill_at_step_env))
     kill_at = std::atoll(env);
+  if (const char* env = std::getenv(sigstop_at_step_env))
+    pause_at = std::atoll(env);
   const bool use_graph = threads > 1;
   const auto t0 = Clock::now();
   auto last_flush = t0, last_print = t0, last_ckpt = t0;
@@ -412,6 +449,8 @@ RunSummary Simulation::advance(const Target& target, const Control& control) {
       }
       if (w.box.step == kill_at)
         std::raise(SIGKILL);
+      if (w.box.step == pause_at)
+        std::raise(SIGSTOP);
     }
   } catch (const BlowUp& e) {
     if (tty)

@@ -110,6 +110,8 @@ public:
 private:
   struct State;
   explicit Simulation(std::unique_ptr<State> s);
+  void start(const SimulationOptions& opt); ///< a fresh run's header, packing and step 0
+  RunSummary advance_steps(const Target& target, const Control& control);
   std::unique_ptr<State> s_;
 };
 
@@ -125,6 +127,9 @@ void install_stop_handlers();
 /// loop sends itself SIGKILL right after step S, between two write bursts (crash tests need a
 /// kill that is not left to timing).
 inline constexpr const char* sigkill_at_step_env = "AVALANCHE_TEST_SIGKILL_AT_STEP";
+/// Test hook: AVALANCHE_TEST_SIGSTOP_AT_STEP=S stops the run (SIGSTOP) right after step S, so a
+/// test can fill its disk before letting it continue (SIGCONT).
+inline constexpr const char* sigstop_at_step_env = "AVALANCHE_TEST_SIGSTOP_AT_STEP";
 
 /// The progress line: strain, step done/total, steps/s, particle-steps/s, ETA.
 std::string progress_line(const World& w, std::int64_t done, std::int64_t total, double elapsed);

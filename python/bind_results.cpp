@@ -1,4 +1,4 @@
-// RunFile and analyze(): the analysis side's run-file reader (analysis/run_file.hpp) and
+// RunFile and analyze(): the one run-file reader (engine/run_reader.hpp) and the analysis
 // pipeline (analysis/analyze.hpp) from Python, their vectors handed to numpy without a copy.
 #include <fstream>
 
@@ -6,15 +6,15 @@
 
 #include "analysis/analyze.hpp"
 #include "analysis/commands.hpp"
-#include "analysis/run_file.hpp"
+#include "engine/run_reader.hpp"
 #include "python/bindings.hpp"
 
 namespace av::python {
 namespace {
 
-using analysis::Catalog;
+using av::Catalog;
 
-py::object attr_value(const analysis::AttrValue& v) {
+py::object attr_value(const av::AttrValue& v) {
   return std::visit([](const auto& x) -> py::object { return py::cast(x); }, v);
 }
 
@@ -35,7 +35,7 @@ py::dict catalog_dict(Catalog&& c) {
   return out;
 }
 
-Catalog& part_of(analysis::Run& r, const std::string& part) {
+Catalog& part_of(av::Run& r, const std::string& part) {
   if (part == "total")
     return r.total;
   if (part == "normal")
@@ -45,9 +45,9 @@ Catalog& part_of(analysis::Run& r, const std::string& part) {
   throw py::value_error("no avalanche catalogue '" + part + "' (total, normal or tangential)");
 }
 
-analysis::Run read(const std::string& path) {
+av::Run read(const std::string& path) {
   py::gil_scoped_release release;
-  return analysis::read_run(path);
+  return av::read_run(path);
 }
 
 /// A run file read once; its arrays are numpy arrays owned by this object.
@@ -61,12 +61,12 @@ struct PyRunFile {
   std::int64_t n = 0;
 
   explicit PyRunFile(const std::string& p) : path(p) {
-    analysis::Run r = read(p);
+    av::Run r = read(p);
     for (auto& [k, v] : r.attrs)
       attrs[py::str(k)] = attr_value(v);
     complete = r.complete, mu = r.mu, n = r.n, box_length = r.box_length;
     if (r.series.present) {
-      analysis::Series& s = r.series;
+      av::Series& s = r.series;
       series["strain"] = to_numpy(std::move(s.strain));
       series["time"] = to_numpy(std::move(s.time));
       series["sigma"] = to_numpy(std::move(s.sigma));
@@ -102,11 +102,11 @@ struct PyRunFile {
                               std::to_string(count) + ")");
       name = snapshots[static_cast<std::size_t>(k < 0 ? count + k : k)];
     }
-    analysis::Snapshot s;
+    av::Snapshot s;
     {
       py::gil_scoped_release release;
-      const analysis::H5Id f = analysis::open_file_read(path);
-      s = analysis::read_snapshot(f.get(), name);
+      const h5::Handle f = h5::open_file(path);
+      s = av::read_snapshot(f.get(), name);
     }
     py::dict out;
     out["name"] = name;
@@ -216,7 +216,7 @@ py::object analyze(const py::object& runs, const py::object& s_window, const py:
 } // namespace
 
 py::dict avalanches_of(const std::string& path, const std::string& part) {
-  analysis::Run r = read(path);
+  av::Run r = read(path);
   return catalog_dict(std::move(part_of(r, part)));
 }
 

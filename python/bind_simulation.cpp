@@ -9,7 +9,7 @@
 #include <optional>
 #include <set>
 
-#include "analysis/run_file.hpp"
+#include "engine/run_reader.hpp"
 #include "app/run_command.hpp"
 #include "app/simulation.hpp"
 #include "python/bindings.hpp"

@@ -3,7 +3,9 @@ find_package(doctest REQUIRED)
 # One executable per layer; each test file drives one system alone on a tiny scene.
 add_executable(test_engine
   main.cpp
+  engine/test_h5.cpp
   engine/test_scene.cpp
+  engine/test_scene_fuzz.cpp
   engine/test_schedule.cpp
   kernels/test_simd_kernels.cpp
   systems/test_collision.cpp
@@ -20,7 +22,10 @@ add_executable(test_engine
   systems/test_tracker.cpp)
 target_link_libraries(test_engine PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME engine COMMAND test_engine)
+target_compile_definitions(test_engine PRIVATE AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME engine COMMAND test_engine --test-suite-exclude=fuzz)
+# The seeded mutation fuzzer of the scene parser (bounded: a few thousand mutants, seconds).
+add_test(NAME scene_fuzz COMMAND test_engine --test-suite=fuzz)
 
 add_subdirectory(analysis)
 
@@ -37,13 +42,18 @@ set_tests_properties(hard PROPERTIES TIMEOUT 600)
 
 # The run loop through the library and the built CLI (checkpoint, restart, signals; issue 6).
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_executable(test_app main.cpp app/test_restart.cpp)
+# Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
+add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
+                        app/test_exit_codes.cpp app/test_resources.cpp)
 target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
 add_dependencies(test_app avalanche)
-add_test(NAME app COMMAND test_app)
+add_test(NAME app COMMAND test_app --test-suite-exclude=tmpfs)
 set_tests_properties(app PROPERTIES TIMEOUT 120)
+# A real file system that fills: needs the right to mount a tmpfs, and says "Skipped" without it.
+add_test(NAME app.full_disk_tmpfs COMMAND test_app --test-suite=tmpfs)
+set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
 # The campaign workflow end to end on campaigns/tiny (Snakemake; skipped when it is missing).
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
@@ -87,4 +97,25 @@ if(TARGET avalanche_python)
     message(STATUS "pytest, numpy or h5py missing for ${Python_EXECUTABLE}: "
                    "the python test is not registered")
   endif()
+endif()
+
+# libFuzzer harness of the scene parser (clang only: `cmake --preset fuzz`); ctest runs it on the
+# shipped scenes for a bounded number of inputs. The seeded mutation test above (scene_fuzz)
+# checks the same property with any compiler.
+if(AVALANCHE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AVALANCHE_FUZZ needs clang (libFuzzer)")
+  endif()
+  add_executable(fuzz_scene fuzz/fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/engine/scene.cpp)
+  target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fuzz_scene PRIVATE tomlplusplus::tomlplusplus avalanche_warnings)
+  target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined -g)
+  target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+  # libFuzzer adds the inputs it finds to its first corpus directory: a scratch one in the
+  # build tree, so that the shipped scenes (the second, read-only here) stay as they are.
+  set(fuzz_corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)
+  file(MAKE_DIRECTORY ${fuzz_corpus})
+  add_test(NAME scene_libfuzzer
+           COMMAND fuzz_scene -runs=20000 -seed=1 -dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene.dict
+                   ${fuzz_corpus} ${PROJECT_SOURCE_DIR}/scenes)
 endif()
