@@ -9,7 +9,8 @@
 #   snakemake -s campaigns/conventions/Snakefile \
 #             --configfile campaigns/conventions/config.yaml --directory out/conventions --cores 2
 #   campaigns/conventions/report.py out/conventions/summary.json > docs/FIDELITY.md
-base_scene: scenes/paper.toml
+# The standard law, spelled out (scenes/paper.toml now carries the convention this study chose).
+base_scene: scenes/reference-law.toml
 set:
   shear.strain_step: 1.0e-7
   shear.transient_strain_step: 1.0e-5
@@ -52,16 +53,11 @@ variants:
   peculiar_dynamic:
     set: {contact.tangential_velocity: peculiar, contact.slide_direction: velocity}
   # Round 2: the dynamic-friction direction, the one convention that brought the paper's
-  # numerous small tangential slips in round 1, combined with the others, at more friction
-  # coefficients, and with the paper's protocol.
-  dynamic_mu:
-    set: {contact.slide_direction: velocity}
-    mu: [0.01, 0.2]
+  # numerous small tangential slips in round 1, combined with the slip-test conventions that came
+  # closest after it. Its dependence on mu is the N = 8192 campaign's (campaigns/paper-8192,
+  # docs/REPRODUCTION.md); with the paper's protocol from strain 0 it was not run (1.2e10
+  # particle-steps at N = 2048, more than the time this study had left).
   dynamic_slip_elastic:
     set: {contact.slide_direction: velocity, contact.slip_test: elastic}
   dynamic_elastic_test_and_cap:
     set: {contact.slide_direction: velocity, contact.slip_test: elastic, contact.cap: elastic}
-  dynamic_paper_protocol:
-    set: {contact.slide_direction: velocity, shear.transient_strain_step: 0,
-          shear.transient_strain: 0}
-    n: [2048]

@@ -227,6 +227,31 @@ def draw(points, best, out_dir):
     return names
 
 
+def shipped_text(points, units):
+    """What scenes/paper.toml runs, and the claims the study's run of that law holds."""
+    import tomllib
+    root = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+    with open(os.path.join(root, "scenes", "paper.toml"), "rb") as f:
+        scene = tomllib.load(f)
+    chosen = {f"contact.{k}": v for k, v in scene.get("contact", {}).items()
+              if k in ("tangential_velocity", "slip_test", "cap", "slide_direction",
+                       "slide_history", "slide_dashpot")}
+    chosen.update({f"particles.{k}": v for k, v in scene.get("particles", {}).items()
+                   if k == "mass"})
+    unit = scene.get("analysis", {}).get("size_unit", "stress")
+    text = ("## What scenes/paper.toml runs\n\n`scenes/paper.toml` sets " +
+            (", ".join(f"`{k} = \"{v}\"`" for k, v in chosen.items()) or "no convention key") +
+            f" (sizes in the `{unit}` unit); `scenes/reference-law.toml` keeps the standard law. ")
+    match = [p for p in points if p.n == MAIN_N and p.mu > 0 and
+             {k: str(v) for k, v in p.sets.items() if k.startswith(("contact.", "particles."))}
+             == {k: str(v) for k, v in chosen.items()}]
+    for p in match:
+        held = [c for c, (ok, _) in verdicts(p, points, unit).items() if ok]
+        text += (f"Its run in this study ({p.variant}) holds {len(held)} of {len(CLAIMS)} claims "
+                 f"in the `{unit}` unit: {', '.join(held) or 'none'}.")
+    return text + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("summary")
@@ -397,6 +422,7 @@ def main():
                  if not any(verdicts(q, points, u)[cid][0] for q in frictional for u in units)]
         w("Claims that no variant reaches in any unit: " +
           (", ".join(never) if never else "none") + ".\n")
+    w(shipped_text(points, units))
     print("\n".join(out))
 
 
