@@ -319,8 +319,8 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
     restore(*st.plan.state, x, out);
     sys::set_shear_rate(scene, w);
     if (!opt.quiet)
-      std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n",
-                   path.c_str(), static_cast<long long>(w.box.step), w.box.strain,
+      std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n", path.c_str(),
+                   static_cast<long long>(w.box.step), w.box.strain,
                    static_cast<long long>(total_steps(scene)));
     st.schedule = std::make_unique<Schedule>(st.plan.systems);
   } catch (const h5::IoError& e) {

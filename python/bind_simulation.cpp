@@ -9,9 +9,9 @@
 #include <optional>
 #include <set>
 
-#include "engine/run_reader.hpp"
 #include "app/run_command.hpp"
 #include "app/simulation.hpp"
+#include "engine/run_reader.hpp"
 #include "python/bindings.hpp"
 
 namespace av::python {
