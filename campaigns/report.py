@@ -305,33 +305,45 @@ def draw_parts(grid, mu, out):
 OUR_SCALING_WINDOW = (1e-4, 1e-2)
 
 
+# The spectrum's slope at mu = 0.1 where the paper sees omega^-2 (from omega ~ 1e-3 on).
+SPECTRUM_WINDOW_01 = (1e-3, 1e-1)
+
+
+def reanalyze(a, src, runs, option, window):
+    """`avalanche analyze RUNS option LO HI` in the campaign directory: (group, command)."""
+    tmp = os.path.join(os.path.abspath(a.collect[1]), ".reanalyze.tmp")
+    extra = [option, *(f"{x:g}" for x in window)]
+    subprocess.run([a.binary, "analyze", *runs, "-o", tmp + ".h5", "--json", tmp + ".json",
+                    "--quiet", *extra], cwd=src, check=True)
+    try:
+        d = json.load(open(tmp + ".json"))
+    finally:
+        for ext in (".h5", ".json"):
+            if os.path.exists(tmp + ext):
+                os.remove(tmp + ext)
+    return d["groups"][0], shlex.join(["avalanche", "analyze", *runs, *extra])
+
+
 def shifted_scaling(a, src, grid):
-    """T_vs_S and M_vs_S fits of the largest-N groups at mu = 0 and 0.2 in OUR_SCALING_WINDOW,
-    by `avalanche analyze --scaling-window` on the campaign's run files (needs --binary)."""
+    """Fits in other windows than the analysis defaults, by `avalanche analyze` on the campaign's
+    run files (needs --binary): T_vs_S and M_vs_S of the largest-N groups at mu = 0 and 0.2 in
+    OUR_SCALING_WINDOW, the spectrum at mu = 0.1 in SPECTRUM_WINDOW_01."""
     if not a.binary:
         return None
     gr = Grid(grid)
-    out = {"window": list(OUR_SCALING_WINDOW), "groups": []}
+    out = {"window": list(OUR_SCALING_WINDOW), "groups": [],
+           "spectrum_window": list(SPECTRUM_WINDOW_01), "spectrum": []}
     for mu in (0.0, 0.2):
         g = gr.group(mu)
-        if g is None:
-            continue
-        tmp = os.path.join(a.collect[1], ".scaling.tmp")
-        cmd = [a.binary, "analyze", *g["runs"], "-o", tmp + ".h5", "--json", tmp + ".json",
-               "--quiet", "--scaling-window", *(f"{x:g}" for x in OUR_SCALING_WINDOW)]
-        subprocess.run(cmd, cwd=src, check=True)
-        try:
-            d = json.load(open(tmp + ".json"))
-        finally:
-            for ext in (".h5", ".json"):
-                if os.path.exists(tmp + ext):
-                    os.remove(tmp + ext)
-        gg = d["groups"][0]
-        out["groups"].append({"mu": gg["mu"], "n": gg["n"], "T_vs_S": gg["fits"]["T_vs_S"],
-                              "M_vs_S": gg["fits"]["M_vs_S"],
-                              "command": shlex.join(["avalanche", *cmd[1:3 + len(g["runs"]) - 1],
-                                                     "--scaling-window",
-                                                     *(f"{x:g}" for x in OUR_SCALING_WINDOW)])})
+        if g is not None:
+            gg, cmd = reanalyze(a, src, g["runs"], "--scaling-window", OUR_SCALING_WINDOW)
+            out["groups"].append({"mu": gg["mu"], "n": gg["n"], "T_vs_S": gg["fits"]["T_vs_S"],
+                                  "M_vs_S": gg["fits"]["M_vs_S"], "command": cmd})
+    g = gr.group(0.1)
+    if g is not None:
+        gg, cmd = reanalyze(a, src, g["runs"], "--spectrum-window", SPECTRUM_WINDOW_01)
+        out["spectrum"].append({"mu": gg["mu"], "n": gg["n"], "fit": gg["fits"]["spectrum"],
+                                "command": cmd})
     return out
 
 
@@ -376,6 +388,9 @@ def collect(a):
         "commit": a.commit, "binary": a.binary, "command": a.command, "run_dir": src,
         "config": os.path.relpath(os.path.abspath(a.config), REPO),
         "scene": os.path.abspath(a.scene) if a.scene else None, "note": a.note,
+        "scene_matches": next((os.path.relpath(c, REPO) for c in
+                               sorted(glob.glob(os.path.join(REPO, "scenes", "*.toml")))
+                               if a.scene and open(c).read() == open(a.scene).read()), None),
         "figures": figures, "figure_parts": parts,
         "collect_command": "campaigns/report.py " + shlex.join(a.argv),
     }
@@ -480,9 +495,12 @@ def page(results):
     if scene:
         st = open(os.path.join(results, "scene.toml")).read()
         m = re.search(r'^slide_direction\s*=\s*"(\w+)"', st, re.M)
-        w(f"The scene is `{res_rel}/scene.toml` (`scenes/paper.toml` with the convention "
-          f"`contact.slide_direction = \"{m.group(1) if m else 'n/a'}\"` chosen by the convention "
-          "study, docs/FIDELITY.md); the config's `set` and `set_by_n` override it per point.")
+        same = camp.get("scene_matches")
+        w(f"The scene is `{res_rel}/scene.toml`"
+          + (f" (identical to `{same}` when collected)" if same else "")
+          + f", with `contact.slide_direction = \"{m.group(1) if m else 'n/a'}\"` (dynamic "
+          "friction, chosen by the convention study of issue 10, `campaigns/conventions`); the "
+          "config's `set` and `set_by_n` override it per point.")
         w("")
 
     # ---- cost ---------------------------------------------------------------------------------
@@ -609,7 +627,8 @@ def page(results):
                 f"whole numbers of strain steps (t_min = {fmt(c.get('t_min'))}); "
                 f"{fmt(100 * c.get('frac_t_in_window', float('nan')), 2)}% of the events lie in "
                 f"the window ({f.get('mle_samples')}), "
-                f"{c.get('one_step_events')} of {c.get('events')} last one step. KS distance "
+                f"{int(c.get('one_step_events') or 0)} of {int(c.get('events') or 0)} last one "
+                f"step. KS distance "
                 f"{fmt(f.get('ks'))}; least squares {fmt(f.get('exponent_lsq'))} "
                 f"{interval(f.get('ci95_lsq'))}; likelihood ratio vs truncated exponential: "
                 f"{(lr.get('truncated_exponential') or {}).get('favoured', 'n/a')}, vs lognormal: "
@@ -624,11 +643,21 @@ def page(results):
         dec = math.log10(wc / paper) if wc else None
         v = "n/a" if dec is None else ("agrees" if abs(dec) < 0.5 else "differs")
         rows.append(f"| corner frequency of F(omega), mu = {fmt(mu)} | ~{fmt(paper)} | "
-                    f"{fmt(wc)} ({fmt(f.get('segments'))} segments) | {v} (same decade: "
-                    f"|log10 ratio| = {fmt(abs(dec) if dec is not None else None, 2)}) |")
+                    f"{fmt(wc)} ({fmt(f.get('segments'))} segments) | {v} (log10 of the ratio "
+                    f"{fmt(dec, 2)}; agrees within half a decade) |")
         v2 = verdict(PAPER["beta"], f.get("ci95"))
         rows.append(f"| F ~ omega^-beta in {f.get('window')}, mu = {fmt(mu)} | 2 | "
                     f"{exponent(f)} | {v2} |")
+        sw = [x for x in (scaling or {}).get("spectrum", [])
+              if same_mu(x["mu"], mu) and x["n"] == g["n"]]
+        if sw:
+            fw = sw[0]["fit"]
+            rows.append(f"| F ~ omega^-beta in {fw.get('window')}, mu = {fmt(mu)} | 2 (from "
+                        f"omega ~ {fmt(paper)}) | {exponent(fw)} | "
+                        f"{verdict(PAPER['beta'], fw.get('ci95'))} |")
+            if verdict(PAPER["beta"], fw.get("ci95")) == "differs":
+                why.append(f"**Spectral slope at mu = {fmt(mu)} in {fw.get('window')}**: "
+                           f"{exponent(fw)} excludes 2 (`{sw[0]['command']}`).")
         if v == "differs":
             why.append(f"**Corner frequency at mu = {fmt(mu)}**: {fmt(wc)} is "
                        f"{fmt(abs(dec), 2)} decades {'above' if dec > 0 else 'below'} the paper's "
@@ -662,8 +691,9 @@ def page(results):
         f = g["fits"].get("T_vs_S") or {}
         if not f.get("ci95"):
             why.append(f"**T ~ S^x and M ~ S^x at mu = {fmt(mu)}**: no fit, because the window "
-                       f"1e-2 < S < 1e2 holds {fmt(c.get('events_in_scaling_window'))} of "
-                       f"{fmt(c.get('events'))} events (the fit needs two bins of two events): "
+                       f"1e-2 < S < 1e2 holds {int(c.get('events_in_scaling_window') or 0)} of "
+                       f"{int(c.get('events') or 0)} events (the fit needs two bins of two "
+                       "events): "
                        f"the largest avalanche is s_max = {fmt(c.get('s_max'))}. Figure 3 shows "
                        "T and M against S over the whole range of our sizes"
                        + (f"; the rows for {fmt(scaling['window'][0])} < S < "
@@ -890,8 +920,9 @@ def page(results):
         w("")
     w("## The older runs")
     w("")
-    w("The paper-lite campaign (N = 256 ... 2048, `campaigns/paper-lite`) is still in the "
-      "repository with its command; this page replaces its results with the runs above.")
+    w("The paper-lite campaign (N = 256 ... 2048, `campaigns/paper-lite`) keeps its config and "
+      "command; its shortened run's results, which this page replaces, are in the history of "
+      "this file (`git log -- docs/REPRODUCTION.md`) and in `docs/figures/paper-lite/`.")
     return "\n".join(out) + "\n"
 
 
