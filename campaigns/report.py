@@ -841,6 +841,17 @@ def page(results):
                       "errors)")
         w(f"The smallest friction, mu = {fmt(gmin['mu'])} (above the paper's mu_c ~ 1e-5), against "
           "mu = 0: " + "; ".join(zs) + ".")
+    def extreme(g, key, pick):
+        b = (g.get("binned") or {}).get(key) or {}
+        pts = [(m, c) for c, m, n in zip(b.get("centers", []), b.get("mean", []),
+                                         b.get("count", [])) if m is not None and n and n >= 10]
+        return pick(pts)[1] if pts else None
+
+    dips = [(m, extreme(g_at(m), "T_shape", min), extreme(g_at(m), "M_shape", max)) for m in mus]
+    w("Shape indexes (the paper: T/S^1/2 dips and M/S^1/2 peaks near S = 1e-4 as mu grows; "
+      "figure 3), the bin of S (at least 10 events) where T/S^1/2 is smallest and M/S^1/2 "
+      "largest: " + "; ".join(f"mu = {fmt(m)}: {fmt(t, 2)} and {fmt(x, 2)}" for m, t, x in dips)
+      + ".")
     fb = [(m, checks(g_at(m)).get("frac_s_below_window")) for m in mus]
     w("Plateau of P(S) below S = 1e-4 (the paper: it grows with mu), as the fraction of events "
       "below 1e-4: " + ", ".join(f"{fmt(100 * f, 3)}% at mu = {fmt(m)}" for m, f in fb
