@@ -413,6 +413,20 @@ def unit_scale(g):
             f"(`analysis.size_unit = pressure`), s_max would be {fmt(smax / p)}.")
 
 
+def win(fit, x="S"):
+    """'lo < x < hi' of a fit's window, as the analysis wrote it."""
+    lo, hi = (fit or {}).get("window") or (None, None)
+    return f"{decade(lo)} < {x} < {decade(hi)}"
+
+
+def decade(x):
+    """1e-4 for 0.0001: powers of ten as the paper writes them, anything else as fmt."""
+    if x and x > 0 and abs(math.log10(x) - round(math.log10(x))) < 1e-9:
+        k = round(math.log10(x))
+        return "1" if k == 0 else f"1e{k}"
+    return fmt(x)
+
+
 def verdict(paper, ci):
     if not ci:
         return "n/a"
@@ -585,14 +599,14 @@ def page(results):
             rows.append(f"| tau at mu = {fmt(mu)} | {fmt(paper)} | n/a (no group) | |")
             continue
         f = g["fits"]["S"]
-        v = exp_row(f"tau, P(S) ~ S^-tau in 1e-4 < S < 1, mu = {fmt(mu)}", paper, f, g["n"])
+        v = exp_row(f"tau, P(S) ~ S^-tau in {win(f)}, mu = {fmt(mu)}", paper, f, g["n"])
         if v == "differs":
             c = checks(g)
             lr = f.get("likelihood_ratio") or {}
             xl = f.get("clauset_xlo") or {}
             why.append(
                 f"**tau at mu = {fmt(mu)}**: the interval {interval(f.get('ci95'))} excludes "
-                f"{fmt(paper)}. The window 1e-4 < S < 1 holds {f.get('mle_samples')} of "
+                f"{fmt(paper)}. The window {win(f)} holds {f.get('mle_samples')} of "
                 f"{f.get('samples')} events "
                 f"({fmt(100 * c.get('frac_s_in_window', float('nan')), 2)}%); "
                 f"{fmt(100 * c.get('frac_s_below_window', float('nan')), 2)}% lie below it and the "
@@ -612,12 +626,12 @@ def page(results):
         lr = f.get("likelihood_ratio") or {}
         fav = {alt: (t or {}).get("favoured") for alt, t in lr.items()}
         holds = any(v not in ("power_law", "inconclusive") for v in fav.values())
-        rows.append(f"| P(T) in 1e-6 < T < 1e-4, mu = 0 | no power law | {exponent(f)}; "
+        rows.append(f"| P(T) in {win(f, 'T')}, mu = 0 | no power law | {exponent(f)}; "
                     "likelihood ratio: " + "; ".join(f"vs {k}: {v}" for k, v in sorted(fav.items()))
                     + f" | {'agrees' if holds else 'differs'} |")
     if g1:
         f = g1["fits"]["T"]
-        v = exp_row("kappa, P(T) ~ T^-kappa in 1e-6 < T < 1e-4, mu = 0.1", PAPER["kappa_01"], f,
+        v = exp_row(f"kappa, P(T) ~ T^-kappa in {win(f, 'T')}, mu = 0.1", PAPER["kappa_01"], f,
                     g1["n"])
         if v == "differs":
             c = checks(g1)
@@ -674,7 +688,7 @@ def page(results):
         for key, name in (("T_vs_S", "T"), ("M_vs_S", "M")):
             f = g["fits"].get(key) or {}
             v = verdict(PAPER["x_TS"], f.get("ci95"))
-            rows.append(f"| {name} ~ S^x in 1e-2 < S < 1e2, mu = {fmt(mu)} | 1/2 | "
+            rows.append(f"| {name} ~ S^x in {win(f)}, mu = {fmt(mu)} | 1/2 | "
                         f"{exponent(f)} ({f.get('points')} bins) | {v} |")
         sh = [x for x in (scaling or {}).get("groups", [])
               if same_mu(x["mu"], mu) and x["n"] == g["n"]]
@@ -683,7 +697,7 @@ def page(results):
                 f = sh[0][key]
                 lo, hi = scaling["window"]
                 inside = verdict(PAPER["x_TS"], f.get("ci95")) == "agrees"
-                rows.append(f"| {name} ~ S^x in {fmt(lo)} < S < {fmt(hi)} (where our sizes are), "
+                rows.append(f"| {name} ~ S^x in {decade(lo)} < S < {decade(hi)} (our sizes), "
                             f"mu = {fmt(mu)} | 1/2 (in 1e-2 < S < 1e2) | {exponent(f)} "
                             f"({f.get('points')} bins) | not the paper's window: 1/2 "
                             f"{'inside' if inside else 'outside'} |")
@@ -691,13 +705,13 @@ def page(results):
         f = g["fits"].get("T_vs_S") or {}
         if not f.get("ci95"):
             why.append(f"**T ~ S^x and M ~ S^x at mu = {fmt(mu)}**: no fit, because the window "
-                       f"1e-2 < S < 1e2 holds {int(c.get('events_in_scaling_window') or 0)} of "
+                       f"{win(f)} holds {int(c.get('events_in_scaling_window') or 0)} of "
                        f"{int(c.get('events') or 0)} events (the fit needs two bins of two "
                        "events): "
                        f"the largest avalanche is s_max = {fmt(c.get('s_max'))}. Figure 3 shows "
                        "T and M against S over the whole range of our sizes"
-                       + (f"; the rows for {fmt(scaling['window'][0])} < S < "
-                          f"{fmt(scaling['window'][1])} fit the same laws where our events are "
+                       + (f"; the rows for {decade(scaling['window'][0])} < S < "
+                          f"{decade(scaling['window'][1])} fit the same laws where our events are "
                           f"(`{sh[0]['command']}` in the campaign directory)." if sh else "."))
     # finite-size scaling
     a = gr.fss(0.0)
@@ -705,8 +719,9 @@ def page(results):
         for key in ("alpha", "chi", "d_f"):
             f = a.get(key) or {}
             v = verdict(PAPER[key], f.get("ci95"))
-            win = f.get("window") or [0, 0]
-            rows.append(f"| {key} ({f.get('law')}), mu = 0, N = {int(win[0])} ... {int(win[1])} | "
+            nwin = f.get("window") or [0, 0]
+            rows.append(f"| {key} ({f.get('law')}), mu = 0, "
+                        f"N = {int(nwin[0])} ... {int(nwin[1])} | "
                         f"{fmt(PAPER[key])} | {exponent(f)} | {v} |")
         tp = a.get("tau_pred") or {}
         v = verdict(PAPER["tau_pred"], tp.get("ci95"))
