@@ -658,7 +658,7 @@ def page(results):
         v = "n/a" if dec is None else ("agrees" if abs(dec) < 0.5 else "differs")
         rows.append(f"| corner frequency of F(omega), mu = {fmt(mu)} | ~{fmt(paper)} | "
                     f"{fmt(wc)} ({fmt(f.get('segments'))} segments) | {v} (log10 of the ratio "
-                    f"{fmt(dec, 2)}; agrees within half a decade) |")
+                    f"{fmt(dec, 2)}; agreement: within half a decade) |")
         v2 = verdict(PAPER["beta"], f.get("ci95"))
         rows.append(f"| F ~ omega^-beta in {f.get('window')}, mu = {fmt(mu)} | 2 | "
                     f"{exponent(f)} | {v2} |")
