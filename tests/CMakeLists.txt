@@ -65,6 +65,11 @@ add_test(NAME conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/conventio
                                   $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
 set_tests_properties(conventions PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
+# docs/REPRODUCTION.md is what campaigns/report.py makes of campaigns/paper-8192/results.
+add_test(NAME reproduction_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/reproduction_page.sh
+                                       ${PROJECT_SOURCE_DIR})
+set_tests_properties(reproduction_page PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
 # The Python module (python/, issue 14): pytest with the interpreter it was built for.
 if(TARGET avalanche_python)
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy, h5py"
