@@ -70,6 +70,11 @@ add_test(NAME reproduction_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/rep
                                        ${PROJECT_SOURCE_DIR})
 set_tests_properties(reproduction_page PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
+# docs/FIDELITY.md is what campaigns/conventions/report.py makes of campaigns/conventions/results.
+add_test(NAME fidelity_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fidelity_page.sh
+                                    ${PROJECT_SOURCE_DIR})
+set_tests_properties(fidelity_page PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 # The Python module (python/, issue 14): pytest with the interpreter it was built for.
 if(TARGET avalanche_python)
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy, h5py"
