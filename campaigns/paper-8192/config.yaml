@@ -4,7 +4,9 @@
 #
 #   snakemake -s campaigns/Snakefile --configfile campaigns/paper-8192/config.yaml \
 #             --directory out/paper-8192 --cores 2
-#   campaigns/report.py out/paper-8192 > docs/REPRODUCTION.md
+#   campaigns/report.py --collect out/paper-8192 campaigns/paper-8192/results --commit COMMIT \
+#       --binary BINARY   # the small outputs, committed
+#   campaigns/report.py campaigns/paper-8192/results > docs/REPRODUCTION.md
 #
 # Protocol: pack at phi = 0.9; shear at strain step 1e-5 to strain 0.5 (the steady state, fast);
 # 0.02 of strain at the paper's strain step 1e-7 to settle; then record. The paper's steady
