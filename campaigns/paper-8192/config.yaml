@@ -14,6 +14,8 @@
 # 0.2 of recorded strain at N = 8192 (2e6 steps per mu), and, at mu = 0, the strain that gives
 # each smaller size about as many events as N = 8192 has (>= 3e4: the event rate per unit strain
 # grows as about N^0.55 at mu = 0). Two packings (seeds) at N = 512 and 1024.
+# N = 2048 and 4096 first ran to strain 0.86 and 0.75 (25511 and 29435 events) and were
+# continued (avalanche run --restart --set shear.strain_end=...) to the ends below, for >= 3e4.
 base_scene: scenes/paper.toml
 grids:
   - {mu: [0, 1.0e-4, 1.0e-3, 1.0e-2, 0.1, 0.2], n: [8192], seeds: [1]}
@@ -31,8 +33,8 @@ set:
 set_by_n:
   512: {shear.strain_end: 1.25}
   1024: {shear.strain_end: 1.02}
-  2048: {shear.strain_end: 0.86}
-  4096: {shear.strain_end: 0.75}
+  2048: {shear.strain_end: 0.95}
+  4096: {shear.strain_end: 0.77}
   8192: {shear.strain_end: 0.72}
 threads_by_n: {8192: 1}
 runtime_min: {512: 60, 1024: 60, 2048: 60, 4096: 60, 8192: 120}
