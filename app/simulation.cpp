@@ -229,8 +229,7 @@ Simulation::Simulation(const SceneConfig& scene_in, const SimulationOptions& opt
   try {
     start(opt);
   } catch (const h5::IoError& e) {
-    st.failed = "I/O error";
-    stop_on_io_error(out, e, w.box.step);
+    stop_on_io_error(out, e, w.box.step); // throws: the Simulation is never made
   }
 }
 
@@ -324,8 +323,7 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
                    static_cast<long long>(total_steps(scene)));
     st.schedule = std::make_unique<Schedule>(st.plan.systems);
   } catch (const h5::IoError& e) {
-    st.failed = "I/O error";
-    stop_on_io_error(out, e, w.box.step);
+    stop_on_io_error(out, e, w.box.step); // throws: the Simulation is never made
   }
   return Simulation(std::move(s));
 }
