@@ -1,5 +1,6 @@
 #include "app/simulation.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -387,7 +388,8 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
 
   const bool tty = control.progress && isatty(STDERR_FILENO);
   const std::int64_t steps = total_steps(scene);
-  const std::int64_t until = std::min(steps, target.step);
+  // A strain target is a step of the clock (the one shear.strain_end = strain would run to).
+  const std::int64_t until = std::min({steps, target.step, step_at_strain(scene, target.strain)});
   const std::int64_t fast = transient_steps(scene);
   const std::int64_t ckpt_every = scene.output.checkpoint_every;
   const double ckpt_seconds = scene.output.checkpoint_seconds;
@@ -409,7 +411,7 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
 
   int stopped = 0;
   try {
-    for (std::int64_t s = first; s < until && w.box.strain < target.strain; ++s) {
+    for (std::int64_t s = first; s < until; ++s) {
       if (s == fast && fast > 0)
         sys::set_shear_rate(scene, w); // the fast start is over
       if (use_graph)

@@ -41,7 +41,8 @@ struct SimulationOptions {
   bool quiet = false;     ///< no packing/restart line on stderr
 };
 
-/// Where advance() stops: the first of a step and a strain (both capped by the run's end).
+/// Where advance() stops: the first of a step and a strain (both capped by the run's end). The
+/// strain is met at step_at_strain(scene, strain), the step shear.strain_end = strain runs to.
 struct Target {
   std::int64_t step = std::numeric_limits<std::int64_t>::max();
   double strain = std::numeric_limits<double>::infinity();

@@ -372,9 +372,38 @@ std::int64_t transient_steps(const SceneConfig& s) {
 std::int64_t total_steps(const SceneConfig& s) {
   if (s.shear.steps > 0)
     return s.shear.steps;
+  return step_at_strain(s, s.shear.strain_end);
+}
+
+std::int64_t step_at_strain(const SceneConfig& s, double g) {
+  constexpr auto most = std::numeric_limits<std::int64_t>::max();
+  if (std::isnan(g))
+    throw SceneError("strain", "a strain target must be a number");
+  if (!(g > 0))
+    return 0;
+  // Rounded quotients far beyond any run (2^62 steps) saturate instead of overflowing llround.
+  auto rounded = [](double q) {
+    return q >= 0x1p62 ? most : static_cast<std::int64_t>(std::llround(q));
+  };
   const std::int64_t fast = transient_steps(s);
-  const double rest = s.shear.strain_end - (fast > 0 ? s.shear.transient_strain : 0.0);
-  return fast + std::llround(rest / s.shear.strain_step);
+  if (fast > 0 && g <= s.shear.transient_strain)
+    return rounded(g / s.shear.transient_strain_step);
+  if (std::isinf(g))
+    return most;
+  if (s.shear.strain_step <= 0)
+    throw SceneError("shear.strain_step",
+                     "the scene does not shear (strain_step = 0): no strain target can be reached");
+  const double rest = g - (fast > 0 ? s.shear.transient_strain : 0.0);
+  const std::int64_t more = rounded(rest / s.shear.strain_step);
+  return more > most - fast ? most : fast + more;
+}
+
+double strain_at_step(const SceneConfig& s, std::int64_t step) {
+  const std::int64_t fast = transient_steps(s);
+  if (step <= fast)
+    return static_cast<double>(step) * s.shear.transient_strain_step;
+  const double origin = static_cast<double>(fast) * s.shear.transient_strain_step;
+  return origin + static_cast<double>(step - fast) * s.shear.strain_step;
 }
 
 void validate(const SceneConfig& s) {

@@ -88,9 +88,18 @@ struct Derived {
   double collision_time;         ///< binary collision time t_c (t0), undamped if eta_n = 0
 };
 Derived derive(const SceneConfig& scene);
-/// Steps a run takes: shear.steps, or the transient steps plus (strain_end - transient_strain)
-/// / strain_step rounded.
+/// Steps a run takes: shear.steps, or step_at_strain(scene, shear.strain_end).
 std::int64_t total_steps(const SceneConfig& scene);
+/// The step at which the shear clock reaches strain `g`: within the fast start
+/// g / transient_strain_step rounded, after it the transient steps plus
+/// (g - transient_strain) / strain_step rounded (what shear.strain_end = g runs to); 0 for
+/// g <= 0, INT64_MAX for an infinite g. Throws SceneError when g lies beyond the fast start of a
+/// scene that does not shear (strain_step = 0).
+std::int64_t step_at_strain(const SceneConfig& scene, double g);
+/// The shear clock's strain after `step` steps, exactly as the engine's World::strain_at computes
+/// it once sys::set_shear_rate has set the clock: step x transient_strain_step within the fast
+/// start, then its end's strain plus (step - transient steps) x strain_step. Never summed.
+double strain_at_step(const SceneConfig& scene, std::int64_t step);
 /// Steps sheared at shear.transient_strain_step (0 without a transient): the steps with index
 /// below this use it, the rest shear.strain_step.
 std::int64_t transient_steps(const SceneConfig& scene);

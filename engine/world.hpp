@@ -41,6 +41,19 @@ struct World {
   Observables obs;
   double dt = 0.1;          ///< time step (t0)
   double strain_step = 0.0; ///< strain per step
+  /// The clock: strain and time are never summed step by step. After `step` steps they are
+  /// strain_origin + (step - step_origin) * strain_step and time_origin + (step - step_origin)
+  /// * dt (one product, one sum), from the step at which the current rate took effect: 0 or the
+  /// end of a fast start on a scene's own clock (sys::set_shear_rate), so a strain target and
+  /// shear.strain_end meet the same step and a restart continues the same clock.
+  std::int64_t step_origin = 0;
+  double strain_origin = 0.0, time_origin = 0.0;
+  double strain_at(std::int64_t step) const {
+    return strain_origin + static_cast<double>(step - step_origin) * strain_step;
+  }
+  double time_at(std::int64_t step) const {
+    return time_origin + static_cast<double>(step - step_origin) * dt;
+  }
 };
 
 } // namespace av

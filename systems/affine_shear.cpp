@@ -12,7 +12,7 @@ void affine_shear(World& w) {
       p.x[k] += dg * p.y[k];
   });
   w.box.offset += dg * w.box.length;
-  w.box.strain += dg;
+  w.box.strain = w.strain_at(w.box.step + 1); // the clock advances the step after this system
 }
 
 } // namespace av::sys

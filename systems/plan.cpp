@@ -124,7 +124,7 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                bits(D::box),
                [](World& w) {
                  ++w.box.step;
-                 w.box.time += w.dt;
+                 w.box.time = w.time_at(w.box.step); // the clock's product, not a sum
                },
                {},
                "step, time"});
@@ -224,9 +224,23 @@ std::string describe_plan(const Plan& plan) {
 }
 
 void set_shear_rate(const SceneConfig& scene, World& w) {
-  const bool fast = w.box.step < transient_steps(scene);
-  w.strain_step = fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
+  const std::int64_t fast = transient_steps(scene);
+  const bool in_fast = w.box.step < fast;
+  w.strain_step = in_fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
   w.box.shear_rate = w.strain_step / w.dt;
+  if (w.box.strain == strain_at_step(scene, w.box.step)) {
+    // On the scene's own clock (a fresh run, or a restart of one): its origin, so every run of
+    // the scene reaches the same strain at the same step, whatever it was cut into.
+    w.step_origin = in_fast ? 0 : fast;
+    w.strain_origin = strain_at_step(scene, w.step_origin);
+    w.time_origin = static_cast<double>(w.step_origin) * w.dt;
+  } else {
+    // A world brought from elsewhere (another rate before, as the accuracy ladders do, or a
+    // file whose strain was summed): the clock goes on from where the world is.
+    w.step_origin = w.box.step;
+    w.strain_origin = w.box.strain;
+    w.time_origin = w.box.time;
+  }
 }
 
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -224,9 +225,70 @@ strain_end = 0.51
   const auto strain = read_dataset<double>(out, "series/strain");
   const auto step = read_dataset<std::int64_t>(out, "series/step");
   REQUIRE(step == std::vector<std::int64_t>{0, 500, 1000, 1500});
-  CHECK(strain[1] == doctest::Approx(0.5).epsilon(1e-12));
-  CHECK(strain[2] == doctest::Approx(0.505).epsilon(1e-12));
-  CHECK(strain.back() == doctest::Approx(0.51).epsilon(1e-9));
+  // The clock is a product, never a sum: exactly these doubles.
+  CHECK(strain[1] == 500 * 1e-3);
+  CHECK(strain[2] == 500 * 1e-3 + 500 * 1e-5);
+  CHECK(strain[3] == 500 * 1e-3 + 1000 * 1e-5);
+  CHECK(strain[3] == doctest::Approx(0.51).scale(0).epsilon(1e-15));
+  const auto time = read_dataset<double>(out, "series/time");
+  for (std::size_t k = 0; k < step.size(); ++k) {
+    CHECK(strain[k] == strain_at_step(s, step[k]));
+    CHECK(time[k] == doctest::Approx(static_cast<double>(step[k]) * s.shear.dt).epsilon(1e-15));
+  }
+}
+
+TEST_CASE("the shear clock: strain is step x strain_step, and a strain target stops where "
+          "shear.strain_end would") {
+  SceneConfig s = parse_scene("[particles]\nn = 32\n[contact]\nmu = 0.1\n[shear]\n"
+                              "strain_step = 1e-5\nsteady_from = 0.06\nstrain_end = 0.1\n");
+  // Summed, 10000 steps of 1e-5 give 0.09999999999999393; the clock gives the product.
+  CHECK(total_steps(s) == 10000);
+  CHECK(strain_at_step(s, 10000) == 10000 * 1e-5);
+  CHECK(step_at_strain(s, 0.1) == 10000);
+  CHECK(step_at_strain(s, 0.05) == 5000);
+  CHECK(step_at_strain(s, 0.0) == 0);
+  CHECK(step_at_strain(s, std::numeric_limits<double>::infinity()) ==
+        std::numeric_limits<std::int64_t>::max());
+  CHECK(step_at_strain(s, 1e300) == std::numeric_limits<std::int64_t>::max());
+  // With a fast start: inside it the fast step, after it the production step.
+  SceneConfig two = s;
+  two.shear.transient_strain_step = 1e-3;
+  two.shear.transient_strain = 0.05;
+  two.shear.steady_from = 0.06;
+  two.shear.strain_end = 0.07;
+  CHECK(transient_steps(two) == 50);
+  CHECK(step_at_strain(two, 0.02) == 20);
+  CHECK(step_at_strain(two, 0.07) == total_steps(two));
+  CHECK(total_steps(two) == 50 + 2000);
+  CHECK(strain_at_step(two, 20) == 20 * 1e-3);
+  CHECK(strain_at_step(two, 2050) == 50 * 1e-3 + 2000 * 1e-5);
+  SceneConfig still = s;
+  still.shear.strain_step = 0;
+  still.shear.steps = 10;
+  CHECK_THROWS_AS(step_at_strain(still, 0.5), SceneError);
+
+  // Simulation::advance with a strain target stops at exactly the step strain_end = g runs to,
+  // and the engine's clock agrees with strain_at_step there, also after a fast start.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  TempDir dir("clock");
+  for (const SceneConfig* base : {&s, &two}) {
+    SceneConfig small = *base;
+    small.packing.grow_steps = small.packing.relax_steps = 500;
+    small.output.path = dir.file(base == &s ? "one.h5" : "two.h5");
+    app::SimulationOptions opt;
+    opt.threads = 1;
+    opt.quiet = true;
+    app::Simulation sim(small, opt);
+    const double g = base == &s ? 0.0123 : 0.0612;
+    app::Target t;
+    t.strain = g;
+    sim.advance(t);
+    SceneConfig to_g = small;
+    to_g.shear.strain_end = g;
+    CHECK(sim.world().box.step == total_steps(to_g));
+    CHECK(sim.world().box.strain == strain_at_step(small, sim.world().box.step));
+    CHECK(sim.world().box.time == sim.world().time_at(sim.world().box.step));
+  }
 }
 
 TEST_CASE("checkpoint round trip while particles are re-sorted in cell order at rebuilds") {

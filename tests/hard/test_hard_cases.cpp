@@ -264,7 +264,8 @@ TEST_CASE("long strain: 100 units at a large strain step, no drift") {
         max_coord = std::max({max_coord, std::abs(x.particles.x[p]), std::abs(x.particles.y[p])});
     }
   });
-  CHECK(w.box.strain == doctest::Approx(100.0).epsilon(1e-9));
+  CHECK(w.box.strain == strain_at_step(s, total_steps(s))); // the clock's product, not a sum
+  CHECK(w.box.strain == doctest::Approx(100.0).scale(0).epsilon(1e-15));
   CHECK(all_finite(w));
   CHECK(max_offset < 1.1 * L);      // kept modulo L
   CHECK(max_coord < 0.5 * L + 1.0); // positions stay in the box (plus drift between rebuilds)

@@ -22,7 +22,8 @@ def test_run_in_pieces_writes_the_cli_run_file_bit_for_bit(cli_run, tmp_path):
         first = sim.run(steps=1234)
         assert (first["steps"], first["step"], first["finished"]) == (1234, 1234, False)
         sim.run(strain=0.15)
-        assert sim.strain >= 0.15 and sim.step == 1501  # the first step at strain >= 0.15
+        # The step shear.strain_end = 0.15 runs to, and the clock's product there (not a sum).
+        assert sim.step == 1500 and sim.strain == 1500 * 1e-4
         assert sim.save(copy) == copy  # a checkpoint, and a copy of the file with it
         last = sim.run(progress=True)
         assert last["finished"] and sim.step == sim.end_step == 3000
@@ -30,9 +31,9 @@ def test_run_in_pieces_writes_the_cli_run_file_bit_for_bit(cli_run, tmp_path):
             sim.run(steps=1)
     assert_identical(cli_run, out)
 
-    # The copy restarts from its checkpoint (step 1501) to the same file.
+    # The copy restarts from its checkpoint (step 1500) to the same file.
     with av.Simulation.restart(copy, threads=1) as sim:
-        assert sim.step == 1501
+        assert sim.step == 1500
         sim.run()
     assert_identical(cli_run, copy)
 
@@ -93,7 +94,8 @@ def test_observables_and_avalanches_match_the_run_file(cli_run, tmp_path):
         assert set(sim.avalanches("tangential")) == set(events)
         with pytest.raises(ValueError, match="total, normal or tangential"):
             sim.avalanches("shear")
-        sim.run(steps=9)  # to step 2510, a /series sample (every 10 steps)
+        assert sim.step == 2500
+        sim.run(steps=10)  # to step 2510, a /series sample (every 10 steps)
         series = av.RunFile(out).series
         assert series["strain"][-1] == sim.strain  # the file is flushed up to this step
         assert series["sigma"][-1] == sim.observables.sigma

@@ -92,6 +92,7 @@ TEST_CASE("contact history survives Lees-Edwards crossings and neighbor rebuilds
     for (World* w : {&crossing, &reference}) {
       st.forces(*w, true);
       sys::integrate_second_half({.rotation = true}, *w);
+      ++w->box.step; // the clock: affine_shear's strain is that of the next step
     }
     REQUIRE(crossing.contacts.size() == 1);
     REQUIRE(reference.contacts.size() == 1);
