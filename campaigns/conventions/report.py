@@ -16,11 +16,13 @@ way for every variant, with the thresholds stated in the claims table; a claim t
 tested (too few events, no mu = 0 reference) is "n/a", never a pass.
 """
 import argparse
-import gzip
-import json
 import math
 import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import common  # noqa: E402  (campaigns/common.py)
+from common import fmt, mark  # noqa: E402
 
 # The paper's numbers (SPEC "Numbers the paper reports"), N = 8192.
 PAPER = {"tau0": 0.98, "tau": 1.33, "kappa": 1.30, "corner0": 1e-1, "corner": 1e-3}
@@ -55,14 +57,6 @@ CLAIMS = [
      "corner frequency at mu = 0.1 below that at mu = 0"),
 ]
 UNIT_DEPENDENT = {"C5", "C6", "C9", "C10"}
-
-
-def fmt(x, digits=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    if isinstance(x, int):
-        return str(x)
-    return f"{x:.{digits}g}"
 
 
 def mean(g, key):
@@ -100,9 +94,7 @@ class Point:
 
 
 def load(path):
-    opener = gzip.open if path.endswith(".gz") else open
-    with opener(path, "rt") as f:
-        d = json.load(f)
+    d = common.load_json(path)
     points = [Point(v, r, e.get("set", {})) for v, e in d["variants"].items() for r in e["runs"]]
     return d, points
 
@@ -163,10 +155,6 @@ def verdicts(p, points, unit):
     return v
 
 
-def mark(ok):
-    return "yes" if ok else ("no" if ok is False else "n/a")
-
-
 def shape_at(g, s_target):
     """T/S^1/2 of the populated bin nearest s_target (log distance), and that bin's centre."""
     b = (g.get("binned") or {}).get("T_shape") or {}
@@ -184,7 +172,7 @@ def label(p):
 
 
 def keys_text(p):
-    return (", ".join(f"`{k} = {str(v).lower() if isinstance(v, bool) else v}`"
+    return (", ".join(f"`{k} = {common.set_text(v)}`"
                       for k, v in p.sets.items()) or "the standard law")
 
 
@@ -311,7 +299,7 @@ def main():
     prot = d.get("set", {})
     w("**Protocol** (every run, `campaigns/conventions/config.yaml`): `" + d["base_scene"] +
       f"` (N = {MAIN_N} unless the row says otherwise, seed 1: one packing for all), " +
-      ", ".join(f"`{k} = {str(v).lower() if isinstance(v, bool) else v}`" for k, v in prot.items()) + ". Events count from strain "
+      ", ".join(f"`{k} = {common.set_text(v)}`" for k, v in prot.items()) + ". Events count from strain "
       f"{fmt(prot.get('shear.steady_from'))} to {fmt(prot.get('shear.strain_end'))}; sizes in "
       "SPEC units (S = L^2 Delta sigma, m d0^2/t0^2) unless a column says otherwise.\n")
 

@@ -1,0 +1,304 @@
+"""`campaigns/report.py --collect RUN_DIR RESULTS`: a finished campaign's small outputs, copied
+and summarised into a results folder that is committed (the page is made from it alone).
+
+RESULTS receives grid.json and groups/ (the analysis JSONs of stats/), walls.json (wall time per
+run session, Snakemake's job times, each run's steps), stress_scale.json (per run: L, k_n and the
+steady-state stress and pressure, mean and largest, from the run file: what bounds an avalanche's
+size in each unit of S), scaling_window.json (fits in other windows, by the campaign's binary),
+units/grid.<unit>.json (the whole grid analysed in another size unit, --size-units), the config
+and scene, the figures, and campaign.json (command, binary by commit and build flags). Paths in
+them are relative to the repository root or to the campaign directory, never the machine's.
+"""
+import datetime
+import glob
+import json
+import os
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+
+import common
+from common import REPO
+
+# The figures of `avalanche figures` the page links (docs/ANALYSIS.md names them).
+LINKED_FIGURES = ["fig1_stress.png", "fig2_pdf_spectrum.png", "fig3_scaling.png", "fig4_fss.png",
+                  "fig5_mean_vs_mu.png"]
+
+# T ~ S^x and M ~ S^x where our sizes are (the paper's window 1e-2 < S < 1e2 lies above them).
+OUR_SCALING_WINDOW = (1e-4, 1e-2)
+
+# The spectrum's slope at mu = 0.1 where the paper sees omega^-2 (from omega ~ 1e-3 on).
+SPECTRUM_WINDOW_01 = (1e-3, 1e-1)
+
+STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
+
+
+def parse_stamp(text):
+    return datetime.datetime.strptime(" ".join(text.split()), "%a %b %d %H:%M:%S %Y")
+
+
+def snakemake_jobs(run_dir):
+    """Every job of every Snakemake session of run_dir: rule, output, start, end (UTC text)."""
+    jobs, sessions = [], []
+    for path in sorted(glob.glob(os.path.join(run_dir, ".snakemake", "log", "*.snakemake.log"))):
+        lines = open(path).read().splitlines()
+        open_jobs, stamp = {}, None
+        sessions.append(os.path.basename(path))
+        for i, line in enumerate(lines):
+            m = STAMP.match(line.strip())
+            if m:
+                stamp = parse_stamp(m.group(1))
+                continue
+            s = line.strip()
+            if s.startswith("rule ") and s.endswith(":") and stamp is not None:
+                job = {"rule": s[5:-1], "start": stamp.isoformat(), "session": sessions[-1]}
+                for follow in lines[i + 1:i + 12]:
+                    f = follow.strip()
+                    if f.startswith("output:"):
+                        job["output"] = f[len("output:"):].strip()
+                    elif f.startswith("jobid:"):
+                        job["jobid"] = int(f.split()[1])
+                    if not f:
+                        break
+                if "jobid" in job:
+                    open_jobs[job["jobid"]] = job
+                    jobs.append(job)
+            m = re.match(r"Finished job (\d+)\.", s)
+            if m and int(m.group(1)) in open_jobs and stamp is not None:
+                job = open_jobs.pop(int(m.group(1)))
+                job["end"] = stamp.isoformat()
+                began = datetime.datetime.fromisoformat(job["start"])
+                job["seconds"] = (stamp - began).total_seconds()
+    return jobs, sessions
+
+
+def run_logs(run_dir):
+    """(point name, mu text, N, seed, log path) of every run log (logs/run/<point>.log)."""
+    for log in sorted(glob.glob(os.path.join(run_dir, "logs", "run", "*.log"))):
+        m = re.match(r"mu(.+)_n(\d+)_seed(\d+)\.log$", os.path.basename(log))
+        if m:
+            yield os.path.basename(log)[:-4], m.group(1), int(m.group(2)), int(m.group(3)), log
+
+
+def run_file(mu, n, seed):
+    return f"runs/mu{mu}_n{n}/seed{seed}.h5"
+
+
+def run_walls(run_dir):
+    """Per run: the wall seconds of each run_point session (logs/run/<point>.log) and its size."""
+    import h5py  # only --collect reads run files
+
+    runs = {}
+    for name, mu, n, seed, log in run_logs(run_dir):
+        walls = [float(w) for w in re.findall(r"^run_point: wall ([0-9.eE+-]+) s$",
+                                              open(log).read(), re.M)]
+        run = {"mu": float(mu), "n": n, "seed": seed, "sessions": walls, "wall_s": sum(walls),
+               "file": run_file(mu, n, seed)}
+        path = os.path.join(run_dir, run["file"])
+        if os.path.exists(path):
+            with h5py.File(path, "r") as f:
+                a = f.attrs
+                fast = float(a["shear.transient_strain"]) / float(a["shear.transient_strain_step"])
+                slow = ((float(a["shear.strain_end"]) - float(a["shear.transient_strain"]))
+                        / float(a["shear.strain_step"]))
+                run.update({"complete": int(a["complete"]),
+                            "strain_end": float(a["shear.strain_end"]),
+                            "shear_steps": round(fast + slow),
+                            "packing_steps": (int(a["packing.grow_steps"])
+                                              + int(a["packing.relax_steps"]))})
+        runs[name] = run
+    return runs
+
+
+def stress_scale(run_dir):
+    """Per run file: L, k_n, and the mean and largest sigma, sigma_n and pressure of /series in
+    the steady state (strain > shear.steady_from). /series is sampled every output.series_every
+    steps, so the largest is that of the samples (recorded beside it)."""
+    import h5py
+    import numpy as np
+
+    out = {}
+    for name, mu, n, seed, _ in run_logs(run_dir):
+        path = os.path.join(run_dir, run_file(mu, n, seed))
+        if not os.path.exists(path):
+            continue
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            strain = f["series/strain"][()]
+            steady = strain > float(a["shear.steady_from"])
+            row = {"mu": float(mu), "n": n, "seed": seed, "file": run_file(mu, n, seed),
+                   "box_length": float(a["derived.box_length"]), "k_n": float(a["derived.k_n"]),
+                   "series_every": int(a["output.series_every"]),
+                   "samples": int(np.count_nonzero(steady))}
+            for key in ("sigma", "sigma_n", "pressure"):
+                x = f[f"series/{key}"][()][steady]
+                row[key] = ({"mean": float(x.mean()), "max": float(x.max())} if x.size
+                            else {"mean": None, "max": None})
+        out[name] = row
+    return out
+
+
+def analyze(binary, src, runs, extra, scratch):
+    """`avalanche analyze RUNS EXTRA` in the campaign directory: (its JSON, the command)."""
+    tmp = os.path.join(os.path.abspath(scratch), ".reanalyze.tmp")
+    subprocess.run([binary, "analyze", *runs, "-o", tmp + ".h5", "--json", tmp + ".json",
+                    "--quiet", *extra], cwd=src, check=True)
+    try:
+        d = json.load(open(tmp + ".json"))
+    finally:
+        for ext in (".h5", ".json"):
+            if os.path.exists(tmp + ext):
+                os.remove(tmp + ext)
+    return d, shlex.join(["avalanche", "analyze", *runs, *extra])
+
+
+def shifted_scaling(binary, src, grid, scratch):
+    """Fits in other windows than the analysis defaults, by `avalanche analyze` on the campaign's
+    run files: T_vs_S and M_vs_S of the largest-N groups at mu = 0 and 0.2 in
+    OUR_SCALING_WINDOW, the spectrum at mu = 0.1 in SPECTRUM_WINDOW_01."""
+    from report import Grid
+
+    gr = Grid(grid)
+    out = {"window": list(OUR_SCALING_WINDOW), "groups": [],
+           "spectrum_window": list(SPECTRUM_WINDOW_01), "spectrum": []}
+    window = ["--scaling-window", *(f"{x:g}" for x in OUR_SCALING_WINDOW)]
+    for mu in (0.0, 0.2):
+        g = gr.group(mu)
+        if g is not None:
+            d, cmd = analyze(binary, src, g["runs"], window, scratch)
+            gg = d["groups"][0]
+            out["groups"].append({"mu": gg["mu"], "n": gg["n"], "T_vs_S": gg["fits"]["T_vs_S"],
+                                  "M_vs_S": gg["fits"]["M_vs_S"], "command": cmd})
+    g = gr.group(0.1)
+    if g is not None:
+        spectrum = ["--spectrum-window", *(f"{x:g}" for x in SPECTRUM_WINDOW_01)]
+        d, cmd = analyze(binary, src, g["runs"], spectrum, scratch)
+        gg = d["groups"][0]
+        out["spectrum"].append({"mu": gg["mu"], "n": gg["n"], "fit": gg["fits"]["spectrum"],
+                                "command": cmd})
+    return out
+
+
+def other_units(binary, src, grid, units, scratch):
+    """unit -> (the analysis of every group of the grid in that size unit, its commands): the
+    paper's windows read in another unit of S (`avalanche analyze --size-unit UNIT`)."""
+    out = {}
+    for unit in units:
+        groups, commands = [], []
+        for g in grid["groups"]:
+            d, cmd = analyze(binary, src, g["runs"], ["--size-unit", unit], scratch)
+            groups += d["groups"]
+            commands.append(cmd)
+        out[unit] = {"size_unit": unit, "groups": groups, "commands": commands}
+    return out
+
+
+def draw_parts(grid, mu, out):
+    """P(S), P(S_n), P(S_t) of the largest N at mu, with the MLE fits in their windows."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from report import Grid
+
+    g = Grid(grid).group(mu)
+    if g is None:
+        return None
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    for k, (key, lab) in enumerate((("S", "P(S)"), ("S_n", r"P($S_n$)"), ("S_t", r"P($S_t$)"))):
+        p = (g.get("pdfs") or {}).get(key)
+        if not p:
+            continue
+        pts = [(c, dd) for c, dd, n in zip(p["centers"], p["density"], p["counts"]) if n and dd]
+        if not pts:
+            continue
+        fac = 10.0 ** (-k)
+        line, = ax.loglog([c for c, _ in pts], [dd * fac for _, dd in pts], "o-", ms=3, lw=1,
+                          label=lab + (rf" ($\times 10^{{-{k}}}$)" if k else ""))
+        fit = g["fits"].get(key) or {}
+        tau = fit.get("exponent_mle")
+        if tau is not None:
+            lo, hi = fit["window"]
+            inside = [(c, dd) for c, dd in pts if lo <= c <= hi]
+            if inside:
+                c0, d0 = inside[len(inside) // 2]
+                xs = [lo * (hi / lo) ** (i / 9) for i in range(10)]
+                ax.loglog(xs, [d0 * fac * 3 * (x / c0) ** -tau for x in xs], "--", lw=1,
+                          color=line.get_color(), label=rf"$\tau$ = {tau:.2f} (MLE)")
+    ax.axvspan(1e-4, 1.0, color="0.93", zorder=0)
+    ax.set_xlabel("avalanche size (m d$_0^2$/t$_0^2$)")
+    ax.set_ylabel("PDF (1/(m d$_0^2$/t$_0^2$))")
+    ax.set_title(rf"$\mu$ = {g['mu']:g}, N = {g['n']}; shaded: the paper's window", fontsize=9)
+    ax.legend(fontsize=7)
+    name = f"pdf_parts_mu{g['mu']:g}.png"
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
+def dump(obj, path):
+    with open(path, "w") as f:
+        json.dump(obj, f, indent=1, sort_keys=True)
+
+
+def collect(a):
+    """Fill RESULTS (a.collect[1]) from the campaign directory a.collect[0]."""
+    src, dst = a.collect
+    grid_json = os.path.join(src, "stats", "grid.json")
+    if not os.path.exists(grid_json):
+        sys.exit(f"report.py: error: {grid_json} does not exist (the campaign has not finished)")
+    os.makedirs(os.path.join(dst, "groups"), exist_ok=True)
+    os.makedirs(os.path.join(dst, "figures"), exist_ok=True)
+    shutil.copy(grid_json, os.path.join(dst, "grid.json"))
+    for p in sorted(glob.glob(os.path.join(src, "stats", "mu*_n*.json"))):
+        shutil.copy(p, os.path.join(dst, "groups", os.path.basename(p)))
+    figures = []
+    for name in LINKED_FIGURES:
+        p = os.path.join(src, "figures", name)
+        if os.path.exists(p):
+            shutil.copy(p, os.path.join(dst, "figures", name))
+            figures.append(name)
+    grid = json.load(open(grid_json))
+    parts = draw_parts(grid, 0.1, os.path.join(dst, "figures"))
+    if a.binary:
+        dump(shifted_scaling(a.binary, src, grid, dst), os.path.join(dst, "scaling_window.json"))
+        units = [u for u in a.size_units if u]
+        if units:
+            os.makedirs(os.path.join(dst, "units"), exist_ok=True)
+            for unit, d in other_units(a.binary, src, grid, units, dst).items():
+                dump(d, os.path.join(dst, "units", f"grid.{unit}.json"))
+    dump(stress_scale(src), os.path.join(dst, "stress_scale.json"))
+    jobs, sessions = snakemake_jobs(src)
+    walls = {"runs": run_walls(src), "jobs": jobs, "snakemake_sessions": sessions}
+    dump(walls, os.path.join(dst, "walls.json"))
+    shutil.copy(a.config, os.path.join(dst, "config.yaml"))
+    if a.scene:
+        shutil.copy(a.scene, os.path.join(dst, "scene.toml"))
+    import yaml  # python3-yaml (Snakemake's dependency); the page itself needs only json
+
+    config = yaml.safe_load(open(a.config))
+    # The machine's paths, by what a reader of the repository calls them.
+    names = {src: a.run_dir_name, dst: common.repo_rel(dst)}
+    if a.binary:
+        names[a.binary] = common.BUILT
+    if a.scene:
+        names[a.scene] = common.repo_rel(os.path.join(dst, "scene.toml"))
+    campaign = {
+        "set": config.get("set") or {}, "set_by_n": config.get("set_by_n") or {},
+        "binary": common.binary_record(a.binary, a.commit, a.build_flags),
+        "command": common.portable(a.command, names), "run_dir": a.run_dir_name,
+        "config": common.repo_rel(a.config),
+        "scene": common.repo_rel(os.path.join(dst, "scene.toml")) if a.scene else None,
+        "note": common.portable(a.note, names),
+        "scene_matches": next((common.repo_rel(c) for c in
+                               sorted(glob.glob(os.path.join(REPO, "scenes", "*.toml")))
+                               if a.scene and open(c).read() == open(a.scene).read()), None),
+        "figures": figures, "figure_parts": parts,
+        "collect_command": common.portable("campaigns/report.py " + shlex.join(a.argv), names),
+    }
+    dump(campaign, os.path.join(dst, "campaign.json"))
+    print(f"report.py: collected {len(walls['runs'])} runs, {len(jobs)} jobs, "
+          f"{len(figures) + (parts is not None)} figures into {dst}", file=sys.stderr)
