@@ -100,8 +100,12 @@ def run_walls(run_dir):
         if os.path.exists(path):
             with h5py.File(path, "r") as f:
                 a = f.attrs
-                fast = float(a["shear.transient_strain"]) / float(a["shear.transient_strain_step"])
-                slow = ((float(a["shear.strain_end"]) - float(a["shear.transient_strain"]))
+                # No fast start (transient_strain_step 0, the paper's literal protocol): every
+                # step at shear.strain_step from strain 0.
+                fast_step, fast_to = (float(a["shear.transient_strain_step"]),
+                                      float(a["shear.transient_strain"]))
+                fast = fast_to / fast_step if fast_step > 0 and fast_to > 0 else 0.0
+                slow = ((float(a["shear.strain_end"]) - (fast_to if fast else 0.0))
                         / float(a["shear.strain_step"]))
                 run.update({"complete": int(a["complete"]),
                             "strain_end": float(a["shear.strain_end"]),

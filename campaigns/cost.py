@@ -7,8 +7,10 @@ BENCH.jsonl holds avalanche-bench output lines (one JSON object per case), e.g. 
     for n in 1024 2048 4096 8192 16384; do for mu in 0 0.1; do
       build/release/bench/avalanche-bench --n $n --mu $mu --threads 1 --steps 5000; done; done
 A grid point's throughput is the bench's at the same friction class (mu = 0 or mu > 0) and the
-nearest N (log-interpolated between measured sizes). Steps are the scene's (transient included);
-packing is counted at the frictionless rate. Prints one line per size and the totals.
+nearest N (log-interpolated between measured sizes). Steps are each point's (its scene with the
+config's overrides, campaigns/grid.py; transient included); packing is counted at the
+frictionless rate. Prints one line per group (mu, N), with the steps of its last seed, and the
+totals.
 """
 import argparse
 import json
@@ -51,6 +53,21 @@ def scene_value(scene, sets, key):
     return float(DEFAULTS[name] if value is None else value)
 
 
+def point_steps(scene, sets):
+    """Shear steps (transient included) and packing steps of one point's scene and overrides."""
+    step = scene_value(scene, sets, "shear.strain_step")
+    fast = scene_value(scene, sets, "shear.transient_strain_step")
+    fast_strain = scene_value(scene, sets, "shear.transient_strain")
+    end = scene_value(scene, sets, "shear.strain_end")
+    fixed = scene_value(scene, sets, "shear.steps")
+    fast_steps = round(fast_strain / fast) if fast > 0 and fast_strain > 0 else 0
+    steps = fixed if fixed > 0 else fast_steps + round(
+        (end - (fast_strain if fast_steps else 0)) / step)
+    pack = scene_value(scene, sets, "packing.grow_steps") + scene_value(
+        scene, sets, "packing.relax_steps")
+    return steps, pack
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("config")
@@ -62,30 +79,21 @@ def main():
     scene_path = cfg["base_scene"]
     scene = tomllib.load(open(scene_path if os.path.isabs(scene_path)
                               else os.path.join(REPO, scene_path), "rb"))
-    pts = grid.points(cfg)
     total = 0.0
-    print(f"{'N':>7} {'steps':>10} {'s/run mu=0':>11} {'s/run mu>0':>11} "
+    print(f"{'mu':>7} {'N':>6} {'runs':>4} {'steps/run':>10} {'s/run':>8} "
           f"{'core-h (its runs)':>18}")
-    for n in sorted({p[1] for p in pts}):
-        sets = dict(cfg.get("set", {}) or {})
-        sets.update((cfg.get("set_by_n", {}) or {}).get(n, {}) or {})
-        step = scene_value(scene, sets, "shear.strain_step")
-        fast = scene_value(scene, sets, "shear.transient_strain_step")
-        fast_strain = scene_value(scene, sets, "shear.transient_strain")
-        end = scene_value(scene, sets, "shear.strain_end")
-        fixed = scene_value(scene, sets, "shear.steps")
-        fast_steps = round(fast_strain / fast) if fast > 0 and fast_strain > 0 else 0
-        steps = fixed if fixed > 0 else fast_steps + round(
-            (end - (fast_strain if fast_steps else 0)) / step)
-        pack = scene_value(scene, sets, "packing.grow_steps") + scene_value(
-            scene, sets, "packing.relax_steps")
-        r0, r1 = rate(bench, n, False), rate(bench, n, True)
-        t0 = (steps + pack) * n / r0
-        t1 = steps * n / r1 + pack * n / r0
-        row = sum(t1 if float(mu) > 0 else t0 for mu, m, _ in pts if m == n)
-        total += row
-        print(f"{n:>7} {steps:>10.3g} {t0:>11.0f} {t1:>11.0f} {row / 3600:>18.2f}")
-    print(f"total: {len(pts)} runs = {total / 3600:.2f} core-hours; "
+    groups = grid.groups(cfg)
+    for (mu, n), seeds in groups.items():
+        t = 0.0
+        for seed in seeds:
+            steps, pack = point_steps(scene, grid.point_sets(cfg, mu, n, seed))
+            r = rate(bench, n, float(mu) > 0)
+            t += steps * n / r + pack * n / rate(bench, n, False)
+        total += t
+        print(f"{mu:>7} {n:>6} {len(seeds):>4} {steps:>10.3g} {t / len(seeds):>8.0f} "
+              f"{t / 3600:>18.2f}")
+    runs = sum(len(s) for s in groups.values())
+    print(f"total: {runs} runs = {total / 3600:.2f} core-hours; "
           f"{total / 3600 / a.cores:.2f} h of wall time on {a.cores} cores (single-thread runs, "
           f"perfect packing of jobs)")
 

@@ -365,7 +365,7 @@ class Page:
               "times the mean.")
             w("")
         at_big = [g for g in stress_groups if g["n"] == self.big]
-        w(f"Per unit, against the paper's sizes at its N = {self.big} ({basis}; \"admits\" when "
+        w(f"Per unit, against the paper's sizes at N = {self.big} ({basis}; \"admits\" when "
           f"L^2 sigma reaches the size in every group at N = {self.big}):")
         w("")
         w(f"| unit | L^2 sigma over the groups at N = {self.big} | "
@@ -485,9 +485,13 @@ class Page:
         multi = sorted((n, m, c) for (m, n), c in seeds.items() if c > 1)
         w("| packings (seeds) | not stated | one per (mu, N)"
           + "".join(f"; {c} at N = {n}, mu = {fmt(m)}" for n, m, c in multi) + " |")
-        w(f"| strain step | 1e-7 throughout | {fmt(sets.get('shear.transient_strain_step'))} up to "
-          f"strain {fmt(sets.get('shear.transient_strain'))}, then "
-          f"{fmt(sets.get('shear.strain_step'))} |")
+        if sets.get("shear.transient_strain_step") and sets.get("shear.transient_strain"):
+            steps = (f"{fmt(sets['shear.transient_strain_step'])} up to strain "
+                     f"{fmt(sets['shear.transient_strain'])}, then "
+                     f"{fmt(sets.get('shear.strain_step'))}")
+        else:
+            steps = f"{fmt(sets.get('shear.strain_step'))} throughout"
+        w(f"| strain step | 1e-7 throughout | {steps} |")
         w(f"| steady state counted from strain | 1 | {fmt(sets.get('shear.steady_from'))} |")
         w("| recorded steady strain per run | 1 (strain 1 to 2) | "
           + "; ".join(f"{fmt(s)} at N = {n}" for n, s in strains) + " |")

@@ -11,3 +11,7 @@ trap 'rm -rf "$scratch"' EXIT
 "$(dirname "$0")/page_check.sh" "$repo" docs/REPRODUCTION.md "$scratch" -- \
   /usr/bin/python3 campaigns/report.py campaigns/paper-8192/results
 echo "reproduction_page: docs/REPRODUCTION.md matches campaigns/paper-8192/results"
+# The plan of the next campaign is generated too (its strain ends checked, its cost computed).
+"$(dirname "$0")/page_check.sh" "$repo" campaigns/paper-full/README.md "$scratch" -- \
+  /usr/bin/python3 campaigns/paper-full/plan.py
+echo "reproduction_page: campaigns/paper-full/README.md is what campaigns/paper-full/plan.py makes"
