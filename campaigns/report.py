@@ -461,7 +461,8 @@ class Page:
         return os.path.basename(os.path.dirname(self.camp["config"]))
 
     def what_was_run(self):
-        camp, config_text, gr, res_rel, big = self.camp, self.config_text, self.gr, self.res_rel, self.big
+        camp, config_text, gr = self.camp, self.config_text, self.gr
+        res_rel, big = self.res_rel, self.big
         mus, sizes0, g_at, w, strains = self.mus, self.sizes0, self.g_at, self.w, self.strains
         w("## What was run")
         w("")
@@ -540,7 +541,8 @@ class Page:
         w("")
         w("| run | N | mu | seed | shear steps | wall (s) | sessions | particle-steps/s |")
         w("|---|---|---|---|---|---|---|---|")
-        for name, r in sorted(runs.items(), key=lambda kv: (kv[1]["n"], kv[1]["mu"], kv[1]["seed"])):
+        for name, r in sorted(runs.items(),
+                              key=lambda kv: (kv[1]["n"], kv[1]["mu"], kv[1]["seed"])):
             steps = r.get("shear_steps")
             rate = r["n"] * steps / r["wall_s"] if steps and r["wall_s"] else None
             wall = f"{r['wall_s']:.0f}" if r["sessions"] else "not finished"
@@ -569,8 +571,7 @@ class Page:
             w("")
 
     def paper_numbers(self):
-        scaling, gr, big = self.scaling, self.gr, self.big
-        sizes0, why, g_at, w = self.sizes0, self.why, self.g_at, self.w
+        w, big = self.w, self.big
         w("## The paper's numbers beside ours")
         w("")
         w(f"Per-group numbers at N = {big} (the paper's size); exponents are maximum-likelihood fits "
@@ -580,16 +581,24 @@ class Page:
         w("")
         w("| quantity | paper | here (95% interval) | |")
         w("|---|---|---|---|")
-        rows = []
+        self.rows = []
+        for part in (self.tau_rows, self.kappa_rows, self.spectrum_rows, self.scaling_rows,
+                     self.fss_rows):
+            part()
+        for r in self.rows:
+            w(r)
+        w("")
 
-        def exp_row(label, paper, fit, n, extra=""):
-            ci = (fit or {}).get("ci95")
-            v = verdict(paper, ci)
-            rows.append(f"| {label} | {fmt(paper)} | {exponent(fit)}, N = {n}{extra} | {v} |")
-            return v
+    def exp_row(self, label, paper, fit, n, extra=""):
+        """One exponent's row of the table; its verdict."""
+        ci = (fit or {}).get("ci95")
+        v = verdict(paper, ci)
+        self.rows.append(f"| {label} | {fmt(paper)} | {exponent(fit)}, N = {n}{extra} | {v} |")
+        return v
 
-
-        # tau
+    def tau_rows(self):
+        """tau at mu = 0 and 0.1 in the paper's window."""
+        rows, why, g_at, exp_row = self.rows, self.why, self.g_at, self.exp_row
         for mu, key, paper in ((0.0, "tau_0", PAPER["tau_0"]), (0.1, "tau_01", PAPER["tau_01"])):
             g = g_at(mu)
             if g is None:
@@ -616,7 +625,10 @@ class Page:
                     f"law (z = {fmt((lr.get('truncated_lognormal') or {}).get('z'))}), and the "
                     f"Clauset scan puts x_lo at {fmt(xl.get('x_lo'))} with tau = "
                     f"{fmt(xl.get('exponent_mle'))} ({xl.get('samples')} events)." + unit_scale(g))
-        # kappa
+
+    def kappa_rows(self):
+        """P(T) at mu = 0 (no power law) and kappa at mu = 0.1."""
+        rows, why, g_at, exp_row = self.rows, self.why, self.g_at, self.exp_row
         g0, g1 = g_at(0.0), g_at(0.1)
         if g0:
             f = g0["fits"]["T"]
@@ -644,7 +656,10 @@ class Page:
                     f"{interval(f.get('ci95_lsq'))}; likelihood ratio vs truncated exponential: "
                     f"{(lr.get('truncated_exponential') or {}).get('favoured', 'n/a')}, vs lognormal: "
                     f"{(lr.get('truncated_lognormal') or {}).get('favoured', 'n/a')}.")
-        # spectrum
+
+    def spectrum_rows(self):
+        """The spectrum's corner frequency and slope at mu = 0 and 0.1."""
+        rows, why, g_at, scaling = self.rows, self.why, self.g_at, self.scaling
         for mu, paper in ((0.0, PAPER["corner_0"]), (0.1, PAPER["corner_01"])):
             g = g_at(mu)
             if not g:
@@ -677,7 +692,10 @@ class Page:
             if v2 == "differs":
                 why.append(f"**Spectral slope at mu = {fmt(mu)}**: {exponent(f)} excludes 2 in the "
                            f"window {f.get('window')} (1/t0).")
-        # T ~ S^x and M ~ S^x
+
+    def scaling_rows(self):
+        """T ~ S^x and M ~ S^x at mu = 0 and 0.2, in the paper's window and in ours."""
+        rows, why, g_at, scaling = self.rows, self.why, self.g_at, self.scaling
         for mu in (0.0, 0.2):
             g = g_at(mu)
             if not g:
@@ -710,7 +728,10 @@ class Page:
                            + (f"; the rows for {decade(scaling['window'][0])} < S < "
                               f"{decade(scaling['window'][1])} fit the same laws where our events are "
                               f"(`{sh[0]['command']}` in the campaign directory)." if sh else "."))
-        # finite-size scaling
+
+    def fss_rows(self):
+        """alpha, chi, d_f and tau = 2 - alpha d/d_f over the sizes at mu = 0."""
+        rows, why, g_at, gr, sizes0 = self.rows, self.why, self.g_at, self.gr, self.sizes0
         a = gr.fss(0.0)
         if a:
             for key in ("alpha", "chi", "d_f"):
@@ -780,9 +801,6 @@ class Page:
                     f"{fmt(PAPER['alpha'] + PAPER['chi'])} in the paper, "
                     f"{'inside' if abs(s_ - PAPER['alpha'] - PAPER['chi']) <= h_ else 'outside'} "
                     "our interval.")
-        for r in rows:
-            w(r)
-        w("")
 
     def means_vs_mu(self):
         big, mus, why, g_at, w = self.big, self.mus, self.why, self.g_at, self.w
