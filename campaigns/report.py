@@ -401,6 +401,11 @@ class Page:
         else:
             w("No unit of the analysis admits the paper's ranges on "
               f"the {bound} stress in every group at N = {self.big}.")
+        if not have_max and len(self.admitted) < len(UNITS):
+            w("On the mean stress, admitting a unit is settled (the largest stress is at least "
+              "the mean), excluding one is not: it needs the stress to reach the factors above "
+              "at an avalanche's start, which the largest stress of the next campaign's "
+              "`stress_scale.json` decides.")
         w("")
         for u in self.admitted:
             self.admitted_unit(u, stress_groups)
@@ -966,6 +971,18 @@ class Page:
 
     def older_runs(self):
         w = self.w
+        plan = os.path.join(REPO, "campaigns", "paper-full", "README.md")
+        if os.path.exists(plan):
+            w("## The full protocol, next")
+            w("")
+            w("The paper's protocol end to end at N = 8192 (strain >= 1 of steady state per mu, "
+              "three packings, 1e6 events at mu = 0.2, mu = 0.1 by the literal protocol, N up to "
+              "16384) is configured in `campaigns/paper-full`"
+              + (", collected in `campaigns/paper-full/results`" if os.path.isdir(
+                  os.path.join(os.path.dirname(plan), "results")) else ", not run yet")
+              + ": `campaigns/paper-full/README.md` gives its commands, the strain each group "
+              "needs and its cost.")
+            w("")
         w("## The older runs")
         w("")
         w("The paper-lite campaign (N = 256 ... 2048, `campaigns/paper-lite`) keeps its config and "

@@ -92,7 +92,10 @@ def readme():
       "tests/app/reproduction_page.sh checks that it is what the script makes. -->")
     w("# paper-full: the paper's full protocol at N = 8192")
     w("")
-    w("The campaign of issue 24, ready to run and not yet run. `config.yaml`: N = 8192 at mu in "
+    done = os.path.isdir(os.path.join(HERE, "results"))
+    w("The campaign of issue 24, "
+      + ("collected in `results/`" if done else "ready to run and not run yet (no `results/`)")
+      + ". `config.yaml`: N = 8192 at mu in "
       "{0, 1e-4, 1e-3, 1e-2, 0.1, 0.2}, each with at least strain 1 of steady state (a fast "
       "start, strain step 1e-5 to strain 0.5, as the N = 8192 campaign ran), three packings "
       "(seeds) at mu = 0 and 0.1, mu = 0.2 long enough for 1e6 avalanches, and mu = 0 at "
