@@ -1017,7 +1017,8 @@ def main():
     p.add_argument("--scene", default="",
                    help="the scene the campaign ran (default RUN_DIR/scene.toml)")
     p.add_argument("--run-dir-name", default="",
-                   help="how the record names RUN_DIR (default out/<the config's folder>)")
+                   help="how the record names RUN_DIR (default: RUN_DIR when relative, else "
+                        "out/<the config's folder>)")
     p.add_argument("--note", default="", help="one sentence on the machine while it ran")
     a = p.parse_args()
     a.argv = sys.argv[1:]
@@ -1028,9 +1029,10 @@ def main():
             a.binary = os.path.abspath(a.binary)
 
         a.config = common.repo_path(a.config) if not os.path.exists(a.config) else a.config
-        if not a.run_dir_name:
-            a.run_dir_name = os.path.join("out", os.path.basename(os.path.dirname(
-                os.path.abspath(a.config))))
+        if not a.run_dir_name:  # as given when relative, else out/<the config's folder>
+            a.run_dir_name = (os.path.normpath(a.collect[0]) if not os.path.isabs(a.collect[0])
+                              else os.path.join("out", os.path.basename(os.path.dirname(
+                                  os.path.abspath(a.config)))))
         if not a.command:
             a.command = shlex.join(["snakemake", "-s", "campaigns/Snakefile", "--configfile",
                                     common.repo_rel(a.config), "--directory", a.collect[0],

@@ -2,7 +2,7 @@
 """The plan of the paper-full campaign: the strain each group needs, its cost, its progress.
 
     campaigns/paper-full/plan.py > campaigns/paper-full/README.md   # the plan (generated)
-    campaigns/paper-full/plan.py --status out/paper-full            # what is done so far
+    campaigns/paper-full/plan.py --status out/paper-full [--config CONFIG]  # what is done
 
 The strain a group needs follows from the event rates the N = 8192 campaign measured
 (campaigns/paper-8192/results/grid.json: events per unit of steady strain, per (mu, N)) and
@@ -111,8 +111,13 @@ def readme():
     w("snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/literal.yaml \\")
     w("          --directory out/paper-full-literal --cores 2 --keep-going")
     w("campaigns/paper-full/plan.py --status out/paper-full       # what is done, per run")
+    w("campaigns/paper-full/plan.py --status out/paper-full-literal \\")
+    w("    --config campaigns/paper-full/literal.yaml")
     w("campaigns/report.py --collect out/paper-full campaigns/paper-full/results \\")
     w("    --config campaigns/paper-full/config.yaml --commit COMMIT \\")
+    w(f"    --binary {common.BUILT} --size-units k_n pressure")
+    w("campaigns/report.py --collect out/paper-full-literal campaigns/paper-full/results/literal \\")
+    w("    --config campaigns/paper-full/literal.yaml --commit COMMIT \\")
     w(f"    --binary {common.BUILT} --size-units k_n pressure")
     w("```")
     w("")
@@ -186,11 +191,11 @@ def run_seconds(path, point):
     return t, mu, n
 
 
-def status(run_dir):
-    """Per point of config.yaml: done / stopped at strain X / not started."""
+def status(run_dir, config):
+    """Per point of a config: done / stopped at strain X / not started."""
     import h5py
 
-    cfg = yaml.safe_load(open(os.path.join(REPO, CONFIGS[0])))
+    cfg = yaml.safe_load(open(common.repo_path(config)))
     for mu, n, seed in grid.points(cfg):
         base = os.path.join(run_dir, "runs", f"mu{mu}_n{n}", f"seed{seed}")
         end = float(grid.point_sets(cfg, mu, n, seed)["shear.strain_end"])
@@ -210,9 +215,10 @@ def status(run_dir):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--status", metavar="RUN_DIR", help="what is done in a campaign directory")
+    ap.add_argument("--config", default=CONFIGS[0], help="the config RUN_DIR runs (--status)")
     a = ap.parse_args()
     if a.status:
-        status(a.status)
+        status(a.status, a.config)
         return
     text, bad = readme()
     sys.stdout.write(text + "\n")
