@@ -4,7 +4,8 @@ and summarised into a results folder that is committed (the page is made from it
 RESULTS receives grid.json and groups/ (the analysis JSONs of stats/), walls.json (wall time per
 run session, Snakemake's job times, each run's steps), stress_scale.json (per run: L, k_n and the
 steady-state stress and pressure, mean and largest, from the run file: what bounds an avalanche's
-size in each unit of S), scaling_window.json (fits in other windows, by the campaign's binary),
+size in each unit of S), scaling_window.json (fits in other windows, by the campaign's binary), stability.json
+(--stability: the exponents per packing, per sub-window and over the last strain only),
 units/grid.<unit>.json (the whole grid analysed in another size unit, --size-units), the config
 and scene, the figures, and campaign.json (command, binary by commit and build flags). Paths in
 them are relative to the repository root or to the campaign directory, never the machine's.
@@ -199,6 +200,53 @@ def other_units(binary, src, grid, units, scratch):
     return out
 
 
+# Sub-windows of the paper's window 1e-4 < S < 1, for how far tau moves with the window.
+S_SUBWINDOWS = ((1e-4, 1e-2), (1e-3, 1.0))
+
+# The last stretch of steady strain that the N = 8192 campaign recorded (0.2 per mu), for how far
+# tau moves between strain 0.2 and the whole steady state.
+LAST_STRAIN = 0.2
+
+
+def stability(binary, src, grid, scratch):
+    """How the exponents move: per packing (each run of a group of several, alone), per
+    sub-window of S (S_SUBWINDOWS), and over the last LAST_STRAIN of steady strain only
+    (`avalanche analyze --steady-from`), for the groups at the largest N and mu = 0 and 0.1
+    (every group for the packings)."""
+    from report import Grid, fits_of_group as fits_of
+
+    gr = Grid(grid)
+    out = {"seeds": [], "windows": [], "last_strain": [], "last_strain_span": LAST_STRAIN}
+    for g in grid["groups"]:
+        if len(g["runs"]) > 1:
+            for run in g["runs"]:
+                d, cmd = analyze(binary, src, [run], [], scratch)
+                out["seeds"].append(dict(fits_of(d["groups"][0]), command=cmd))
+    for mu in (0.0, 0.1):
+        g = gr.group(mu)
+        if g is None:
+            continue
+        for lo, hi in S_SUBWINDOWS:
+            d, cmd = analyze(binary, src, g["runs"], ["--s-window", f"{lo:g}", f"{hi:g}"],
+                             scratch)
+            out["windows"].append(dict(fits_of(d["groups"][0]), command=cmd))
+        ends = list(strain_ends(src, g["runs"]))
+        if ends and min(ends) - LAST_STRAIN > 0:
+            start = min(ends) - LAST_STRAIN
+            d, cmd = analyze(binary, src, g["runs"], ["--steady-from", f"{start:g}"], scratch)
+            out["last_strain"].append(dict(fits_of(d["groups"][0]), command=cmd))
+    return out
+
+
+def strain_ends(src, runs):
+    """shear.strain_end of each run file."""
+    import h5py
+
+    for run in runs:
+        with h5py.File(os.path.join(src, run), "r") as f:
+            yield float(f.attrs["shear.strain_end"])
+
+
 def draw_parts(grid, mu, out):
     """P(S), P(S_n), P(S_t) of the largest N at mu, with the MLE fits in their windows."""
     import matplotlib
@@ -269,6 +317,8 @@ def collect(a):
     parts = draw_parts(grid, 0.1, os.path.join(dst, "figures"))
     if a.binary:
         dump(shifted_scaling(a.binary, src, grid, dst), os.path.join(dst, "scaling_window.json"))
+        if a.stability:
+            dump(stability(a.binary, src, grid, dst), os.path.join(dst, "stability.json"))
         units = [u for u in a.size_units if u]
         if units:
             os.makedirs(os.path.join(dst, "units"), exist_ok=True)

@@ -237,6 +237,12 @@ def checks(g):
     return g.get("scale_checks") or {}
 
 
+def fits_of_group(g):
+    """What the stability table keeps of a group's analysis (collect.stability writes them)."""
+    return {"mu": g["mu"], "n": g["n"], "runs": g["runs"], "events": g["events"]["total"],
+            "steady_strain": g["steady_strain"], "S": g["fits"].get("S"), "T": g["fits"].get("T")}
+
+
 def load(path):
     return json.load(open(path)) if os.path.exists(path) else None
 
@@ -245,7 +251,7 @@ class Page:
     """docs/REPRODUCTION.md from one results folder: one method per section, in SECTIONS."""
 
     SECTIONS = ("header", "size_unit", "what_was_run", "cost", "paper_numbers", "means_vs_mu",
-                "finite_size", "figures", "disagreements", "older_runs")
+                "protocols", "stability", "finite_size", "figures", "disagreements", "older_runs")
 
     def __init__(self, results):
         self.grid = json.load(open(os.path.join(results, "grid.json")))
@@ -254,6 +260,9 @@ class Page:
         self.config_text = open(os.path.join(results, "config.yaml")).read()
         self.scaling = load(os.path.join(results, "scaling_window.json"))
         self.stress = load(os.path.join(results, "stress_scale.json"))
+        self.stab = load(os.path.join(results, "stability.json"))
+        # The same mu run by the paper's literal protocol, collected into RESULTS/literal.
+        self.literal = load(os.path.join(results, "literal", "grid.json"))
         self.other = {u: load(os.path.join(results, "units", f"grid.{u}.json")) for u in UNITS}
         scene_path = os.path.join(results, "scene.toml")
         self.scene_text = open(scene_path).read() if os.path.exists(scene_path) else None
@@ -901,6 +910,88 @@ class Page:
                        + f" ({g['events']['total']} events, {g['events']['normal']} normal, "
                        f"{g['events']['tangential']} tangential).")
 
+    def protocols(self):
+        """The literal protocol's groups (strain step 1e-7 from the packing) beside the fast
+        start's of the same mu and N, when the results hold them (RESULTS/literal)."""
+        if not self.literal:
+            return
+        w = self.w
+        pairs = [(lg, self.gr.group(lg["mu"], lg["n"])) for lg in Grid(self.literal).groups]
+        pairs = [(lg, fg) for lg, fg in pairs if fg]
+        w("### The literal protocol beside the fast start")
+        w("")
+        w("The paper shears at strain step 1e-7 from the packing and counts events from strain "
+          "1; the runs above reach the steady state fast (`results/literal` holds the literal "
+          "runs). Means ± standard error, and their difference in combined standard errors; "
+          "exponents with 95% intervals, and whether the intervals overlap:")
+        w("")
+        w("| mu | N | quantity | literal | fast start | difference |")
+        w("|---|---|---|---|---|---|")
+        for lg, fg in pairs:
+            head = f"| {fmt(lg['mu'])} | {lg['n']} |"
+            w(f"{head} events (steady strain) | {lg['events']['total']} "
+              f"({fmt(lg['steady_strain'])}) | {fg['events']['total']} "
+              f"({fmt(fg['steady_strain'])}) | |")
+            for k in ("S", "S_n", "S_t", "dgamma", "T"):
+                a, b = (lg.get("means") or {}).get(k) or {}, (fg.get("means") or {}).get(k) or {}
+                z = None
+                if a.get("mean") is not None and b.get("mean") is not None:
+                    se = math.hypot(a.get("se") or 0.0, b.get("se") or 0.0)
+                    z = (a["mean"] - b["mean"]) / se if se else None
+                w(f"{head} <{k}> | {mean_text(lg, k)} | {mean_text(fg, k)} | "
+                  f"{fmt(z, 2) + ' standard errors' if z is not None else 'n/a'} |")
+            for key, what in (("S", "tau"), ("T", "kappa")):
+                fa, fb = lg["fits"].get(key) or {}, fg["fits"].get(key) or {}
+                ca, cb = fa.get("ci95"), fb.get("ci95")
+                both = ca and cb
+                w(f"{head} {what} in {win(fa, 'S' if key == 'S' else 'T')} | {exponent(fa)} | "
+                  f"{exponent(fb)} | "
+                  + (("intervals overlap" if ca[0] <= cb[1] and cb[0] <= ca[1]
+                      else "intervals do not overlap") if both else "n/a") + " |")
+        w("")
+
+    def stability(self):
+        """tau and kappa per packing, per sub-window of S, and over the last strain only."""
+        w = self.w
+        w("### How far the exponents move")
+        w("")
+        if not self.stab:
+            w("Per packing, per sub-window and over part of the strain: not in these results "
+              f"(`campaigns/report.py --collect out/{self.camp_name()} {self.res_rel} --binary "
+              f"{common.BUILT} --stability` fits them from the run files into "
+              "`stability.json`).")
+            w("")
+            return
+
+        def row(label, x, strain=None):
+            w(f"| {label} | {fmt(x['mu'])} | {x['n']} | {x['events']} | "
+              f"{strain or fmt(x['steady_strain'])} | {exponent(x['S'])} ({win(x['S'])}) | "
+              f"{exponent(x['T'])} |")
+
+        w("| fit | mu | N | events | steady strain | tau (window) | kappa |")
+        w("|---|---|---|---|---|---|---|")
+        for x in self.stab.get("seeds", []):
+            row(f"one packing, `{x['runs'][0]}`", x)
+        for g in self.gr.groups:
+            if len(g["runs"]) > 1 and any(same_mu(x["mu"], g["mu"]) and x["n"] == g["n"]
+                                          for x in self.stab.get("seeds", [])):
+                row(f"its {len(g['runs'])} packings pooled", fits_of_group(g))
+        for x in self.stab.get("windows", []):
+            row("sub-window of S", x)
+        for x in self.stab.get("last_strain", []):
+            span = fmt(self.stab["last_strain_span"])
+            row(f"the last {span} of steady strain only", x,
+                f"{span} of each of {len(x['runs'])} run(s)")
+        for mu in (0.0, 0.1):
+            g = self.g_at(mu)
+            if g and (self.stab.get("windows") or self.stab.get("last_strain")):
+                row("the whole steady state, the paper's window", fits_of_group(g))
+        w("")
+        w("Commands (in the campaign directory): "
+          + "; ".join(f"`{x['command']}`" for k in ("seeds", "windows", "last_strain")
+                      for x in self.stab.get(k, [])) + ".")
+        w("")
+
     def finite_size(self):
         sizes0, g_at, w, a = self.sizes0, self.g_at, self.w, self.gr.fss(0.0)
         w("### Finite-size scaling at mu = 0")
@@ -1007,6 +1098,9 @@ def main():
     p.add_argument("--build-flags", default="",
                    help="the binary's build flags, when it is not in a build tree whose "
                         "CMakeCache.txt says them (e.g. a copy)")
+    p.add_argument("--stability", action="store_true",
+                   help="also fit each packing alone, sub-windows of S and the last strain only "
+                        "into RESULTS/stability.json (needs --binary)")
     p.add_argument("--size-units", nargs="*", default=[],
                    help="also analyse the whole grid in these size units (k_n, pressure) into "
                         "RESULTS/units/ (needs --binary)")

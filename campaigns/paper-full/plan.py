@@ -115,10 +115,10 @@ def readme():
     w("    --config campaigns/paper-full/literal.yaml")
     w("campaigns/report.py --collect out/paper-full campaigns/paper-full/results \\")
     w("    --config campaigns/paper-full/config.yaml --commit COMMIT \\")
-    w(f"    --binary {common.BUILT} --size-units k_n pressure")
+    w(f"    --binary {common.BUILT} --size-units k_n pressure --stability")
     w("campaigns/report.py --collect out/paper-full-literal campaigns/paper-full/results/literal \\")
     w("    --config campaigns/paper-full/literal.yaml --commit COMMIT \\")
-    w(f"    --binary {common.BUILT} --size-units k_n pressure")
+    w(f"    --binary {common.BUILT} --size-units k_n pressure --stability")
     w("```")
     w("")
     w("Across sessions: the same snakemake command continues. A run that was stopped (killed, "
