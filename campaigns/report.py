@@ -432,6 +432,7 @@ class Page:
         w("|---|---|---|---|---|---|---|---|")
         for g in groups:
             f = self.unit_factors(g)[u]
+            smax = checks(g).get("s_max")
 
             def m(k):
                 e = (g.get("means") or {}).get(k) or {}
@@ -439,7 +440,7 @@ class Page:
                     return "n/a"
                 return f"{fmt(e['mean'] * f)} ± {fmt(e['se'] * f, 2)}"
             w(f"| {fmt(g['mu'])} | {g['n']} | {g['events']['total']} | {m('S_t')} | {m('S')} | "
-              f"{m('S_n')} | {m('S_c')} | {fmt(checks(g).get('s_max', 0) * f)} |")
+              f"{m('S_n')} | {m('S_c')} | {fmt(smax * f if smax is not None else None)} |")
         w("")
         other = self.other.get(u)
         if other:
