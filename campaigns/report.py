@@ -237,6 +237,40 @@ def checks(g):
     return g.get("scale_checks") or {}
 
 
+ORDERS = (("S_t", "S", "S_n"), ("dgamma_t", "dgamma", "dgamma_n"))
+
+
+def unresolved_steps(g, keys):
+    """(key a, key b, difference of means, events needed) of each step of an order that differs
+    by less than twice the combined standard error; the events that would resolve it if the
+    standard errors fall as 1/sqrt(events) and the means stay (None when the means are equal)."""
+    m = [(g["means"].get(k) or {}) for k in keys]
+    out = []
+    for (ka, a), (kb, b) in zip(zip(keys, m), zip(keys[1:], m[1:])):
+        if a.get("mean") is None or b.get("mean") is None:
+            continue
+        d = b["mean"] - a["mean"]
+        se = math.hypot(a.get("se") or 0.0, b.get("se") or 0.0)
+        if abs(d) <= 2 * se:
+            out.append((ka, kb, d, g["events"]["total"] * (2 * se / abs(d)) ** 2 if d else None))
+    return out
+
+
+def resolving(g, keys):
+    """unresolved_steps as a sentence of the page."""
+    parts = []
+    for ka, kb, d, need in unresolved_steps(g, keys):
+        if need is None:
+            parts.append(f"<{ka}> and <{kb}> are equal: no count of events orders them")
+        else:
+            parts.append(f"<{ka}> {'<' if d > 0 else '>'} <{kb}> at twice the standard error "
+                         f"needs about {fmt(need, 2)} events")
+    if not parts:
+        return ""
+    return (" With the standard errors falling as 1/sqrt(events) and the same means: "
+            + "; ".join(parts) + ".")
+
+
 def fits_of_group(g):
     """What the stability table keeps of a group's analysis (collect.stability writes them)."""
     return {"mu": g["mu"], "n": g["n"], "runs": g["runs"], "events": g["events"]["total"],
@@ -904,12 +938,12 @@ class Page:
                                       if f is not None) + ".")
         w("")
         for mu, what, o, g in order_fail:
-            keys = ("S_t", "S", "S_n") if what == "sizes" else ("dgamma_t", "dgamma", "dgamma_n")
+            keys = ORDERS[0] if what == "sizes" else ORDERS[1]
             why.append(f"**Order of the mean {what} at mu = {fmt(mu)}**: {o} (\"~\": the two "
                        "means differ by less than twice their combined standard error): "
                        + " vs ".join(f"<{k}> = {mean_text(g, k)}" for k in keys)
                        + f" ({g['events']['total']} events, {g['events']['normal']} normal, "
-                       f"{g['events']['tangential']} tangential).")
+                       f"{g['events']['tangential']} tangential)." + resolving(g, keys))
 
     def protocols(self):
         """The literal protocol's groups (strain step 1e-7 from the packing) beside the fast

@@ -11,11 +11,13 @@
 # steady state per run (the paper: strain 1 to 2). literal.yaml runs mu = 0.1 by the paper's
 # literal protocol (strain step 1e-7 throughout) beside it. Three packings (seeds) at mu = 0 and
 # 0.1; mu = 0.2 to 1e6 avalanches; mu = 0 at N = 512 ... 16384 with >= 1e5 events each (two
-# packings at 512 and 1024, as before). Strain ends: plan.py fails when one is too short.
+# packings at 512 and 1024, as before); mu = 1e-3 long enough to resolve the order of its mean
+# intervals. Strain ends: plan.py fails when one is too short.
 base_scene: scenes/paper.toml
 grids:
   - {mu: [0, 0.1], n: [8192], seeds: [1, 2, 3]}
-  - {mu: [1.0e-4, 1.0e-3, 1.0e-2], n: [8192], seeds: [1]}
+  - {mu: [1.0e-4, 1.0e-2], n: [8192], seeds: [1]}
+  - {mu: [1.0e-3], n: [8192], seeds: [1], set: {shear.strain_end: 1.82}}
   - {mu: [0.2], n: [8192], seeds: [1], set: {shear.strain_end: 4.45}}
   - {mu: [0], n: [512, 1024], seeds: [1, 2]}
   - {mu: [0], n: [2048, 4096, 16384], seeds: [1]}

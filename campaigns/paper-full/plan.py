@@ -6,8 +6,8 @@
 
 The strain a group needs follows from the event rates the N = 8192 campaign measured
 (campaigns/paper-8192/results/grid.json: events per unit of steady strain, per (mu, N)) and
-the protocol's targets (TARGETS): at least strain 1 of steady state per run, and the event
-counts the issue names. A size that campaign did not run takes the rate of a power law in N
+the protocol's targets (target_events): at least strain 1 of steady state per run, the event
+counts the issue names, and the events that resolve the orders of the means it left open. A size that campaign did not run takes the rate of a power law in N
 fitted to the measured frictionless sizes. The plan fails (exit 1) when a config gives a group
 less strain than it needs; the cost is campaigns/cost.py's, on the bench file BENCH.
 """
@@ -24,6 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import common  # noqa: E402  (campaigns/common.py)
 import grid  # noqa: E402  (campaigns/grid.py)
+import report  # noqa: E402  (campaigns/report.py: the orders of the means)
 from common import REPO, fmt  # noqa: E402
 
 CONFIGS = ("campaigns/paper-full/config.yaml", "campaigns/paper-full/literal.yaml")
@@ -33,21 +34,35 @@ MIN_STRAIN = 1.0      # steady strain per run: the paper's strain 1 to 2
 MARGIN = 1.1          # on a measured rate: the event rate may drift with strain and packing
 
 
-def target_events(mu, n):
+def target_events(mu, n, measured):
     """Events a group must reach: 1e6 at mu = 0.2 (the count the paper names), 1e5 per size
-    at mu = 0 (the finite-size scaling), none beyond the strain otherwise."""
-    if float(mu) == 0.2 and n == 8192:
-        return 1e6
+    at mu = 0 (the finite-size scaling); at mu > 0, at least what resolves each order of the
+    mean sizes and intervals that the N = 8192 campaign left unresolved (report.py:
+    unresolved_steps, standard errors falling as 1/sqrt(events))."""
     if float(mu) == 0.0:
-        return 1e5
-    return 0
+        return 1e5, "finite-size scaling"
+    target, why = 0, ""
+    if float(mu) == 0.2 and n == 8192:
+        target, why = 1e6, "the paper's count"
+    g = measured.get((mu, n))
+    if g is not None:
+        for keys in report.ORDERS:
+            for ka, kb, _, need in report.unresolved_steps(g, keys):
+                if need is not None and need > target:
+                    target, why = need, f"resolves <{ka}> vs <{kb}>"
+    return target, why
+
+
+def measured_groups():
+    """(mu text, N) -> the N = 8192 campaign's group."""
+    d = json.load(open(os.path.join(REPO, MEASURED)))
+    return {(grid.mu_text(g["mu"]), g["n"]): g for g in d["groups"]}
 
 
 def measured_rates():
     """(mu text, N) -> events per unit of steady strain in the N = 8192 campaign."""
-    d = json.load(open(os.path.join(REPO, MEASURED)))
-    return {(grid.mu_text(g["mu"]), g["n"]): g["events"]["total"] / g["steady_strain"]
-            for g in d["groups"] if g["steady_strain"]}
+    return {k: g["events"]["total"] / g["steady_strain"]
+            for k, g in measured_groups().items() if g["steady_strain"]}
 
 
 def power_law(rates):
@@ -71,11 +86,11 @@ def rows(config_path, rates, law):
         if rate is None and float(mu) == 0:
             rate, source = law[0] * n ** law[1], "power law in N"
         need = MIN_STRAIN
-        events = target_events(mu, n)
+        events, why = target_events(mu, n, measured_groups())
         if events and rate:
             need = max(need, MARGIN * events / (rate * len(seeds)))
         out.append({"mu": mu, "n": n, "seeds": len(seeds), "rate": rate, "source": source,
-                    "events": events, "need": need, "strain": strain,
+                    "events": events, "why": why, "need": need, "strain": strain,
                     "expected": rate * strain * len(seeds) if rate else None,
                     "ok": strain >= need - 1e-9,
                     "protocol": "strain step 1e-7 throughout" if not float(
@@ -145,7 +160,8 @@ def readme():
         for r in rows(path, rates, law):
             w(f"| `{os.path.basename(path)}` | {r['mu']} | {r['n']} | {r['seeds']} | "
               f"{r['protocol']} | {fmt(r['rate'])} ({r['source']}) | "
-              f"{fmt(r['events']) if r['events'] else '-'} | {fmt(r['need'])} | "
+              f"{fmt(r['events'], 2) + ' (' + r['why'] + ')' if r['events'] else '-'} | "
+              f"{fmt(r['need'])} | "
               f"{fmt(r['strain'])} | {fmt(r['expected'])} | {'ok' if r['ok'] else 'TOO SHORT'} |")
             if not r["ok"]:
                 bad.append(f"{path}: mu = {r['mu']}, N = {r['n']}")
