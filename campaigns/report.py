@@ -301,6 +301,9 @@ class Page:
         scene_path = os.path.join(results, "scene.toml")
         self.scene_text = open(scene_path).read() if os.path.exists(scene_path) else None
         self.scene = tomllib.loads(self.scene_text) if self.scene_text else {}
+        for key, value in (self.camp.get("set") or {}).items():  # the config's overrides
+            section, name = key.split(".", 1)
+            self.scene.setdefault(section, {})[name] = value
         self.gr = Grid(self.grid)
         self.rel = os.path.relpath(os.path.abspath(results), os.path.join(REPO, "docs"))
         self.res_rel = common.repo_rel(results)
@@ -957,7 +960,8 @@ class Page:
         w("")
         w("The paper shears at strain step 1e-7 from the packing and counts events from strain "
           "1; the runs above reach the steady state fast (`results/literal` holds the literal "
-          "runs). Means ± standard error, and their difference in combined standard errors; "
+          "runs; the fast start's column pools all its packings, the table of how far the "
+          "exponents move has each alone). Means ± standard error, and their difference in combined standard errors; "
           "exponents with 95% intervals, and whether the intervals overlap:")
         w("")
         w("| mu | N | quantity | literal | fast start | difference |")
