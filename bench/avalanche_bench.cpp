@@ -10,8 +10,13 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
+#include <vector>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -36,6 +41,38 @@ double cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+/// Busy CPU seconds of the whole machine, every core (user, nice, system, irq, softirq, steal
+/// of /proc/stat's first line); 0 where /proc/stat is not readable.
+double machine_busy_seconds() {
+  std::ifstream in("/proc/stat");
+  std::string cpu;
+  double user = 0, nice = 0, sys = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+  if (!(in >> cpu >> user >> nice >> sys >> idle >> iowait >> irq >> softirq >> steal))
+    return 0.0;
+  return (user + nice + sys + irq + softirq + steal) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+/// Other processes of this project that may compete for the cores: the CLI, the benches, the
+/// test executables and compilers (a build), by their command names in /proc.
+std::vector<std::string> competing_processes() {
+  std::vector<std::string> out;
+  const std::string self = std::to_string(getpid());
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string pid = e.path().filename().string();
+    if (pid == self || pid.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    std::ifstream in(e.path() / "comm");
+    std::string name;
+    if (!std::getline(in, name))
+      continue;
+    for (const char* prefix : {"avalanche", "test_", "cc1plus", "ninja", "snakemake", "ctest"})
+      if (name.rfind(prefix, 0) == 0)
+        out.push_back(name + "[" + pid + "]");
+  }
+  return out;
+}
+
 /// Heap bytes of the world's columns (capacities) per particle: particles, pairs, incidence and
 /// the neighbor reference positions.
 std::size_t bytes_per_particle(const av::World& w) {
@@ -51,8 +88,8 @@ struct Case {
 
 /// Runs one case from a copy of the packed, sheared world and prints its JSON line.
 void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, std::int64_t n,
-              double mu, std::int64_t warmup, std::int64_t steps, double strain_step, bool profile,
-              bool fused) {
+              double mu, std::int64_t warmup, std::int64_t steps, double strain_step,
+              bool profile) {
   av::kern::set_simd(c.simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
   tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
                           static_cast<std::size_t>(c.threads));
@@ -61,12 +98,19 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   for (std::int64_t k = 0; k < warmup; ++k)
     sched.run_step(w);
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
+  const std::vector<std::string> before = competing_processes();
+  const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
   const auto t0 = Clock::now();
   for (std::int64_t k = 0; k < steps; ++k)
     sched.run_step(w);
   const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
   const double cpu = cpu_seconds() - c0;
+  const double others = std::max(0.0, machine_busy_seconds() - busy0 - cpu) / sec;
+  std::vector<std::string> competing = competing_processes();
+  competing.insert(competing.end(), before.begin(), before.end());
+  std::sort(competing.begin(), competing.end());
+  competing.erase(std::unique(competing.begin(), competing.end()), competing.end());
   const std::int64_t rebuilds = w.neighbor.rebuilds - rebuilds0;
 
   nlohmann::json j;
@@ -84,7 +128,16 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
-  j["fused_friction"] = fused;
+  std::vector<std::string> systems;
+  for (const av::SystemEntry& e : plan.systems)
+    systems.push_back(e.name);
+  j["systems"] = systems;
+  // What else used the cores while the case ran (machine busy CPU time minus this process's, in
+  // cores), and the project's processes seen then: a result taken while anything else ran is
+  // not a measurement of this code, and says so.
+  j["other_cpu_cores"] = others;
+  j["competing_processes"] = competing;
+  j["loaded"] = others > 0.05 || !competing.empty();
   if (profile) {
     std::vector<double> t(plan.systems.size(), 0.0);
     for (std::int64_t k = 0; k < steps; ++k)
@@ -113,7 +166,7 @@ int main(int argc, char** argv) {
   double mu = 0.1, strain_step = 1e-7;
   std::vector<int> threads{1};
   std::vector<std::string> simd{"auto"};
-  bool profile = false, fuse_friction = false;
+  bool profile = false;
   app.add_option("--n", n, "particles")->check(CLI::Range(16, 1 << 24));
   app.add_option("--mu", mu, "friction coefficient")->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "worker threads (a list runs one case each: 1,2)")
@@ -131,9 +184,6 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
-  app.add_flag("--fuse-friction", fuse_friction,
-               "experiment: the Coulomb cap inside contact_force (one pass over the pairs) "
-               "instead of the plan's separate friction_projection");
   CLI11_PARSE(app, argc, argv);
 
   av::SceneConfig s;
@@ -166,29 +216,9 @@ int main(int argc, char** argv) {
   // Every case starts from this sheared state; the plan's trackers carry on across cases,
   // which only shifts their catalogues.
   av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
-  if (fuse_friction && plan.effects.friction) {
-    auto& v = plan.systems;
-    auto named = [&](const char* name) {
-      return std::find_if(v.begin(), v.end(),
-                          [&](const av::SystemEntry& e) { return e.name == name; });
-    };
-    const av::sys::ContactForceParams cp{.k_n = d.k_n,
-                                         .eta_n = d.eta_n,
-                                         .clamp_attractive = s.contact.clamp_attractive,
-                                         .tangential = av::kern::TangentialMode::capped,
-                                         .k_t = d.k_t,
-                                         .eta_t = d.eta_t,
-                                         .mu = s.contact.mu};
-    const auto cf = named("contact_force");
-    cf->run = [cp](av::World& x) { av::sys::contact_force(cp, x); };
-    cf->writes |= static_cast<std::uint32_t>(av::Data::tangential_force);
-    cf->note = "geometry + history + normal + tangential + Coulomb cap, one SIMD pass";
-    v.erase(named("friction_projection"));
-  }
   for (std::int64_t r = 0; r < repeat; ++r)
     for (int t : threads)
       for (const std::string& m : simd)
-        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile,
-                 fuse_friction && plan.effects.friction);
+        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile);
   return 0;
 }

@@ -25,6 +25,26 @@ enum class TangentialMode : int {
   capped, ///< history, tangential spring-dashpot and Coulomb cap in the same pass
 };
 
+/// Lanes of the stress sums: slot s adds to lane s % stress_lanes of each sum, on every
+/// instruction set and in the scalar reference alike, so the sums are the same bits whatever
+/// the SIMD width (and, with fixed blocks, whatever the thread count).
+inline constexpr std::size_t stress_lanes = 8;
+
+/// Partial sums of the contact stress over a range of slots (SPEC "Stress"), each kept in
+/// stress_lanes lanes: sum f_a r_b (f the force on i, r = |r_ij| n), the normal and tangential
+/// parts of the symmetric shear, and the counts of touching and sliding slots (exact doubles).
+struct StressLanes {
+  enum Sum : std::size_t { sxx, sxy, syx, syy, sn, st, contacts, sliding, count };
+  alignas(64) double lane[count][stress_lanes] = {};
+  /// The lanes of sum q added in lane order (the fixed order every caller uses).
+  double total(std::size_t q) const {
+    double s = 0.0;
+    for (std::size_t l = 0; l < stress_lanes; ++l)
+      s += lane[q][l];
+    return s;
+  }
+};
+
 /// Columns read and written by the contact passes. Pointers that a mode does not use may be null.
 struct ContactColumns {
   // pair slots
@@ -42,6 +62,17 @@ struct ContactColumns {
   double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)
   double* ft = nullptr;   ///< TangentialMode::capped and the friction pass
   std::uint8_t* sliding = nullptr;
+  /// Where the contact pass (modes none and capped) adds the stress sums of its slots; null:
+  /// no sums.
+  StressLanes* stress = nullptr;
+};
+
+/// The stored slot columns stress_pass reads; ft and sliding null for a frictionless store.
+struct StressColumns {
+  const double *nx = nullptr, *ny = nullptr, *dist = nullptr, *fn = nullptr, *overlap = nullptr;
+  const double* ft = nullptr;
+  const std::uint8_t* sliding = nullptr;
+  StressLanes* sums = nullptr; ///< where the sums are added
 };
 
 /// Constants of a contact pass.
@@ -64,7 +95,8 @@ struct ContactConstants {
 /// overlap, relative velocity at the predicted end-of-step velocities v + (dt/2) F/m, normal
 /// force, and per `tangential` the history (+= vt dt while touching, 0 otherwise) and the
 /// Coulomb-capped tangential force. Same results as contact_update + normal_force
-/// (+ friction_projection), operation for operation.
+/// (+ friction_projection), operation for operation. With `c.stress` (modes none and capped,
+/// whose forces are final here) it also adds the slots' stress sums, as stress_pass would.
 struct contact_pass {
   template <class Arch>
   void operator()(Arch, const ContactColumns& c, const ContactConstants& k, std::size_t begin,
@@ -81,9 +113,17 @@ struct friction_pass {
                   std::size_t end) const;
 };
 
+/// Stress sums of stored slots [begin, end) into *c.sums. The same sums, bit for bit, as the
+/// contact pass adds while it computes those slots.
+struct stress_pass {
+  template <class Arch>
+  void operator()(Arch, const StressColumns& c, std::size_t begin, std::size_t end) const;
+};
+
 /// The scalar references (T = double throughout), compiled for the baseline target.
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                          std::size_t end);
+void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t end);
 void friction_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                           std::size_t end);
 
@@ -103,5 +143,12 @@ AV_KERN_EXTERN(friction_pass, isa_avx512)
 AV_KERN_EXTERN(friction_pass, isa_avx2)
 AV_KERN_EXTERN(friction_pass, isa_sse4_2)
 #undef AV_KERN_EXTERN
+#define AV_KERN_EXTERN_STRESS(Arch)                                                                \
+  extern template void stress_pass::operator()<Arch>(Arch, const StressColumns&, std::size_t,      \
+                                                     std::size_t) const;
+AV_KERN_EXTERN_STRESS(isa_avx512)
+AV_KERN_EXTERN_STRESS(isa_avx2)
+AV_KERN_EXTERN_STRESS(isa_sse4_2)
+#undef AV_KERN_EXTERN_STRESS
 
 } // namespace av::kern

@@ -24,6 +24,7 @@ struct ScalarLanes {
   static T load(const double* p) { return *p; }
   static void store(double* p, T v) { *p = v; }
   static void store_flag(std::uint8_t* p, T v) { *p = v > 0.5 ? 1 : 0; }
+  static T load_flag(const std::uint8_t* p) { return static_cast<double>(*p); }
 };
 
 /// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle data is gathered lane by
@@ -50,12 +51,80 @@ template <class Arch> struct BatchLanes {
     for (std::size_t l = 0; l < width; ++l)
       p[l] = t[l] > 0.5 ? 1 : 0;
   }
+  template <std::size_t... L>
+  static T load_flag_lanes(const std::uint8_t* p, std::index_sequence<L...>) {
+    return T{static_cast<double>(p[L])...};
+  }
+  static T load_flag(const std::uint8_t* p) {
+    return load_flag_lanes(p, std::make_index_sequence<width>{});
+  }
 };
 
+/// One slot group's terms of the stress sums (StressLanes::Sum order). f = fn n + ft t with
+/// t = (-ny, nx), r = d n: f_a r_b, the normal shear fn d nx ny = fn (n_x r_y + n_y r_x)/2 and
+/// the tangential one ft d (nx^2 - ny^2)/2 = ft (t_x r_y + t_y r_x)/2; the counts as 0/1.
+template <class T> struct StressTerms { T v[StressLanes::count]; };
+template <class T>
+inline StressTerms<T> stress_terms(T nx, T ny, T d, T fn, T ft, T overlap, T sliding) {
+  const T fx = fn * nx - ft * ny, fy = fn * ny + ft * nx;
+  StressTerms<T> r;
+  r.v[StressLanes::sxx] = fx * d * nx;
+  r.v[StressLanes::sxy] = fx * d * ny;
+  r.v[StressLanes::syx] = fy * d * nx;
+  r.v[StressLanes::syy] = fy * d * ny;
+  r.v[StressLanes::sn] = fn * d * nx * ny;
+  r.v[StressLanes::st] = ft * d * T(0.5) * (nx * nx - ny * ny);
+  r.v[StressLanes::contacts] = choose(overlap > T(0.0), T(1.0), T(0.0));
+  r.v[StressLanes::sliding] = sliding;
+  return r;
+}
+
+/// Slots [b, e) of a pass that gives each slot group's stress terms (`body(lanes, s, &terms)`),
+/// added into `acc` lane s % stress_lanes: scalar slots up to the first multiple of
+/// stress_lanes, then groups of stress_lanes slots (stress_lanes / width vector groups, each
+/// with its own register accumulators), then scalar slots again. Every lane receives its slots
+/// in slot order, whatever the width, so the sums are the same bits on every instruction set.
+template <class L, class Body>
+inline void summed_range(StressLanes& acc, std::size_t b, std::size_t e, const Body& body) {
+  constexpr std::size_t Q = StressLanes::count, W = L::width;
+  auto one = [&](std::size_t s) {
+    StressTerms<double> r;
+    body(ScalarLanes{}, s, &r);
+    for (std::size_t q = 0; q < Q; ++q)
+      acc.lane[q][s % stress_lanes] += r.v[q];
+  };
+  std::size_t s = b;
+  for (; s < e && s % stress_lanes != 0; ++s)
+    one(s);
+  if constexpr (W > 1) {
+    static_assert(stress_lanes % W == 0);
+    constexpr std::size_t G = stress_lanes / W;
+    using T = typename L::T;
+    T a[G][Q];
+    for (std::size_t g = 0; g < G; ++g)
+      for (std::size_t q = 0; q < Q; ++q)
+        a[g][q] = T::load_aligned(&acc.lane[q][g * W]);
+    for (; s + stress_lanes <= e; s += stress_lanes)
+      for (std::size_t g = 0; g < G; ++g) {
+        StressTerms<T> r;
+        body(L{}, s + g * W, &r);
+        for (std::size_t q = 0; q < Q; ++q)
+          a[g][q] += r.v[q];
+      }
+    for (std::size_t g = 0; g < G; ++g)
+      for (std::size_t q = 0; q < Q; ++q)
+        a[g][q].store_aligned(&acc.lane[q][g * W]);
+  }
+  for (; s < e; ++s)
+    one(s);
+}
+
 /// Slots [s, s + L::width): the operations of contact_update, normal_force and (capped)
-/// friction_projection, in their order.
-template <class L, TangentialMode M>
-inline void contact_slots(const ContactColumns& c, const ContactConstants& k, std::size_t s) {
+/// friction_projection, in their order; with `Stress` (modes none and capped) the slots' stress
+/// terms are returned as well (zeros otherwise).
+template <class L, TangentialMode M, bool Stress = false>
+inline void contact_slots(const ContactColumns& c, const ContactConstants& k, std::size_t s,
+                          StressTerms<typename L::T>* terms = nullptr) {
   using T = typename L::T;
   const auto i = L::index(c.i + s);
   const auto j = L::index(c.j + s);
@@ -81,6 +150,8 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   L::store(c.dist + s, g.dist);
   L::store(c.overlap + s, g.overlap);
   L::store(c.fn + s, fn);
+  if constexpr (Stress && M == TangentialMode::none)
+    *terms = stress_terms(g.nx, g.ny, g.dist, fn, T(0.0), g.overlap, T(0.0));
   if constexpr (M != TangentialMode::none) {
     const T xi = L::load(c.xi_t + s);
     const T advanced = k.advance_history ? xi + g.vt * T(k.dt) : xi;
@@ -94,8 +165,20 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
       L::store(c.ft + s, t.ft);
       L::store(c.xi_t + s, t.xi);
       L::store_flag(c.sliding + s, t.sliding);
+      if constexpr (Stress)
+        *terms = stress_terms(g.nx, g.ny, g.dist, fn, t.ft, g.overlap, t.sliding);
     }
   }
+}
+
+/// Stored slots' stress terms (stress_pass); `Frictional` reads ft and sliding.
+template <class L, bool Frictional>
+inline void stress_slots(const StressColumns& c, std::size_t s, StressTerms<typename L::T>* terms) {
+  using T = typename L::T;
+  const T ft = Frictional ? L::load(c.ft + s) : T(0.0);
+  const T sliding = Frictional ? L::load_flag(c.sliding + s) : T(0.0);
+  *terms = stress_terms(L::load(c.nx + s), L::load(c.ny + s), L::load(c.dist + s),
+                        L::load(c.fn + s), ft, L::load(c.overlap + s), sliding);
 }
 
 template <class L>
@@ -125,6 +208,13 @@ inline void friction_variant_slots(const ContactColumns& c, const ContactConstan
 template <class L, TangentialMode M>
 void contact_range_mode(const ContactColumns& c, const ContactConstants& k, std::size_t b,
                         std::size_t e) {
+  if constexpr (M == TangentialMode::none || M == TangentialMode::capped)
+    if (c.stress) {
+      summed_range<L>(*c.stress, b, e, [&](auto lanes, std::size_t s, auto* terms) {
+        contact_slots<decltype(lanes), M, true>(c, k, s, terms);
+      });
+      return;
+    }
   std::size_t s = b;
   if constexpr (L::width > 1)
     for (; s + L::width <= e; s += L::width)
@@ -170,6 +260,17 @@ void friction_range(const ContactColumns& c, const ContactConstants& k, std::siz
     friction_variant_slots<ScalarLanes>(c, k, m1, s);
 }
 
+template <class L> void stress_range(const StressColumns& c, std::size_t b, std::size_t e) {
+  if (c.ft && c.sliding)
+    summed_range<L>(*c.sums, b, e, [&](auto lanes, std::size_t s, auto* terms) {
+      stress_slots<decltype(lanes), true>(c, s, terms);
+    });
+  else
+    summed_range<L>(*c.sums, b, e, [&](auto lanes, std::size_t s, auto* terms) {
+      stress_slots<decltype(lanes), false>(c, s, terms);
+    });
+}
+
 } // namespace av::kern::detail
 
 namespace av::kern {
@@ -178,6 +279,12 @@ template <class Arch>
 void contact_pass::operator()(Arch, const ContactColumns& c, const ContactConstants& k,
                               std::size_t begin, std::size_t end) const {
   detail::contact_range<detail::BatchLanes<Arch>>(c, k, begin, end);
+}
+
+template <class Arch>
+void stress_pass::operator()(Arch, const StressColumns& c, std::size_t begin,
+                             std::size_t end) const {
+  detail::stress_range<detail::BatchLanes<Arch>>(c, begin, end);
 }
 
 template <class Arch>

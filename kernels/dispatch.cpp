@@ -71,4 +71,11 @@ void run_friction_pass(const ContactColumns& c, const ContactConstants& k, std::
   pass(c, k, begin, end);
 }
 
+void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end) {
+  if (simd() == Simd::scalar || !any_runnable())
+    return stress_pass_scalar(c, begin, end);
+  static auto pass = xsimd::dispatch<compiled_isas>(stress_pass{});
+  pass(c, begin, end);
+}
+
 } // namespace av::kern

@@ -29,5 +29,6 @@ void run_contact_pass(const ContactColumns& c, const ContactConstants& k, std::s
                       std::size_t end);
 void run_friction_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                        std::size_t end);
+void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end);
 
 } // namespace av::kern

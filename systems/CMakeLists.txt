@@ -5,5 +5,3 @@ add_library(avalanche_systems STATIC
   health_check.cpp packing.cpp plan.cpp)
 target_link_libraries(avalanche_systems PUBLIC avalanche_engine avalanche_kernels avalanche_spectrum
                                         PRIVATE avalanche_warnings)
-# OpenMP's simd directive only (no OpenMP runtime): lets reductions vectorize at the baseline ISA.
-set_source_files_properties(stress.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")

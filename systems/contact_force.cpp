@@ -58,8 +58,21 @@ void contact_force(const ContactForceParams& prm, World& w) {
   k.mu = prm.mu;
   k.advance_history = prm.advance_history;
   k.tangential = prm.tangential;
-  parallel_blocks(c.size(),
-                  [&](std::size_t b, std::size_t e) { kern::run_contact_pass(cols, k, b, e); });
+  const bool sums = prm.stress && (prm.tangential == TangentialMode::none ||
+                                   prm.tangential == TangentialMode::capped);
+  if (sums) {
+    prm.stress->blocks.resize((c.size() + block_size - 1) / block_size);
+    prm.stress->rebuilds = w.neighbor.rebuilds;
+    prm.stress->slots = c.size();
+  }
+  parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
+    if (!sums)
+      return kern::run_contact_pass(cols, k, b, e);
+    kern::ContactColumns block = cols;
+    block.stress = &prm.stress->blocks[b / block_size];
+    *block.stress = kern::StressLanes{};
+    kern::run_contact_pass(block, k, b, e);
+  });
 }
 
 } // namespace av::sys

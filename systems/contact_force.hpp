@@ -8,6 +8,7 @@
 /// (vn is never stored; vt only when the friction projection runs as its own pass).
 #include "engine/world.hpp"
 #include "kernels/contact_kernels.hpp"
+#include "systems/stress.hpp"
 
 namespace av::sys {
 
@@ -23,6 +24,9 @@ struct ContactForceParams {
   /// false for a force evaluation that is not a time step, and with a variant law, whose
   /// friction projection advances the history itself (sys::history_in_projection)
   bool advance_history = true;
+  /// Where to leave the stress sums of the slots (modes none and capped, whose forces are final
+  /// here; the stress system then only adds them up). Null: no sums.
+  StressPartials* stress = nullptr;
 };
 
 /// Reads positions, velocities, forces, static props, box, pairs; spins and torques unless

@@ -47,15 +47,24 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   auto& v = plan.systems;
 
   const IntegrateParams ip{.rotation = e.rotation};
-  // Geometry, history and normal force in one vectorized pass (contact_force, equal to
-  // contact_update + normal_force); the Coulomb cap stays its own system. A variant law
-  // advances the history in the friction projection instead (history_in_projection).
+  // Geometry, history, normal force and, under the standard law, the whole tangential law in one
+  // vectorized pass (contact_force, equal to contact_update + normal_force + friction_projection,
+  // operation for operation), which also leaves the stress sums when stress runs every step. A
+  // variant law keeps its friction projection as its own system, which advances the history
+  // (history_in_projection), and the stress system sums the stored slots.
   const kern::FrictionLaw law = friction_law(scene);
+  const kern::TangentialMode mode = tangential_mode(e.friction, law);
+  const bool fused_stress = e.stress_every_step && (mode == kern::TangentialMode::none ||
+                                                    mode == kern::TangentialMode::capped);
   const ContactForceParams cf{.k_n = d.k_n,
                               .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
-                              .tangential = tangential_mode(e.friction, law),
-                              .advance_history = !history_in_projection(law)};
+                              .tangential = mode,
+                              .k_t = d.k_t,
+                              .eta_t = d.eta_t,
+                              .mu = scene.contact.mu,
+                              .advance_history = !history_in_projection(law),
+                              .stress = fused_stress ? &st->stress_partials : nullptr};
   const FrictionParams fp{.k_t = d.k_t,
                           .eta_t = d.eta_t,
                           .mu = scene.contact.mu,
@@ -63,7 +72,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                           .k_n = d.k_n,
                           .advance_history = true};
   const ForceAccumulateParams fa{.frictional = e.friction};
-  const StressParams sp{.frictional = e.friction};
+  const StressParams sp{.frictional = e.friction,
+                        .partials = fused_stress ? &st->stress_partials : nullptr};
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
   const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
@@ -91,15 +101,18 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   v.push_back({"contact_force",
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
                    spin_rw | (e.friction ? bits(D::history) : 0u),
-               D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u),
+               D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u) |
+                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u),
                [cf](World& w) { contact_force(cf, w); },
                {},
-               !e.friction ? "geometry + normal spring-dashpot, one SIMD pass"
-               : cf.advance_history
-                   ? "geometry + history + normal spring-dashpot, one SIMD pass"
-                   : "geometry + vt + normal spring-dashpot, one SIMD pass (history advanced "
-                     "by the friction projection)"});
-  if (e.friction)
+               std::string(mode == kern::TangentialMode::none ? "geometry + normal spring-dashpot"
+                           : mode == kern::TangentialMode::capped
+                               ? "geometry + normal and tangential spring-dashpots + history + "
+                                 "Coulomb cap"
+                               : "geometry + vt + normal spring-dashpot (history advanced by the "
+                                 "friction projection)") +
+                   (fused_stress ? " + stress sums" : "") + ", one SIMD pass"});
+  if (mode != kern::TangentialMode::none && mode != kern::TangentialMode::capped)
     v.push_back({"friction_projection",
                  D::geometry | D::normal_force | D::history,
                  D::tangential_force | D::history,
@@ -276,6 +289,8 @@ void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
 kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law) {
   if (!frictional)
     return kern::TangentialMode::none;
+  if (law.standard())
+    return kern::TangentialMode::capped;
   return law.velocity == kern::FrictionLaw::Velocity::peculiar
              ? kern::TangentialMode::history_peculiar
              : kern::TangentialMode::history;

@@ -14,6 +14,7 @@
 #include "systems/avalanche_tracker.hpp"
 #include "systems/health_check.hpp"
 #include "systems/spectrum_accumulator.hpp"
+#include "systems/stress.hpp"
 
 namespace av::sys {
 
@@ -44,6 +45,8 @@ struct PlanState {
   std::unique_ptr<AvalancheTrackers> trackers;
   double next_snapshot_strain = 0;
   LastGood last_good; ///< written by the health check
+  /// The contact pass's stress sums for the stress system (the fused pipeline)
+  StressPartials stress_partials;
 };
 
 struct Plan {
@@ -66,7 +69,9 @@ std::string describe_plan(const Plan& plan);
 /// neighbor list at the scene's skin, and the forces of the current state.
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w);
 
-/// The contact pass's tangential mode for a frictional (or not) scene with this law.
+/// The contact pass's tangential mode in the plan: none without friction; capped (the whole
+/// tangential law in the pass) under the standard law; history (history_peculiar with
+/// tangential_velocity = peculiar) for a variant law, whose friction projection runs after it.
 kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law);
 
 /// A force evaluation without advancing the history: call once before the first step.

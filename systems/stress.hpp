@@ -2,18 +2,35 @@
 /// \file
 /// Stress accumulation: the contact stress tensor and its normal/tangential split, contact and
 /// sliding counts, kinetic energy (SPEC "Stress").
+#include <cstdint>
+#include <vector>
+
 #include "engine/world.hpp"
+#include "kernels/contact_kernels.hpp"
 
 namespace av::sys {
 
+/// The stress sums of the contact slots, one kern::StressLanes per block of engine/parallel.hpp,
+/// as the contact pass leaves them when its forces are final (modes none and capped: the plan's
+/// fused pipeline), for the stress system of the same step.
+struct StressPartials {
+  std::vector<kern::StressLanes> blocks;
+  std::int64_t rebuilds = -1; ///< NeighborState::rebuilds of the pair list they sum over
+  std::size_t slots = 0;      ///< slots summed
+};
+
 struct StressParams {
   bool frictional = true; ///< include tangential forces and rotational kinetic energy
+  /// Sums left by this step's contact pass. Null, or left over another pair list: the stress
+  /// system sums the stored slots itself (kern::stress_pass), with the same bits.
+  const StressPartials* partials = nullptr;
 };
 
 /// sigma_ab = -(1/L^2) sum f_ij,a r_ij,b with f_ij the force on i and r_ij = r_i - r_j (the
 /// paper's sign: positive shear stress in steady shear at positive strain rate, positive
 /// pressure P = -(sxx + syy)/2 under compression). sigma = (sxy + syx)/2 = sigma_n + sigma_t.
-/// Block-ordered reduction: bitwise identical for any thread count.
+/// Each block's sums in kern::StressLanes lanes, the lanes and then the blocks added in a fixed
+/// order: bitwise identical for any thread count and instruction set, fused or not.
 /// Reads geometry, normal_force, tangential_force, velocities, spins, static props, box.
 /// Writes observables.
 void stress(const StressParams& prm, World& w);

@@ -10,5 +10,7 @@ template void contact_pass::operator()<isa_avx512>(isa_avx512, const ContactColu
 template void friction_pass::operator()<isa_avx512>(isa_avx512, const ContactColumns&,
                                                     const ContactConstants&, std::size_t,
                                                     std::size_t) const;
+template void stress_pass::operator()<isa_avx512>(isa_avx512, const StressColumns&, std::size_t,
+                                                  std::size_t) const;
 
 } // namespace av::kern

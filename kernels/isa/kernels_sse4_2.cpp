@@ -10,5 +10,7 @@ template void contact_pass::operator()<isa_sse4_2>(isa_sse4_2, const ContactColu
 template void friction_pass::operator()<isa_sse4_2>(isa_sse4_2, const ContactColumns&,
                                                     const ContactConstants&, std::size_t,
                                                     std::size_t) const;
+template void stress_pass::operator()<isa_sse4_2>(isa_sse4_2, const StressColumns&, std::size_t,
+                                                  std::size_t) const;
 
 } // namespace av::kern

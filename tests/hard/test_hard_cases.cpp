@@ -239,7 +239,6 @@ TEST_CASE("long strain: 100 units at a large strain step, no drift") {
   const double L = w.box.length;
   double m1 = 0, m2 = 0, worst_history = 0, max_offset = 0, max_coord = 0;
   std::int64_t n1 = 0, n2 = 0, k = 0;
-  const Derived d = derive(s);
   test::advance(s, w, total_steps(s), [&](const World& x) {
     ++k;
     if (x.box.strain > 10 && x.box.strain <= 55)
@@ -249,14 +248,14 @@ TEST_CASE("long strain: 100 units at a large strain step, no drift") {
     max_offset = std::max(max_offset, std::abs(x.box.offset));
     if (k % 100 == 0) {
       for (std::size_t c = 0; c < x.contacts.size(); ++c) {
-        // The projection keeps |k_t xi + eta_t v_t| <= mu |f_n| on every contact; pairs apart
-        // carry no history.
+        // The projection keeps |f_t| = |k_t xi + eta_t v_t| <= mu |f_n| on every contact;
+        // pairs apart carry no history.
         const double xi = x.contacts.xi_t[c];
         if (!(x.contacts.overlap[c] > 0)) {
           worst_history = std::max(worst_history, std::abs(xi));
           continue;
         }
-        const double f = std::abs(d.k_t * xi + d.eta_t * x.contacts.vt[c]);
+        const double f = std::abs(x.contacts.ft[c]);
         worst_history = std::max(worst_history, f - s.contact.mu * std::abs(x.contacts.fn[c]) -
                                                     1e-15 * std::abs(x.contacts.fn[c]));
       }

@@ -234,3 +234,89 @@ TEST_CASE("re-sorting at a rebuild permutes particles and carries every history 
     CHECK(std::abs(dx) + std::abs(dy) < 1e-9);
   }
 }
+
+TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives the separate "
+          "passes' bits") {
+  // The plan runs the standard law as one pass (TangentialMode::capped) that also leaves the
+  // stress sums; a variant law runs contact_force (history) + friction_projection, and stress
+  // sums the stored slots. Forces, histories and observables must be the same bits either way,
+  // on every instruction set and in the scalar reference, or trajectories would move.
+  const Derived d = test::paper_constants();
+  for (double mu : {0.0, 0.1}) {
+    CAPTURE(mu);
+    const World base = sheared(mu);
+    const bool fr = mu > 0;
+    World separate = base;
+    sys::contact_force(
+        {.k_n = d.k_n,
+         .eta_n = d.eta_n,
+         .tangential = fr ? kern::TangentialMode::history : kern::TangentialMode::none},
+        separate);
+    if (fr)
+      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, separate);
+    sys::stress({.frictional = fr}, separate);
+
+    // The reference sums in plain slot order (another order of the same terms: round-off).
+    double sxy = 0, syx = 0, sn = 0, st = 0;
+    std::int64_t contacts = 0, sliding = 0;
+    const ContactStore& c = separate.contacts;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const double ft = fr ? c.ft[k] : 0.0;
+      const double fx = c.fn[k] * c.nx[k] - ft * c.ny[k], fy = c.fn[k] * c.ny[k] + ft * c.nx[k];
+      sxy += fx * c.dist[k] * c.ny[k];
+      syx += fy * c.dist[k] * c.nx[k];
+      sn += c.fn[k] * c.dist[k] * c.nx[k] * c.ny[k];
+      st += ft * c.dist[k] * 0.5 * (c.nx[k] * c.nx[k] - c.ny[k] * c.ny[k]);
+      contacts += c.overlap[k] > 0;
+      sliding += fr ? c.sliding[k] : 0;
+    }
+    const double a = -1.0 / (base.box.length * base.box.length);
+    CHECK(separate.obs.sigma == doctest::Approx(0.5 * a * (sxy + syx)).scale(0).epsilon(1e-12));
+    CHECK(separate.obs.sigma_n == doctest::Approx(a * sn).scale(0).epsilon(1e-12));
+    if (fr)
+      CHECK(separate.obs.sigma_t == doctest::Approx(a * st).scale(0).epsilon(1e-11));
+    CHECK(separate.obs.contacts == contacts);
+    CHECK(separate.obs.sliding == sliding);
+    CHECK(contacts > 0);
+    if (fr)
+      CHECK(sliding > 0);
+
+    for (const auto simd : {kern::Simd::automatic, kern::Simd::scalar}) {
+      kern::set_simd(simd);
+      CAPTURE(kern::simd_name());
+      sys::StressPartials partials;
+      World one = base;
+      sys::contact_force({.k_n = d.k_n,
+                          .eta_n = d.eta_n,
+                          .tangential = sys::tangential_mode(fr, kern::FrictionLaw{}),
+                          .k_t = d.k_t,
+                          .eta_t = d.eta_t,
+                          .mu = mu,
+                          .stress = &partials},
+                         one);
+      sys::stress({.frictional = fr, .partials = &partials}, one);
+      const ContactStore& o = one.contacts;
+      bool same = o.size() == c.size();
+      for (std::size_t k = 0; same && k < o.size(); ++k)
+        same =
+            o.fn[k] == c.fn[k] && o.nx[k] == c.nx[k] && o.ny[k] == c.ny[k] &&
+            o.dist[k] == c.dist[k] && o.overlap[k] == c.overlap[k] &&
+            (!fr || (o.ft[k] == c.ft[k] && o.xi_t[k] == c.xi_t[k] && o.sliding[k] == c.sliding[k]));
+      CHECK(same);
+      CHECK(one.obs.sxx == separate.obs.sxx);
+      CHECK(one.obs.sxy == separate.obs.sxy);
+      CHECK(one.obs.syx == separate.obs.syx);
+      CHECK(one.obs.syy == separate.obs.syy);
+      CHECK(one.obs.sigma_n == separate.obs.sigma_n);
+      CHECK(one.obs.sigma_t == separate.obs.sigma_t);
+      CHECK(one.obs.contacts == separate.obs.contacts);
+      CHECK(one.obs.sliding == separate.obs.sliding);
+      // Stale sums (another pair list) are not used: the stress system sums the slots.
+      partials.rebuilds = -7;
+      World stale = one;
+      sys::stress({.frictional = fr, .partials = &partials}, stale);
+      CHECK(stale.obs.sigma == separate.obs.sigma);
+    }
+    kern::set_simd(kern::Simd::automatic);
+  }
+}

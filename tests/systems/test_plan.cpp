@@ -45,10 +45,20 @@ TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   CHECK(has(p0, "affine_shear"));
   CHECK(has(p0, "avalanche_tracker"));
 
+  // Under the standard law the contact pass computes the whole tangential law (and the stress
+  // sums); a variant law keeps its friction projection as a system of its own.
   const SceneConfig s1 = small_scene(0.1);
   const sys::Plan p1 = sys::make_plan(s1, derive(s1), nullptr);
-  CHECK(has(p1, "friction_projection"));
+  CHECK_FALSE(has(p1, "friction_projection"));
+  CHECK((get(p1, "contact_force").writes & static_cast<std::uint32_t>(Data::tangential_force)) !=
+        0);
   CHECK(p1.effects.rotation);
+  SceneConfig variant = s1;
+  variant.contact.slide_direction = "velocity";
+  const sys::Plan pv = sys::make_plan(variant, derive(variant), nullptr);
+  CHECK(has(pv, "friction_projection"));
+  CHECK((get(pv, "contact_force").writes & static_cast<std::uint32_t>(Data::tangential_force)) ==
+        0);
 
   SceneConfig still = s0;
   still.shear.strain_step = 0;
@@ -68,7 +78,8 @@ TEST_CASE("a frictionless scene with every system forced on follows the same tra
   const SceneConfig lean = small_scene(0.0);
   SceneConfig full = lean;
   full.effects.force_all = true;
-  CHECK(has(sys::make_plan(full, derive(full), nullptr), "friction_projection"));
+  CHECK((get(sys::make_plan(full, derive(full), nullptr), "contact_force").writes &
+         static_cast<std::uint32_t>(Data::tangential_force)) != 0);
   const World a = run(lean, 300), b = run(full, 300);
   REQUIRE(a.particles.size() == b.particles.size());
   bool same = true;
