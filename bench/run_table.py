@@ -493,13 +493,18 @@ def main():
     ap.add_argument("--simd", help="kernels (matrix: auto,scalar; A/B: auto)")
     ap.add_argument("--steps", type=int, help="timed steps of every case (default: per N)")
     ap.add_argument("--quick", action="store_true", help="a tenth of the steps (smoke test)")
-    ap.add_argument("--profile", action="store_true", help="A/B: also the per-system profile")
+    ap.add_argument("--profile", action="store_true",
+                    help="A/B: also the per-system profile (the matrix always has one)")
     ap.add_argument("--jsonl", default="bench-results.jsonl", help="the raw JSON lines")
     ap.add_argument("--out", help="matrix: write the page (bench/RESULTS.md)")
     ap.add_argument("--readme", help="matrix: rewrite the README's bench-table block")
     ap.add_argument("--out-ab", help="A/B: write the Markdown section")
     a = ap.parse_args()
     mode = "ab" if a.ab else "matrix"
+    if a.ab and (a.out or a.readme):
+        ap.error("--out and --readme write the matrix's pages; --ab writes --out-ab")
+    if not a.ab and a.out_ab:
+        ap.error("--out-ab needs --ab BIN_A BIN_B")
     for name, value in DEFAULTS[mode].items():
         if getattr(a, name) is None:
             setattr(a, name, value)
