@@ -503,6 +503,8 @@ def main():
     mode = "ab" if a.ab else "matrix"
     if a.ab and (a.out or a.readme):
         ap.error("--out and --readme write the matrix's pages; --ab writes --out-ab")
+    if a.readme and not a.out:
+        ap.error("--readme needs --out: the README's table points at the page of the same run")
     if not a.ab and a.out_ab:
         ap.error("--out-ab needs --ab BIN_A BIN_B")
     for name, value in DEFAULTS[mode].items():
