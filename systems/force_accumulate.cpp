@@ -5,9 +5,10 @@
 namespace av::sys {
 namespace {
 
-// Particle q's sums in slot order: the slots where it is j (force -f), then its own (+f).
-template <bool Frictional>
-void gather(const ContactStore& c, ParticleStore& p, std::size_t b, std::size_t e) {
+// Particle q's sums in slot order: the slots where it is j (force -f), then its own (+f); with
+// Kick, then integrate_second_half's update of q (v += (dt/2) F/m, w += (dt/2) T/I).
+template <bool Frictional, bool Kick, bool Rotation>
+void gather(const ContactStore& c, ParticleStore& p, double h, std::size_t b, std::size_t e) {
   const std::size_t n = p.size();
   const std::uint32_t* own = c.first.data();
   const std::uint32_t* jfirst = c.first.data() + n + 1;
@@ -41,7 +42,24 @@ void gather(const ContactStore& c, ParticleStore& p, std::size_t b, std::size_t 
     p.fx[q] = fx;
     p.fy[q] = fy;
     p.torque[q] = tq;
+    if constexpr (Kick) {
+      p.vx[q] += h * p.fx[q] * p.inv_mass[q];
+      p.vy[q] += h * p.fy[q] * p.inv_mass[q];
+      if constexpr (Rotation)
+        p.omega[q] += h * p.torque[q] * p.inv_inertia[q];
+    }
   }
+}
+
+template <bool Frictional>
+void gather_kick(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
+                 double h, std::size_t b, std::size_t e) {
+  if (!prm.kick)
+    gather<Frictional, false, false>(c, p, h, b, e);
+  else if (prm.rotation)
+    gather<Frictional, true, true>(c, p, h, b, e);
+  else
+    gather<Frictional, true, false>(c, p, h, b, e);
 }
 
 } // namespace
@@ -53,15 +71,16 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
     std::fill(p.torque.begin(), p.torque.end(), 0.0);
-    return;
+    return; // with zero forces the kick leaves every velocity as it is
   }
+  const double h = 0.5 * w.dt;
   // fx -= a is fx += (-1) * a exactly, so these are the sums s (f_n n + f_t t), s = -1 for
   // the slots where the particle is j, in the same order as a single signed loop.
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
     if (prm.frictional)
-      gather<true>(c, p, b, e);
+      gather_kick<true>(prm, c, p, h, b, e);
     else
-      gather<false>(c, p, b, e);
+      gather_kick<false>(prm, c, p, h, b, e);
   });
 }
 

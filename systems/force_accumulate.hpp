@@ -8,13 +8,19 @@ namespace av::sys {
 
 struct ForceAccumulateParams {
   bool frictional = true; ///< include tangential forces and torques
+  /// Also the second half kick of velocity Verlet, particle by particle right after its sums
+  /// (the plan's form: one sweep over the particles instead of two; the same operations as
+  /// integrate_second_half, so the same bits). `rotation` kicks the spins too.
+  bool kick = false;
+  bool rotation = true;
 };
 
 /// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;
 /// torque = -l f_t on both particles of a pair, l = R - xi/2 the lever to the contact point
 /// (the tangential force on i is +f_t t at -l_i n, on j it is -f_t t at +l_j n; n x t = 1).
 /// Since l_i + l_j = |r_ij| the pair exerts no net torque: angular momentum is conserved.
-/// Reads geometry, normal_force, tangential_force, pairs, static props. Writes forces, torques.
+/// Reads geometry, normal_force, tangential_force, pairs, static props. Writes forces, torques;
+/// with `kick` also velocities and spins.
 void force_accumulate(const ForceAccumulateParams& prm, World& w);
 
 } // namespace av::sys

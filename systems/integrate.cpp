@@ -1,5 +1,6 @@
 #include "systems/integrate.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/parallel.hpp"
@@ -19,6 +20,36 @@ void integrate_first_half(const IntegrateParams& prm, World& w) {
         p.omega[k] += h * p.torque[k] * p.inv_inertia[k];
     }
   });
+}
+
+double kick_drift_shear(const IntegrateParams& prm, World& w) {
+  ParticleStore& p = w.particles;
+  const NeighborState& ns = w.neighbor;
+  const double dt = w.dt, h = 0.5 * w.dt, dg = w.strain_step;
+  const double strain = w.strain_at(w.box.step + 1); // affine_shear's: the clock's next step
+  const bool measure = ns.valid && ns.x_ref.size() == p.size();
+  const double dgr = strain - ns.strain_ref; // neighbor_needs_rebuild's strain since the rebuild
+  const MaxValue m = deterministic_reduce<MaxValue>(p.size(), [&](std::size_t b, std::size_t e) {
+    MaxValue r;
+    for (std::size_t k = b; k < e; ++k) {
+      p.vx[k] += h * p.fx[k] * p.inv_mass[k];
+      p.vy[k] += h * p.fy[k] * p.inv_mass[k];
+      p.x[k] += dt * p.vx[k];
+      p.y[k] += dt * p.vy[k];
+      if (prm.rotation)
+        p.omega[k] += h * p.torque[k] * p.inv_inertia[k];
+      p.x[k] += dg * p.y[k];
+      if (measure) {
+        const double dx = p.x[k] - ns.x_ref[k] - dgr * p.y[k];
+        const double dy = p.y[k] - ns.y_ref[k];
+        r.v = std::max(r.v, dx * dx + dy * dy);
+      }
+    }
+    return r;
+  });
+  w.box.offset += dg * w.box.length;
+  w.box.strain = strain;
+  return measure ? m.v : -1.0;
 }
 
 void integrate_second_half(const IntegrateParams& prm, World& w) {

@@ -17,6 +17,14 @@ struct IntegrateParams {
 /// First half: v += (dt/2) F/m, x += dt v; and w += (dt/2) T/I.
 /// Reads forces, torques, static props. Writes velocities, spins, positions.
 void integrate_first_half(const IntegrateParams& prm, World& w);
+/// The plan's first sweep of a sheared step: integrate_first_half, affine_shear and the
+/// neighbor list's displacement measure in one pass over the particles, with per particle the
+/// same operations in the same order as the separate systems (so the same bits). Returns the
+/// largest squared co-moving displacement since the last rebuild (neighbor_needs_rebuild's
+/// measure, for neighbor_update(w, measure)), or -1 when the list must be rebuilt anyway.
+/// Reads forces, torques, static props, the neighbor reference. Writes velocities, spins,
+/// positions, box.
+double kick_drift_shear(const IntegrateParams& prm, World& w);
 /// Second half: v += (dt/2) F/m; w += (dt/2) T/I. Reads forces, torques. Writes velocities, spins.
 void integrate_second_half(const IntegrateParams& prm, World& w);
 

@@ -34,6 +34,19 @@ void neighbor_configure(World& w, double skin, ParticleOrder order) {
   w.neighbor.valid = false;
 }
 
+namespace {
+
+// The bound of neighbor_needs_rebuild from the largest squared displacement.
+bool rebuild_due(const World& w, double max2) {
+  const NeighborState& ns = w.neighbor;
+  if (!ns.valid || ns.x_ref.size() != w.particles.size() || max2 < 0)
+    return true;
+  const double dg = w.box.strain - ns.strain_ref;
+  return 2.0 * std::sqrt(max2) + std::abs(dg) * ns.range > ns.skin;
+}
+
+} // namespace
+
 bool neighbor_needs_rebuild(const World& w) {
   const NeighborState& ns = w.neighbor;
   if (!ns.valid || ns.x_ref.size() != w.particles.size())
@@ -49,7 +62,7 @@ bool neighbor_needs_rebuild(const World& w) {
     }
     return r;
   });
-  return 2.0 * std::sqrt(m.v) + std::abs(dg) * ns.range > ns.skin;
+  return rebuild_due(w, m.v);
 }
 
 namespace {
@@ -292,6 +305,13 @@ void neighbor_rebuild(World& w) {
   ns.offset_ref = box.offset;
   ns.valid = true;
   ++ns.rebuilds;
+}
+
+bool neighbor_update(World& w, double max_displacement2) {
+  if (!rebuild_due(w, max_displacement2))
+    return false;
+  neighbor_rebuild(w);
+  return true;
 }
 
 bool neighbor_update(World& w) {

@@ -27,6 +27,9 @@ void neighbor_rebuild(World& w);
 
 /// Rebuild only if neighbor_needs_rebuild (or the list is invalid). Returns whether it did.
 bool neighbor_update(World& w);
+/// The same with the displacement measure already taken this step (kick_drift_shear's: the
+/// largest squared co-moving displacement since the last rebuild, -1 to rebuild).
+bool neighbor_update(World& w, double max_displacement2);
 
 /// Particle order across rebuilds.
 enum class ParticleOrder {

@@ -71,31 +71,42 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                           .law = law,
                           .k_n = d.k_n,
                           .advance_history = true};
-  const ForceAccumulateParams fa{.frictional = e.friction};
+  // The force gather and the second half kick in one sweep over the particles.
+  const ForceAccumulateParams fa{.frictional = e.friction, .kick = true, .rotation = e.rotation};
   const StressParams sp{.frictional = e.friction,
                         .partials = fused_stress ? &st->stress_partials : nullptr};
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
   const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
-  v.push_back({"integrate_first_half",
-               D::forces | D::static_props | spin_rw,
-               D::velocities | D::positions | spin_w,
-               [ip](World& w) { integrate_first_half(ip, w); },
-               {},
-               "velocity Verlet: half kick + drift"});
-  if (e.shear)
-    v.push_back({"affine_shear",
-                 bits(D::positions),
-                 D::positions | D::box,
-                 [](World& w) { affine_shear(w); },
+  if (e.shear) // one sweep: the half kick, the drift, the affine step and the rebuild measure
+    v.push_back({"kick_drift_shear",
+                 D::forces | D::static_props | spin_rw | D::positions | D::pairs,
+                 D::velocities | D::positions | spin_w | D::box,
+                 [ip, st](World& w) { st->displacement2 = kick_drift_shear(ip, w); },
                  {},
-                 "x += dgamma y, LE offset += dgamma L"});
-  // A rebuild re-sorts every particle column into cell order, so it writes them all.
+                 "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, "
+                 "displacement since the rebuild: one sweep"});
+  else
+    v.push_back({"integrate_first_half",
+                 D::forces | D::static_props | spin_rw,
+                 D::velocities | D::positions | spin_w,
+                 [ip](World& w) { integrate_first_half(ip, w); },
+                 {},
+                 "velocity Verlet: half kick + drift"});
+  // A rebuild re-sorts every particle column into cell order, so it writes them all. The sweep's
+  // displacement measure is used once; without it (a system run alone) it is measured here.
   v.push_back({"neighbor_rebuild",
                D::positions | D::box | D::static_props,
                D::pairs | D::positions | D::velocities | D::spins | D::forces | D::torques |
                    D::static_props | D::box | D::history,
-               [](World& w) { neighbor_update(w); },
+               [st](World& w) {
+                 const double m = st->displacement2;
+                 st->displacement2 = -1.0;
+                 if (m >= 0)
+                   neighbor_update(w, m);
+                 else
+                   neighbor_update(w);
+               },
                {},
                "when a pair may have closed the skin; re-sorts particles in cell order"});
   v.push_back({"contact_force",
@@ -120,18 +131,12 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  {},
                  "tangential spring-dashpot + Coulomb cap, SIMD; law: " + describe_law(law)});
   v.push_back({"force_accumulate",
-               D::geometry | D::normal_force | D::pairs | D::static_props |
+               D::geometry | D::normal_force | D::pairs | D::static_props | D::velocities | spin_w |
                    (e.friction ? bits(D::tangential_force) : 0u),
-               bits(D::forces) | (e.rotation ? bits(D::torques) : 0u),
+               D::forces | D::velocities | spin_w | (e.rotation ? bits(D::torques) : 0u),
                [fa](World& w) { force_accumulate(fa, w); },
                {},
-               "per-particle gather"});
-  v.push_back({"integrate_second_half",
-               D::forces | D::static_props | spin_rw,
-               D::velocities | spin_w,
-               [ip](World& w) { integrate_second_half(ip, w); },
-               {},
-               "half kick"});
+               "per-particle gather + velocity Verlet second half kick, one sweep"});
   v.push_back({"advance_clock",
                bits(D::box),
                bits(D::box),

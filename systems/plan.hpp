@@ -47,6 +47,8 @@ struct PlanState {
   LastGood last_good; ///< written by the health check
   /// The contact pass's stress sums for the stress system (the fused pipeline)
   StressPartials stress_partials;
+  /// kick_drift_shear's displacement measure for this step's neighbor_rebuild (-1: none)
+  double displacement2 = -1.0;
 };
 
 struct Plan {

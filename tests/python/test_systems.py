@@ -78,9 +78,9 @@ def test_head_on_collision_restitution_and_contact_time(tmp_path):
     dt, v0 = 0.01, 0.01
     sim = av.Simulation(few_disks(2, 20.0, **{"shear.dt": dt}), output=str(tmp_path / "c.h5"))
     place(sim, [-0.6, 0.6], [0.0, 0.0], [v0, -v0])
+    # force_accumulate's sweep ends with the second half kick of velocity Verlet
     step = [sim.system(n) for n in ("integrate_first_half", "neighbor_rebuild", "contact_force",
-                                    "force_accumulate", "integrate_second_half",
-                                    "advance_clock")]
+                                    "force_accumulate", "advance_clock")]
     for s in step[1:4]:  # the forces of the start (no contact yet)
         s()
     touching, was, done = 0, False, False

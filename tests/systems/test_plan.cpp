@@ -5,6 +5,13 @@
 #include <doctest/doctest.h>
 
 #include "support/scene_runner.hpp"
+#include "systems/affine_shear.hpp"
+#include "systems/contact_force.hpp"
+#include "systems/force_accumulate.hpp"
+#include "systems/friction_projection.hpp"
+#include "systems/integrate.hpp"
+#include "systems/neighbor_rebuild.hpp"
+#include "systems/stress.hpp"
 
 using namespace av;
 
@@ -40,9 +47,12 @@ TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   const sys::Plan p0 = sys::make_plan(s0, derive(s0), nullptr);
   CHECK_FALSE(has(p0, "friction_projection"));
   CHECK_FALSE(p0.effects.rotation);
-  CHECK((get(p0, "integrate_first_half").writes & static_cast<std::uint32_t>(Data::spins)) == 0);
+  CHECK((get(p0, "kick_drift_shear").writes & static_cast<std::uint32_t>(Data::spins)) == 0);
   CHECK((get(p0, "force_accumulate").writes & static_cast<std::uint32_t>(Data::torques)) == 0);
-  CHECK(has(p0, "affine_shear"));
+  CHECK((get(p0, "force_accumulate").writes & static_cast<std::uint32_t>(Data::velocities)) != 0);
+  CHECK(has(p0, "kick_drift_shear")); // the half kick, drift and affine step in one sweep
+  CHECK_FALSE(has(p0, "affine_shear"));
+  CHECK_FALSE(has(p0, "integrate_second_half")); // the kick is in force_accumulate's sweep
   CHECK(has(p0, "avalanche_tracker"));
 
   // Under the standard law the contact pass computes the whole tangential law (and the stress
@@ -64,7 +74,8 @@ TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   still.shear.strain_step = 0;
   still.shear.steps = 10;
   const sys::Plan ps = sys::make_plan(still, derive(still), nullptr);
-  CHECK_FALSE(has(ps, "affine_shear"));
+  CHECK_FALSE(has(ps, "kick_drift_shear"));
+  CHECK(has(ps, "integrate_first_half"));
   CHECK_FALSE(has(ps, "avalanche_tracker"));
   SceneConfig quiet = s0;
   quiet.analysis.avalanches = false;
@@ -123,4 +134,57 @@ TEST_CASE("positive strain rate gives a positive mean shear stress") {
   });
   CHECK(mean > 0);
   CHECK(w.obs.pressure > 0);
+}
+
+TEST_CASE("the plan's fused sweeps follow the separate systems' trajectory bit for bit") {
+  // The plan runs kick_drift_shear (integrate_first_half + affine_shear + the rebuild measure),
+  // one contact pass (contact_force capped + friction_projection, with the stress sums) and
+  // force_accumulate with the second half kick. The separate systems, stepped in the order the
+  // plan had before, must give the same bits: positions, velocities, spins, histories, stress.
+  for (double mu : {0.0, 0.1}) {
+    CAPTURE(mu);
+    SceneConfig s = test::small_scene(400, mu, 1e-4);
+    validate(s);
+    const Derived d = derive(s);
+    World fused = test::packed(s);
+    fused.neighbor.reorder = true;
+    World separate = fused;
+    test::advance(s, fused, 400);
+
+    const bool fr = mu > 0;
+    for (int k = 0; k < 400; ++k) {
+      sys::integrate_first_half({.rotation = fr}, separate);
+      sys::affine_shear(separate);
+      sys::neighbor_update(separate);
+      sys::contact_force(
+          {.k_n = d.k_n,
+           .eta_n = d.eta_n,
+           .tangential = fr ? kern::TangentialMode::history : kern::TangentialMode::none},
+          separate);
+      if (fr)
+        sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, separate);
+      sys::force_accumulate({.frictional = fr}, separate);
+      sys::integrate_second_half({.rotation = fr}, separate);
+      ++separate.box.step;
+      separate.box.time = separate.time_at(separate.box.step);
+      sys::stress({.frictional = fr}, separate);
+    }
+    CHECK(fused.neighbor.rebuilds == separate.neighbor.rebuilds);
+    CHECK(fused.neighbor.rebuilds > 1);
+    const ParticleStore &a = fused.particles, &b = separate.particles;
+    bool same = a.size() == b.size();
+    for (std::size_t k = 0; same && k < a.size(); ++k)
+      same = a.x[k] == b.x[k] && a.y[k] == b.y[k] && a.vx[k] == b.vx[k] && a.vy[k] == b.vy[k] &&
+             a.omega[k] == b.omega[k] && a.fx[k] == b.fx[k] && a.tag[k] == b.tag[k];
+    CHECK(same);
+    bool history = fused.contacts.size() == separate.contacts.size();
+    for (std::size_t k = 0; history && k < fused.contacts.size(); ++k)
+      history = fused.contacts.xi_t[k] == separate.contacts.xi_t[k];
+    CHECK(history);
+    CHECK(fused.box.strain == separate.box.strain);
+    CHECK(fused.box.offset == separate.box.offset);
+    CHECK(fused.obs.sigma == separate.obs.sigma);
+    CHECK(fused.obs.sigma_n == separate.obs.sigma_n);
+    CHECK(fused.obs.kinetic_energy == separate.obs.kinetic_energy);
+  }
 }
