@@ -16,7 +16,7 @@ std::string number(double v) {
 }
 
 // What the closed run file at `path` holds, read back as a restart would read it.
-std::string what_is_kept(const std::string& path) {
+std::string what_is_kept(const std::string& path, Frontend front) {
   try {
     h5::Handle f = h5::open_file(path);
     read_header(f.get());
@@ -28,14 +28,14 @@ std::string what_is_kept(const std::string& path) {
     }
     const std::string group = usable_checkpoint(f.get());
     if (group.empty())
-      return path + " keeps" + series +
-             " no checkpoint yet: the run must start again (avalanche run ... --overwrite)";
+      return path + " keeps" + series + " no checkpoint yet: the run must start again (" +
+             start_again_hint(front) + ")";
     verify_checkpoint(f.get(), group);
     h5::Handle g = h5::open_group(f.get(), group);
     return path + " keeps" + series + " a verified checkpoint at step " +
            std::to_string(h5::read_attr_int(g.get(), "box.step")) + " (strain " +
            number(h5::read_attr_double(g.get(), "box.strain")) + ", /" + group +
-           "): make room, then continue with: avalanche run --restart " + path;
+           "): make room, then continue with: " + restart_hint(front, path);
   } catch (const std::exception& x) {
     return path + " does not read back (" + x.what() + ")";
   }
@@ -43,12 +43,27 @@ std::string what_is_kept(const std::string& path) {
 
 } // namespace
 
+std::string restart_hint(Frontend f, const std::string& path) {
+  if (f == Frontend::python) {
+    std::string quoted = "'";
+    for (const char c : path)
+      quoted += c == '\'' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+    return "avalanche.Simulation.restart(" + quoted + "')";
+  }
+  return "avalanche run --restart " + path;
+}
+
+std::string start_again_hint(Frontend f) {
+  return f == Frontend::python ? "avalanche.Simulation(..., overwrite=True)"
+                               : "avalanche run ... --overwrite";
+}
+
 DiscardOnFailedStart::~DiscardOnFailedStart() {
   if (std::uncaught_exceptions() > exceptions_ && !file_.has_data())
     file_.discard();
 }
 
-void stop_on_io_error(RunFile& out, const h5::IoError& e, std::int64_t step) {
+void stop_on_io_error(RunFile& out, const h5::IoError& e, std::int64_t step, Frontend f) {
   const std::string path = out.path();
   const std::string stopped =
       std::string(e.what()) + "; the run stopped at step " + std::to_string(step);
@@ -64,7 +79,7 @@ void stop_on_io_error(RunFile& out, const h5::IoError& e, std::int64_t step) {
     throw h5::IoError(stopped + "; a write to " + path + " failed half-way, so it may be damaged" +
                           (at >= 0 ? "; if it reopens, its last checkpoint is at step " +
                                          std::to_string(at) +
-                                         " (continue with: avalanche run --restart " + path + ")"
+                                         " (continue with: " + restart_hint(f, path) + ")"
                                    : std::string()),
                       e.error_number());
   }
@@ -74,7 +89,7 @@ void stop_on_io_error(RunFile& out, const h5::IoError& e, std::int64_t step) {
   } catch (const std::exception&) {
     // Reported below by reading the file back.
   }
-  throw h5::IoError(stopped + "; " + what_is_kept(path), e.error_number());
+  throw h5::IoError(stopped + "; " + what_is_kept(path, f), e.error_number());
 }
 
 } // namespace av::app

@@ -7,10 +7,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <signal.h>
 #include <stdexcept>
+#include <string>
 #include <unistd.h>
+#include <utility>
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -140,6 +143,59 @@ void restore(sys::PlanState& st, const CheckpointExtras& x, RunFile& out) {
   st.last_good.box = x.last_good_box;
 }
 
+// ---- finite state ---------------------------------------------------------------------
+
+struct NamedColumn {
+  const char* name;
+  const Column<double>* values;
+};
+
+/// "vx = nan for the particle of tag 17 (index 3)" for the first non-finite value of `cols`, in
+/// column order; empty when every value is finite.
+std::string first_non_finite(const World& w, std::initializer_list<NamedColumn> cols) {
+  const ParticleStore& p = w.particles;
+  for (const NamedColumn& c : cols)
+    for (std::size_t k = 0; k < c.values->size(); ++k)
+      if (!std::isfinite((*c.values)[k])) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%g", (*c.values)[k]);
+        return std::string(c.name) + " = " + value + " for the particle of tag " +
+               std::to_string(p.tag[k]) + " (index " + std::to_string(k) + ")";
+      }
+  return {};
+}
+
+/// At the end of a stretch of steps: the observables, and the particle columns they come from.
+void check_finite_end(const World& w) {
+  const Observables& o = w.obs;
+  const std::pair<const char*, double> obs[] = {
+      {"sigma", o.sigma}, {"sigma_n", o.sigma_n},   {"sigma_t", o.sigma_t},
+      {"sxx", o.sxx},     {"sxy", o.sxy},           {"syx", o.syx},
+      {"syy", o.syy},     {"pressure", o.pressure}, {"kinetic_energy", o.kinetic_energy}};
+  std::string bad;
+  for (const auto& [name, v] : obs)
+    if (!std::isfinite(v)) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", v);
+      bad = std::string("non-finite observable ") + name + " = " + value;
+      break;
+    }
+  const ParticleStore& p = w.particles;
+  const std::string where = first_non_finite(w, {{"x", &p.x},
+                                                 {"y", &p.y},
+                                                 {"vx", &p.vx},
+                                                 {"vy", &p.vy},
+                                                 {"omega", &p.omega},
+                                                 {"fx", &p.fx},
+                                                 {"fy", &p.fy},
+                                                 {"torque", &p.torque}});
+  if (bad.empty() && where.empty())
+    return;
+  throw BlowUp(bad.empty() ? "non-finite state: " + where
+                           : bad + (where.empty() ? "" : "; " + where),
+               w.box.step);
+}
+
 int thread_count(int threads) {
   return threads > 0 ? threads : tbb::info::default_concurrency();
 }
@@ -161,6 +217,16 @@ std::string progress_line(const World& w, std::int64_t done, std::int64_t total,
                 w.box.strain, static_cast<long long>(done), static_cast<long long>(total), sps,
                 sps * static_cast<double>(w.particles.size()), eta);
   return line;
+}
+
+void check_finite_state(const World& w) {
+  const ParticleStore& p = w.particles;
+  const std::string where = first_non_finite(
+      w, {{"x", &p.x}, {"y", &p.y}, {"vx", &p.vx}, {"vy", &p.vy}, {"omega", &p.omega}});
+  if (!where.empty())
+    throw std::invalid_argument("non-finite state at step " + std::to_string(w.box.step) + ": " +
+                                where +
+                                "; a run starts only from finite positions, velocities and spins");
 }
 
 void install_stop_handlers() {
@@ -191,7 +257,8 @@ struct Simulation::State {
   sys::Plan plan;
   std::unique_ptr<Schedule> schedule;
   bool finished = false;
-  std::string failed; ///< why the run stopped for good (a blow-up)
+  std::string failed; ///< why the run stopped for good (a blow-up, a storage failure)
+  Frontend frontend = Frontend::cli;
 
   State(const std::string& path, bool overwrite)
       : out(std::make_unique<RunFile>(path, overwrite)) {}
@@ -223,13 +290,14 @@ Simulation::Simulation(const SceneConfig& scene_in, const SimulationOptions& opt
   st.scene = scene;
   st.d = d;
   st.threads = threads;
+  st.frontend = opt.frontend;
   RunFile& out = *st.out;
   const DiscardOnFailedStart guard(out); // a start that fails leaves no file
   World& w = st.w;
   try {
     start(opt);
   } catch (const h5::IoError& e) {
-    stop_on_io_error(out, e, w.box.step); // throws: the Simulation is never made
+    stop_on_io_error(out, e, w.box.step, opt.frontend); // throws: the Simulation is never made
   }
 }
 
@@ -309,6 +377,7 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
   st.scene = scene;
   st.d = d;
   st.threads = threads;
+  st.frontend = opt.frontend;
   World& w = st.w;
   CheckpointExtras x;
   out.restore_checkpoint(w, x); // verifies first: a damaged checkpoint leaves the file as it was
@@ -323,22 +392,44 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
                    static_cast<long long>(total_steps(scene)));
     st.schedule = std::make_unique<Schedule>(st.plan.systems);
   } catch (const h5::IoError& e) {
-    stop_on_io_error(out, e, w.box.step); // throws: the Simulation is never made
+    stop_on_io_error(out, e, w.box.step, opt.frontend); // throws: the Simulation is never made
   }
   return Simulation(std::move(s));
 }
 
-void Simulation::checkpoint() {
+void Simulation::write_checkpoint() {
   RunFile& out = s_->file();
   sys::flush_online(*s_->plan.state, out);
   CheckpointExtras x = capture(*s_->plan.state);
   out.write_checkpoint(s_->w, x);
 }
 
-void Simulation::flush() {
+void Simulation::flush_file() {
   RunFile& out = s_->file();
   sys::flush_online(*s_->plan.state, out);
   out.flush(s_->w.box.strain);
+}
+
+void Simulation::stop_on(const h5::IoError& e) {
+  // The file keeps its last flush; say where its last good checkpoint is.
+  s_->failed = "I/O error";
+  stop_on_io_error(s_->file(), e, s_->w.box.step, s_->frontend);
+}
+
+void Simulation::checkpoint() {
+  try {
+    write_checkpoint();
+  } catch (const h5::IoError& e) {
+    stop_on(e);
+  }
+}
+
+void Simulation::flush() {
+  try {
+    flush_file();
+  } catch (const h5::IoError& e) {
+    stop_on(e);
+  }
 }
 
 void Simulation::close() {
@@ -360,9 +451,7 @@ RunSummary Simulation::advance(const Target& target, const Control& control) {
   try {
     return advance_steps(target, control);
   } catch (const h5::IoError& e) {
-    // A storage failure: the file keeps its last flush; say where its last good checkpoint is.
-    s_->failed = "I/O error";
-    stop_on_io_error(s_->file(), e, s_->w.box.step);
+    stop_on(e);
   }
 }
 
@@ -403,9 +492,10 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
   sum.first_step = first;
 
   auto checkpoint = [&] {
-    this->checkpoint();
+    write_checkpoint();
     last_ckpt = last_flush = Clock::now();
   };
+  check_finite_state(w); // hand-written columns, whatever the health check's cadence
 
   int stopped = 0;
   try {
@@ -450,6 +540,7 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
       if (w.box.step == pause_at)
         std::raise(SIGSTOP);
     }
+    check_finite_end(w); // a blow-up since the last health check must not end the run quietly
   } catch (const BlowUp& e) {
     if (tty)
       std::fprintf(stderr, "\n");
@@ -485,7 +576,7 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
       st.finished = true;
     }
   } else {
-    flush(); // a piece of the run: the file is readable as of now
+    flush_file(); // a piece of the run: the file is readable as of now
   }
 
   const std::int64_t done = w.box.step - first;
@@ -503,15 +594,44 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
 void Simulation::run_system(const std::string& name) {
   s_->file(); // the output systems write to it
   const auto limit = thread_limit(s_->threads);
+  World& w = s_->w;
   for (const SystemEntry& e : s_->plan.systems)
     if (e.name == name) {
-      e.run(s_->w);
+      const bool reads_contacts = (e.reads & (Data::pairs | Data::geometry)) != 0;
+      const bool rebuilds = (e.writes & static_cast<std::uint32_t>(Data::pairs)) != 0;
+      if (reads_contacts && !rebuilds && (!w.neighbor.valid || sys::neighbor_needs_rebuild(w)))
+        throw std::runtime_error(
+            name + " reads the contacts, but the pair list is stale: particles moved further "
+                   "than neighbor.skin allows since the last neighbor rebuild, so the listed "
+                   "pairs are not the current state's; refresh() first (a rebuild, the forces "
+                   "and the observables), or run neighbor_rebuild and contact_force");
+      e.run(w);
       return;
     }
   std::string names;
   for (const SystemEntry& e : s_->plan.systems)
     names += (names.empty() ? "" : ", ") + e.name;
   throw std::invalid_argument("no system '" + name + "' in this scene's plan (" + names + ")");
+}
+
+void Simulation::refresh() {
+  s_->file();
+  const auto limit = thread_limit(s_->threads);
+  World& w = s_->w;
+  // Pairs the hand moved out of listing range lose their contact and its history (a rebuild
+  // would take a touching pair gone from the list for a blow-up: in a step it cannot leave).
+  const ParticleStore& p = w.particles;
+  ContactStore& c = w.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t i = c.i[k], j = c.j[k];
+    const double dx = p.x[i] - p.x[j] + c.shift_x[k] + c.shift_y[k] * w.box.offset;
+    const double dy = p.y[i] - p.y[j] + c.shift_y[k] * w.box.length;
+    if (std::hypot(dx, dy) > p.radius[i] + p.radius[j] + w.neighbor.skin)
+      c.xi_t[k] = c.overlap[k] = 0.0;
+  }
+  w.neighbor.valid = false; // a rebuild whatever the displacements
+  sys::initial_forces(s_->scene, s_->d, w);
+  sys::stress({.frictional = s_->plan.effects.friction}, w);
 }
 
 const SceneConfig& Simulation::scene() const {

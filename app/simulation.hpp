@@ -12,6 +12,7 @@
 #include <span>
 #include <string>
 
+#include "app/run_failure.hpp"
 #include "engine/run_file.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
@@ -39,6 +40,8 @@ struct SimulationOptions {
   bool overwrite = false; ///< replace an existing run file
   int threads = 0;        ///< 0 = all cores
   bool quiet = false;     ///< no packing/restart line on stderr
+  /// Whose words the messages of a failed run use to say how to go on (app/run_failure.hpp).
+  Frontend frontend = Frontend::cli;
 };
 
 /// Where advance() stops: the first of a step and a strain (both capped by the run's end).
@@ -80,9 +83,12 @@ public:
   /// BlowUp. Throws std::runtime_error once the run is finished.
   RunSummary advance(const Target& target, const Control& control = {});
 
-  /// Writes a checkpoint of the current step into the run file (and flushes it).
+  /// Writes a checkpoint of the current step into the run file (and flushes it). A storage
+  /// failure stops the run for good as in advance(): h5::IoError says where the last good
+  /// checkpoint is and how to continue.
   void checkpoint();
-  /// Moves completed events and the spectrum into the run file and flushes it.
+  /// Moves completed events and the spectrum into the run file and flushes it (storage
+  /// failures as checkpoint()).
   void flush();
 
   /// Ends the session: writes a checkpoint if the run is neither finished nor failed, then
@@ -91,8 +97,17 @@ public:
   bool closed() const;
 
   /// Runs the plan's system `name` once on the current state, ignoring its cadence, with the
-  /// simulation's threads. Throws std::invalid_argument for a name the plan does not hold.
+  /// simulation's threads. Throws std::invalid_argument for a name the plan does not hold, and
+  /// std::runtime_error, running nothing, when the system reads the pair list or the contact
+  /// geometry while the pair list is stale (particles were moved by hand further than the skin
+  /// allows since the last rebuild): its contacts would not be the current state's.
   void run_system(const std::string& name);
+
+  /// After positions were written by hand: rebuilds the neighbor list (re-sorting the
+  /// particles), evaluates the contact forces without advancing the tangential histories (as
+  /// the packing's end does), and the stress. Pairs still in range keep their histories; pairs
+  /// moved out of range lose theirs. The state is then the one a step would start from.
+  void refresh();
 
   const SceneConfig& scene() const;
   const Derived& derived() const;
@@ -112,8 +127,17 @@ private:
   explicit Simulation(std::unique_ptr<State> s);
   void start(const SimulationOptions& opt); ///< a fresh run's header, packing and step 0
   RunSummary advance_steps(const Target& target, const Control& control);
+  void write_checkpoint(); ///< checkpoint() without the storage-failure handling
+  void flush_file();       ///< flush() without it
+  /// A storage failure: the run stops for good, h5::IoError says what the file keeps.
+  [[noreturn]] void stop_on(const h5::IoError& e);
   std::unique_ptr<State> s_;
 };
+
+/// Throws std::invalid_argument when a position, velocity or spin is not finite, naming the
+/// column and the particle (its tag and index): a run starts only from a finite state, and
+/// advance() checks it first whatever the health check's cadence.
+void check_finite_state(const World& w);
 
 /// The keys `--restart --set` may change (run length and output cadences of wall time).
 std::span<const char* const> restart_keys();
