@@ -4,8 +4,11 @@
 
 #include <pybind11/stl.h>
 
+#include <hdf5.h>
+
 #include "analysis/analyze.hpp"
 #include "analysis/commands.hpp"
+#include "engine/h5.hpp"
 #include "engine/run_reader.hpp"
 #include "python/bindings.hpp"
 
@@ -50,6 +53,42 @@ av::Run read(const std::string& path) {
   return av::read_run(path);
 }
 
+/// Every /series column the file has, as numpy (integer columns, step among them, as int64).
+py::dict read_series(const std::string& path) {
+  py::dict out;
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> ints;
+  std::vector<std::pair<std::string, std::vector<double>>> reals;
+  {
+    py::gil_scoped_release release;
+    const h5::Handle f = h5::open_file(path);
+    if (!h5::exists(f.get(), "series"))
+      return out;
+    const h5::Handle g = h5::open_group(f.get(), "series");
+    for (const std::string& name : h5::children(g.get())) {
+      const h5::Handle d = h5::open_dataset(g.get(), name);
+      const hid_t type = H5Dget_type(d.get());
+      const bool integer = type >= 0 && H5Tget_class(type) == H5T_INTEGER;
+      if (type >= 0)
+        H5Tclose(type);
+      if (integer)
+        ints.emplace_back(name, h5::read_dataset<std::int64_t>(g.get(), name));
+      else
+        reals.emplace_back(name, h5::read_dataset<double>(g.get(), name));
+    }
+  }
+  // The clock first, then the columns in name order.
+  auto put = [&](auto& columns, bool clock) {
+    for (auto& [name, values] : columns)
+      if ((name == "step" || name == "strain" || name == "time") == clock)
+        out[py::str(name)] = to_numpy(std::move(values));
+  };
+  for (const bool clock : {true, false}) {
+    put(ints, clock);
+    put(reals, clock);
+  }
+  return out;
+}
+
 /// A run file read once; its arrays are numpy arrays owned by this object.
 struct PyRunFile {
   std::string path;
@@ -65,17 +104,7 @@ struct PyRunFile {
     for (auto& [k, v] : r.attrs)
       attrs[py::str(k)] = attr_value(v);
     complete = r.complete, mu = r.mu, n = r.n, box_length = r.box_length;
-    if (r.series.present) {
-      av::Series& s = r.series;
-      series["strain"] = to_numpy(std::move(s.strain));
-      series["time"] = to_numpy(std::move(s.time));
-      series["sigma"] = to_numpy(std::move(s.sigma));
-      series["sigma_n"] = to_numpy(std::move(s.sigma_n));
-      series["sigma_t"] = to_numpy(std::move(s.sigma_t));
-      series["pressure"] = to_numpy(std::move(s.pressure));
-      series["contacts"] = to_numpy(std::move(s.contacts));
-      series["sliding"] = to_numpy(std::move(s.sliding));
-    }
+    series = read_series(p);
     for (const char* part : {"total", "normal", "tangential"})
       catalogs[part] = catalog_dict(std::move(part_of(r, part)));
     if (r.spectrum.present) {
@@ -110,7 +139,7 @@ struct PyRunFile {
     }
     py::dict out;
     out["name"] = name;
-    out["strain"] = s.strain, out["step"] = s.step, out["time"] = s.time;
+    out["strain"] = s.strain, out["step"] = static_cast<std::int64_t>(s.step), out["time"] = s.time;
     out["box_length"] = s.box_length, out["box_offset"] = s.box_offset;
     out["x"] = to_numpy(std::move(s.x));
     out["y"] = to_numpy(std::move(s.y));
@@ -165,6 +194,8 @@ py::object analyze(const py::object& runs, const py::object& s_window, const py:
   else
     for (const auto& r : runs)
       a.runs.push_back(fspath(r));
+  for (const std::string& r : a.runs)
+    require_file(r, "run file");
   a.s_window = window(s_window);
   a.t_window = window(t_window);
   a.scaling_window = window(scaling_window);
@@ -221,71 +252,97 @@ py::dict avalanches_of(const std::string& path, const std::string& part) {
 }
 
 void bind_results(py::module_& m) {
-  py::class_<PyRunFile>(m, "RunFile", R"(A run file read back (docs/HDF5_LAYOUT.md).
+  py::class_<PyRunFile> run(m, "RunFile", R"(A run file read back (docs/HDF5_LAYOUT.md).
 
 RunFile(path) reads the root attributes, /series, the three avalanche catalogues and /spectrum
 at once (missing groups come back empty); snapshots are read on demand. Arrays are numpy
-arrays this object owns.)")
-      .def(py::init([](const py::object& path) { return PyRunFile(fspath(path)); }),
-           py::arg("path"))
-      .def_readonly("path", &PyRunFile::path)
-      .def_readonly("attrs", &PyRunFile::attrs,
-                    "Root attributes: every scene key, derived.*, complete, engine_version, ...")
-      .def_readonly("complete", &PyRunFile::complete)
-      .def_readonly("mu", &PyRunFile::mu)
-      .def_readonly("n", &PyRunFile::n)
-      .def_readonly("box_length", &PyRunFile::box_length)
-      .def_readonly("series", &PyRunFile::series,
-                    "/series as numpy arrays: strain, time, sigma, sigma_n, sigma_t, pressure "
-                    "(m/t0^2), contacts, sliding; empty without a series.")
-      .def(
-          "avalanches",
-          [](const PyRunFile& r, const std::string& part) {
-            if (!r.catalogs.contains(py::str(part)))
-              throw py::value_error("no avalanche catalogue '" + part +
-                                    "' (total, normal or tangential)");
-            return r.catalogs[py::str(part)];
-          },
-          py::arg("part") = "total",
-          "/avalanches/<part> (total, normal, tangential): numpy arrays start_strain, size "
-          "(m d0^2/t0^2), duration (strain), max_drop_rate (m/t0^3), interval (strain), and the "
-          "catalogue's present, observable, steady_from, steady_strain, dt, strain_step, "
-          "box_length.")
-      .def_readonly("spectrum", &PyRunFile::spectrum,
-                    "/spectrum (omega 1/t0, power, segments, segment_length, sample_dt) or "
-                    "None.")
-      .def_readonly("snapshots", &PyRunFile::snapshots, "Snapshot names in strain order.")
-      .def("snapshot", &PyRunFile::snapshot, py::arg("which") = -1,
-           "A snapshot by position in `snapshots` (negative from the end) or by name: strain, "
-           "step, time, box_length, box_offset, x, y, vx, vy, omega, radius, species (in tag "
-           "order), and contacts {i, j, fn, ft, sliding} (touching pairs, by tag) or None.")
-      .def_property_readonly(
-          "scene",
-          [](const PyRunFile& r) {
-            if (!r.attrs.contains("scene_toml"))
-              throw std::runtime_error(r.path + ": no scene_toml attribute");
-            return parse_scene(r.attrs["scene_toml"].cast<std::string>(), {},
-                               r.path + " (scene_toml)");
-          },
-          "The scene the run was started with.")
-      .def("__repr__", [](const PyRunFile& r) {
-        return "RunFile(" + r.path + ", N=" + std::to_string(r.n) +
-               (r.complete ? ", complete" : ", incomplete") + ")";
-      });
+arrays this object owns.)");
+  def_init(run, "__init__(self, path: str | os.PathLike[str]) -> None",
+           py::init([](const py::object& path) {
+             const std::string file = fspath(path);
+             require_file(file, "run file");
+             return PyRunFile(file);
+           }),
+           "Reads the run file at `path` (FileNotFoundError if it is missing).", py::arg("path"));
+  property(
+      run, "path: str", [](const PyRunFile& r) { return r.path; }, "The file read.");
+  property(
+      run, "attrs: dict[str, Any]", [](const PyRunFile& r) { return r.attrs; },
+      "Root attributes: every scene key, derived.*, complete, engine_version, ...");
+  property(
+      run, "complete: bool", [](const PyRunFile& r) { return r.complete; },
+      "True when the run reached its end.");
+  property(
+      run, "mu: float", [](const PyRunFile& r) { return r.mu; }, "contact.mu of the run.");
+  property(
+      run, "n: int", [](const PyRunFile& r) { return r.n; }, "particles.n of the run.");
+  property(
+      run, "box_length: float", [](const PyRunFile& r) { return r.box_length; },
+      "The box side L (d0).");
+  property(
+      run, "series: dict[str, npt.NDArray[Any]]", [](const PyRunFile& r) { return r.series; },
+      "/series as numpy arrays, every column the file has: step (int64), strain, time, "
+      "sigma, sigma_n, sigma_t, pressure (m/t0^2), kinetic_energy (m d0^2/t0^2), contacts, "
+      "sliding (int64); empty without a series.");
+  def(
+      run, "avalanches(self, part: str = 'total') -> dict[str, Any]",
+      [](const PyRunFile& r, const std::string& part) {
+        if (!r.catalogs.contains(py::str(part)))
+          throw py::value_error("no avalanche catalogue '" + part +
+                                "' (total, normal or tangential)");
+        return r.catalogs[py::str(part)];
+      },
+      "/avalanches/<part> (total, normal, tangential): numpy arrays start_strain, size "
+      "(m d0^2/t0^2), duration (strain), max_drop_rate (m/t0^3), interval (strain), and the "
+      "catalogue's present, observable, steady_from, steady_strain, dt, strain_step, "
+      "box_length.",
+      py::arg("part") = "total");
+  property(
+      run, "spectrum: dict[str, Any] | None", [](const PyRunFile& r) { return r.spectrum; },
+      "/spectrum (omega 1/t0, power, segments, segment_length, sample_dt) or None.");
+  property(
+      run, "snapshots: list[str]", [](const PyRunFile& r) { return r.snapshots; },
+      "Snapshot names in strain order.");
+  def(run, "snapshot(self, which: int | str = -1) -> dict[str, Any]", &PyRunFile::snapshot,
+      "A snapshot by position in `snapshots` (negative from the end) or by name: strain, "
+      "step (int), time, box_length, box_offset, x, y, vx, vy, omega, radius, species (in tag "
+      "order), and contacts {i, j, fn, ft, sliding} (touching pairs, by tag) or None.",
+      py::arg("which") = -1);
+  property(
+      run, "scene: Scene",
+      [](const PyRunFile& r) {
+        if (!r.attrs.contains("scene_toml"))
+          throw std::runtime_error(r.path + ": no scene_toml attribute");
+        return parse_scene(r.attrs["scene_toml"].cast<std::string>(), {}, r.path + " (scene_toml)");
+      },
+      "The scene the run was started with.");
+  run.def("__repr__", [](const PyRunFile& r) {
+    return "RunFile(" + r.path + ", N=" + std::to_string(r.n) +
+           (r.complete ? ", complete" : ", incomplete") + ")";
+  });
 
-  m.def("analyze", &analyze, py::arg("runs"), py::kw_only(), py::arg("s_window") = py::none(),
-        py::arg("t_window") = py::none(), py::arg("scaling_window") = py::none(),
-        py::arg("spectrum_window") = py::none(), py::arg("bootstrap") = py::none(),
-        py::arg("seed") = py::none(), py::arg("xlo_scan") = true, py::arg("pdf_bins") = py::none(),
-        py::arg("avg_bins") = py::none(), py::arg("steady_from") = py::none(),
-        py::arg("stats") = py::none(), py::arg("json") = py::none(),
-        R"(The statistics of `avalanche analyze RUN... [--json]`, as dicts.
+  def(m,
+      "analyze(runs: str | os.PathLike[str] | Sequence[str | os.PathLike[str]], *, s_window: "
+      "tuple[float, float] | None = None, t_window: tuple[float, float] | None = None, "
+      "scaling_window: tuple[float, float] | None = None, spectrum_window: tuple[float, float] "
+      "| None = None, bootstrap: int | None = None, seed: int | None = None, xlo_scan: bool = "
+      "True, pdf_bins: int | None = None, avg_bins: int | None = None, steady_from: float | "
+      "None = None, stats: str | os.PathLike[str] | None = None, json: str | "
+      "os.PathLike[str] | None = None) -> dict[str, Any]",
+      &analyze,
+      R"(The statistics of `avalanche analyze RUN... [--json]`, as dicts.
 
 Returns the JSON summary (format avalanche-summary: per group fits, means, fluctuations,
 steady_state; per mu the finite-size scaling `across`), each group with its log-binned PDFs
 under "pdfs" as numpy (S, T, M, dgamma, S_n, S_t: edges, centers, density, counts, total;
 the JSON file has the same PDFs as lists, without edges and total). Keywords mirror the CLI's flags (windows are (lo, hi) pairs; defaults as the CLI's);
-stats= and json= also write STATS.h5 and the JSON file.)");
+stats= and json= also write STATS.h5 and the JSON file.)",
+      py::arg("runs"), py::kw_only(), py::arg("s_window") = py::none(),
+      py::arg("t_window") = py::none(), py::arg("scaling_window") = py::none(),
+      py::arg("spectrum_window") = py::none(), py::arg("bootstrap") = py::none(),
+      py::arg("seed") = py::none(), py::arg("xlo_scan") = true, py::arg("pdf_bins") = py::none(),
+      py::arg("avg_bins") = py::none(), py::arg("steady_from") = py::none(),
+      py::arg("stats") = py::none(), py::arg("json") = py::none());
 }
 
 } // namespace av::python

@@ -125,92 +125,114 @@ Scene(values=None, *, set=None) builds one from a dict, flat {"particles.n": 512
 set=...) reads a TOML scene file, as `avalanche run --set`. Values are checked by the engine's
 table (type, bounds, combinations): a bad key or value raises SceneError (a ValueError) whose
 `key` names it. A Scene is immutable; scene.set({...}) returns a changed copy.)");
-  scene
-      .def(py::init([](const py::object& values, const py::object& set) {
+  def_init(scene,
+           "__init__(self, values: dict[str, Any] | None = None, *, set: dict[str, Any] | None = "
+           "None) -> None",
+           py::init([](const py::object& values, const py::object& set) {
              return parse(empty_scene, values, set, "scene");
            }),
-           py::arg("values") = py::none(), py::kw_only(), py::arg("set") = py::none())
-      .def_static(
-          "load",
-          [](const py::object& path, const py::object& set) {
-            return load_scene(fspath(path), overrides_from(set));
-          },
-          py::arg("path"), py::kw_only(), py::arg("set") = py::none(),
-          "Reads a TOML scene file and applies `set` ({\"section.key\": value}), as "
-          "`avalanche run SCENE --set section.key=value`.")
-      .def_static(
-          "from_toml",
-          [](const std::string& text, const py::object& set, const std::string& source) {
-            return parse(text, py::none(), set, source);
-          },
-          py::arg("text"), py::kw_only(), py::arg("set") = py::none(), py::arg("source") = "scene",
-          "A scene from TOML text (`source` names it in messages).")
-      .def(
-          "set",
-          [](const SceneConfig& s, const py::object& values) {
-            return parse(to_toml(s), values, py::none(), "scene");
-          },
-          py::arg("values"), "A copy with `values` ({\"section.key\": value}) applied.")
-      .def(
-          "__getitem__",
-          [](const SceneConfig& s, const std::string& key) {
-            const auto values = scene_values(s);
-            if (const SceneValue* v = find(values, key))
-              return to_python(*v);
-            throw py::key_error(key);
-          },
-          py::arg("key"))
-      .def("__contains__",
-           [](const SceneConfig& s, const std::string& key) {
-             return find(scene_values(s), key) != nullptr;
-           })
-      .def("keys",
-           [](const SceneConfig& s) {
-             py::list out;
-             for (const auto& [k, v] : scene_values(s))
-               out.append(full_key(k));
-             return out;
-           })
-      .def("__iter__",
-           [](const SceneConfig& s) {
-             py::list keys;
-             for (const auto& [k, v] : scene_values(s))
-               keys.append(full_key(k));
-             return py::iter(keys);
-           })
-      .def("__len__", [](const SceneConfig& s) { return scene_values(s).size(); })
-      .def("to_dict", &to_dict, py::arg("nested") = false,
-           "Every key and its value: {\"section.key\": value}, or {section: {key: value}} with "
-           "nested=True (Scene(d) takes either back).")
-      .def("toml", &to_toml, "The resolved scene as TOML (every key, defaults included).")
-      .def("plan", &app::plan_text,
-           "The systems this scene schedules, in order, with what they read and write (as "
-           "`avalanche plan`).")
-      .def_property_readonly(
-          "derived",
-          [](const SceneConfig& s) {
-            const Derived d = derive(s);
-            py::dict out;
-            out["k_n"] = d.k_n, out["eta_n"] = d.eta_n, out["k_t"] = d.k_t;
-            out["eta_t"] = d.eta_t, out["d_small"] = d.d_small, out["d_large"] = d.d_large;
-            out["box_length"] = d.box_length, out["collision_time"] = d.collision_time;
-            return out;
-          },
-          "Constants derived from the scene: k_n, eta_n, k_t, eta_t (m/t0^2, m/t0), d_small, "
-          "d_large, box_length (d0), collision_time (t0).")
-      .def_property_readonly("total_steps", &total_steps, "Steps the run takes.")
-      .def("__eq__",
-           [](const SceneConfig& a, const SceneConfig& b) {
-             const auto va = scene_values(a), vb = scene_values(b);
-             for (std::size_t k = 0; k < va.size(); ++k)
-               if (va[k].second != vb[k].second)
-                 return false;
-             return true;
-           })
-      .def("__repr__", &repr);
+           "A scene from a dict of values (flat or nested) and `set` on top; other keys keep "
+           "their defaults.",
+           py::arg("values") = py::none(), py::kw_only(), py::arg("set") = py::none());
+  def_static(
+      scene, "load(path: str | os.PathLike[str], *, set: dict[str, Any] | None = None) -> Scene",
+      [](const py::object& path, const py::object& set) {
+        const std::string file = fspath(path);
+        require_file(file, "scene file");
+        return load_scene(file, overrides_from(set));
+      },
+      "Reads a TOML scene file and applies `set` ({\"section.key\": value}), as "
+      "`avalanche run SCENE --set section.key=value`; FileNotFoundError if it is missing.",
+      py::arg("path"), py::kw_only(), py::arg("set") = py::none());
+  def_static(
+      scene,
+      "from_toml(text: str, *, set: dict[str, Any] | None = None, source: str = 'scene') -> Scene",
+      [](const std::string& text, const py::object& set, const std::string& source) {
+        return parse(text, py::none(), set, source);
+      },
+      "A scene from TOML text (`source` names it in messages).", py::arg("text"), py::kw_only(),
+      py::arg("set") = py::none(), py::arg("source") = "scene");
+  def(
+      scene, "set(self, values: dict[str, Any]) -> Scene",
+      [](const SceneConfig& s, const py::object& values) {
+        return parse(to_toml(s), values, py::none(), "scene");
+      },
+      "A copy with `values` ({\"section.key\": value}) applied.", py::arg("values"));
+  def(
+      scene, "__getitem__(self, key: str) -> float | int | bool | str",
+      [](const SceneConfig& s, const std::string& key) {
+        const auto values = scene_values(s);
+        if (const SceneValue* v = find(values, key))
+          return to_python(*v);
+        throw py::key_error(key);
+      },
+      "The value of \"section.key\"; KeyError for an unknown key.", py::arg("key"));
+  def(
+      scene, "__contains__(self, key: str, /) -> bool",
+      [](const SceneConfig& s, const std::string& key) {
+        return find(scene_values(s), key) != nullptr;
+      },
+      "Whether \"section.key\" is a scene key.");
+  def(
+      scene, "keys(self) -> list[str]",
+      [](const SceneConfig& s) {
+        py::list out;
+        for (const auto& [k, v] : scene_values(s))
+          out.append(full_key(k));
+        return out;
+      },
+      "Every key, \"section.key\", in the table's order.");
+  def(
+      scene, "__iter__(self) -> Iterator[str]",
+      [](const SceneConfig& s) {
+        py::list keys;
+        for (const auto& [k, v] : scene_values(s))
+          keys.append(full_key(k));
+        return py::iter(keys);
+      },
+      "Iterates over the keys.");
+  def(
+      scene, "__len__(self) -> int", [](const SceneConfig& s) { return scene_values(s).size(); },
+      "The number of keys.");
+  def(scene, "to_dict(self, nested: bool = False) -> dict[str, Any]", &to_dict,
+      "Every key and its value: {\"section.key\": value}, or {section: {key: value}} with "
+      "nested=True (Scene(d) takes either back).",
+      py::arg("nested") = false);
+  def(scene, "toml(self) -> str", &to_toml,
+      "The resolved scene as TOML (every key, defaults included).");
+  def(scene, "plan(self) -> str", &app::plan_text,
+      "The systems this scene schedules, in order, with what they read and write (as "
+      "`avalanche plan`).");
+  property(
+      scene, "derived: dict[str, float]",
+      [](const SceneConfig& s) {
+        const Derived d = derive(s);
+        py::dict out;
+        out["k_n"] = d.k_n, out["eta_n"] = d.eta_n, out["k_t"] = d.k_t;
+        out["eta_t"] = d.eta_t, out["d_small"] = d.d_small, out["d_large"] = d.d_large;
+        out["box_length"] = d.box_length, out["collision_time"] = d.collision_time;
+        return out;
+      },
+      "Constants derived from the scene: k_n, eta_n, k_t, eta_t (m/t0^2, m/t0), d_small, "
+      "d_large, box_length (d0), collision_time (t0).");
+  property(scene, "total_steps: int", &total_steps, "Steps the run takes.");
+  def(
+      scene, "__eq__(self, other: object, /) -> bool",
+      [](const SceneConfig& a, const py::object& other) {
+        if (!py::isinstance<SceneConfig>(other))
+          return false;
+        const auto va = scene_values(a), vb = scene_values(other.cast<const SceneConfig&>());
+        for (std::size_t k = 0; k < va.size(); ++k)
+          if (va[k].second != vb[k].second)
+            return false;
+        return true;
+      },
+      "Equal when every key has the same value.");
+  scene.attr("__hash__") = py::none();
+  scene.def("__repr__", &repr);
 
-  m.def(
-      "keys",
+  def(
+      m, "keys() -> list[dict[str, Any]]",
       [] {
         py::list out;
         for (const auto& [k, v] : scene_values(SceneConfig{})) {

@@ -4,6 +4,7 @@
 
 #include "avalanche/version.hpp"
 #include "engine/blow_up.hpp"
+#include "engine/h5.hpp"
 
 namespace av::python {
 namespace {
@@ -26,6 +27,9 @@ void raise(PyObject* type, const char* what,
 
 PYBIND11_MODULE(avalanche, m) {
   using namespace av::python;
+  // Docstrings carry their own signatures (bindings.hpp: inspect.signature reads them).
+  py::options options;
+  options.disable_function_signatures();
   m.doc() = "avalanche: sheared frictional disks and their avalanches, driven from Python.\n"
             "Scene, Simulation, RunFile and analyze() call the C++ engine; see docs/PYTHON.md.";
   m.attr("__version__") = av::engine_version;
@@ -46,6 +50,13 @@ PYBIND11_MODULE(avalanche, m) {
       raise(scene_error, e.what(), {{"key", py::str(e.key())}});
     } catch (const av::BlowUp& e) {
       raise(blow_up, e.what(), {{"cause", py::str(e.cause())}, {"step", py::int_(e.step())}});
+    } catch (const av::h5::IoError& e) {
+      // OSError(errno, message) is the errno's subclass (ENOSPC, EFBIG: OSError itself).
+      py::object err =
+          e.error_number() != 0
+              ? py::reinterpret_borrow<py::object>(PyExc_OSError)(e.error_number(), e.what())
+              : py::reinterpret_borrow<py::object>(PyExc_OSError)(e.what());
+      PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(err.ptr())), err.ptr());
     }
   });
 

@@ -16,8 +16,12 @@ def test_run_file_holds_what_h5py_reads(cli_run):
     assert run.attrs["contact.mu"] == 0.1 and run.attrs["format"] == "avalanche-run"
     assert run.scene == av.Scene.load(QUICK, set={**SHORT, "output.path": cli_run})
     with h5py.File(cli_run, "r") as f:
+        # Every column the file has, with the file's types (steps and counts are integers).
+        assert set(run.series) == set(f["series"]) >= {"step", "kinetic_energy", "strain"}
         for name, values in run.series.items():
             assert np.array_equal(values, f["series/" + name][()]), name
+            assert values.dtype == f["series/" + name].dtype, name
+        assert run.series["step"].dtype == np.int64 and run.series["step"][-1] == 3000
         for part in ("total", "normal", "tangential"):
             events = run.avalanches(part)
             assert events["present"] and events["steady_from"] == 0.1
@@ -27,7 +31,8 @@ def test_run_file_holds_what_h5py_reads(cli_run):
         assert run.snapshots == sorted(f["snapshots"], key=int)
         last = run.snapshot(-1)
         g = f["snapshots/" + run.snapshots[-1]]
-        assert last["step"] == 3000 and last["name"] == run.snapshots[-1]
+        assert last["step"] == 3000 and isinstance(last["step"], int)
+        assert last["name"] == run.snapshots[-1]
         for name in ("x", "y", "vx", "vy", "omega", "radius", "species"):
             assert np.array_equal(last[name], g[name][()]), name
         for name in ("i", "j", "fn", "ft", "sliding"):

@@ -71,9 +71,9 @@ def test_a_bad_value_raises_a_value_error_naming_its_key(values, key, message):
 
 
 def test_bad_files_and_arguments():
-    with pytest.raises(av.SceneError, match="cannot open scene file") as err:
+    with pytest.raises(FileNotFoundError, match="no such scene file") as err:
         av.Scene.load("/nonexistent/scene.toml")
-    assert err.value.key == "/nonexistent/scene.toml"
+    assert err.value.filename == "/nonexistent/scene.toml"
     with pytest.raises(av.SceneError, match="malformed TOML"):
         av.Scene.from_toml("[particles\nn = 3")
     with pytest.raises(av.SceneError, match=r"missing section \[shear\]"):

@@ -5,23 +5,7 @@ import numpy as np
 import pytest
 
 import avalanche as av
-from conftest import QUICK, SHORT
-
-
-def few_disks(n, box, **more):
-    """n equal disks (diameter 1) in a box of side about `box`, no shear, no output but the
-    final snapshot: a scene to place disks by hand in."""
-    phi = n * math.pi * 2 / (8 * box * box)  # L^2 = N pi (d_s^2 + d_l^2) / (8 phi)
-    values = {
-        "particles": {"n": n, "phi": phi, "diameter_ratio": 1.0},
-        "contact": {"mu": 0.0},
-        "packing": {"phi_start": phi / 3, "grow_steps": 10, "relax_steps": 0},
-        "shear": {"strain_step": 0.0, "steps": 1},
-        "output": {"series_every": 0},
-    }
-    for k, v in more.items():
-        values[k.split(".")[0]][k.split(".")[1]] = v
-    return av.Scene(values)
+from conftest import QUICK, SHORT, few_disks
 
 
 def place(sim, xs, ys, vxs=None):
