@@ -8,6 +8,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev libfftw3-dev nlohmann-json3-dev libboost-dev
   python3-matplotlib python3-h5py python3-numpy
   python3-dev pybind11-dev python3-pybind11 python3-pytest
+  python3-nbclient python3-ipykernel
   snakemake
   clang-format
 )
