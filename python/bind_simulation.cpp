@@ -260,6 +260,12 @@ template <int Which> struct Views {
 using ParticleViews = Views<0>;
 using ContactViews = Views<1>;
 
+/// sim.particles / sim.contacts: views of the current epoch.
+template <class V> V take_views(PySimulation& s) {
+  const std::int64_t step = s.e->get().world().box.step;
+  return V{s.e, s.e->epoch, step};
+}
+
 const ColumnDef& find_column(const std::vector<ColumnDef>& defs, const std::string& name) {
   for (const ColumnDef& d : defs)
     if (name == d.name)
@@ -768,20 +774,10 @@ a `with` block, or the object going away) checkpoints an unfinished run and clos
       "first_step, step, strain, finished.",
       py::kw_only(), py::arg("steps") = py::none(), py::arg("strain") = py::none(),
       py::arg("progress") = false, py::arg("callback") = py::none(), py::arg("every") = 1);
-  property(
-      c, "particles: Particles",
-      [](PySimulation& s) {
-        const std::int64_t step = s.e->get().world().box.step;
-        return ParticleViews{s.e, s.e->epoch, step};
-      },
-      "Numpy views of the particle columns (see Particles).");
-  property(
-      c, "contacts: Contacts",
-      [](PySimulation& s) {
-        const std::int64_t step = s.e->get().world().box.step;
-        return ContactViews{s.e, s.e->epoch, step};
-      },
-      "Numpy views of the contact columns (see Contacts).");
+  property(c, "particles: Particles", &take_views<ParticleViews>,
+           "Numpy views of the particle columns (see Particles).");
+  property(c, "contacts: Contacts", &take_views<ContactViews>,
+           "Numpy views of the contact columns (see Contacts).");
   property(
       c, "observables: Observables", [](PySimulation& s) { return s.e->get().world().obs; },
       "The observables of the last stress evaluation (a copy).");

@@ -98,14 +98,20 @@ template <class T> std::string arg_text(const T&) {
 /// Throws std::logic_error when the typed signature and the py::arg list disagree.
 void check_signature(const std::string& typed, const std::vector<std::string>& args);
 
+/// The docstring of a binding with typed signature `typed`, checked against its extras.
+template <class... Extra>
+std::string checked_doc(const std::string& typed, const std::string& doc, const Extra&... extra) {
+  std::vector<std::string> args;
+  (args.push_back(arg_text(extra)), ...);
+  check_signature(typed, args);
+  return signed_doc(typed, doc);
+}
+
 /// c.def / m.def with a typed signature (see above): `typed` names the function.
 template <class Target, class F, class... Extra>
 Target& def(Target& t, const std::string& typed, F&& f, const std::string& doc,
             const Extra&... extra) {
-  std::vector<std::string> args;
-  (args.push_back(arg_text(extra)), ...);
-  check_signature(typed, args);
-  const std::string text = signed_doc(typed, doc);
+  const std::string text = checked_doc(typed, doc, extra...);
   t.def(parse_signature(typed).name.c_str(), std::forward<F>(f), extra..., text.c_str());
   return t;
 }
@@ -114,10 +120,7 @@ Target& def(Target& t, const std::string& typed, F&& f, const std::string& doc,
 template <class Class, class Init, class... Extra>
 Class& def_init(Class& c, const std::string& typed, Init&& init, const std::string& doc,
                 const Extra&... extra) {
-  std::vector<std::string> args;
-  (args.push_back(arg_text(extra)), ...);
-  check_signature(typed, args);
-  const std::string text = signed_doc(typed, doc);
+  const std::string text = checked_doc(typed, doc, extra...);
   c.def(std::forward<Init>(init), extra..., text.c_str());
   return c;
 }
@@ -125,20 +128,24 @@ Class& def_init(Class& c, const std::string& typed, Init&& init, const std::stri
 template <class Class, class F, class... Extra>
 Class& def_static(Class& c, const std::string& typed, F&& f, const std::string& doc,
                   const Extra&... extra) {
-  std::vector<std::string> args;
-  (args.push_back(arg_text(extra)), ...);
-  check_signature(typed, args);
-  const std::string text = signed_doc(typed, doc);
+  const std::string text = checked_doc(typed, doc, extra...);
   c.def_static(parse_signature(typed).name.c_str(), std::forward<F>(f), extra..., text.c_str());
   return c;
+}
+
+/// "type: doc" of a property or field "name: type"; sets `name`.
+inline std::string typed_property_doc(const std::string& name_type, const std::string& doc,
+                                      std::string& name) {
+  const auto colon = name_type.find(": ");
+  name = name_type.substr(0, colon);
+  return name_type.substr(colon + 2) + ": " + doc;
 }
 
 /// A read-only property "name: type" whose doc starts "type: " (the stubs' source).
 template <class Class, class Getter>
 Class& property(Class& c, const std::string& name_type, Getter&& get, const std::string& doc) {
-  const auto colon = name_type.find(": ");
-  const std::string name = name_type.substr(0, colon);
-  const std::string text = name_type.substr(colon + 2) + ": " + doc;
+  std::string name;
+  const std::string text = typed_property_doc(name_type, doc, name);
   c.def_property_readonly(name.c_str(), std::forward<Getter>(get), text.c_str());
   return c;
 }
@@ -146,9 +153,8 @@ Class& property(Class& c, const std::string& name_type, Getter&& get, const std:
 /// A read-only field "name: type" of a struct (def_readonly), documented as property().
 template <class Class, class D, class C>
 Class& field(Class& c, const std::string& name_type, const D C::*pm, const std::string& doc) {
-  const auto colon = name_type.find(": ");
-  const std::string name = name_type.substr(0, colon);
-  const std::string text = name_type.substr(colon + 2) + ": " + doc;
+  std::string name;
+  const std::string text = typed_property_doc(name_type, doc, name);
   c.def_readonly(name.c_str(), pm, text.c_str());
   return c;
 }

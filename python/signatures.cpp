@@ -76,7 +76,9 @@ std::string signed_doc(const std::string& typed, const std::string& doc) {
     if (k)
       text += ", ";
     if (k == 0 && name == "self")
-      text += slash ? "self" : "self, /"; // not $self: pybind11 functions have a __self__, inspect would drop it
+      text +=
+          slash ? "self"
+                : "self, /"; // not $self: pybind11 functions have a __self__, inspect would drop it
     else
       text += def.empty() ? name : name + "=" + def;
   }
