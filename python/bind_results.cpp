@@ -163,12 +163,17 @@ struct PyRunFile {
   }
 };
 
-std::vector<double> window(const py::object& w) {
+/// A fit window (lo, hi), checked here so that the message names the keyword, not the CLI's
+/// flag (the same rule as analysis/commands.cpp's).
+std::vector<double> window(const py::object& w, const char* name) {
   if (w.is_none())
     return {};
   std::vector<double> out;
   for (const auto& x : w)
     out.push_back(as_real(x, "a window bound"));
+  if (out.size() != 2 || !(out[0] > 0) || !(out[1] > out[0]))
+    throw py::value_error(std::string(name) + " needs two values 0 < lo < hi, got " +
+                          std::string(py::repr(w)));
   return out;
 }
 
@@ -196,10 +201,10 @@ py::object analyze(const py::object& runs, const py::object& s_window, const py:
       a.runs.push_back(fspath(r));
   for (const std::string& r : a.runs)
     require_file(r, "run file");
-  a.s_window = window(s_window);
-  a.t_window = window(t_window);
-  a.scaling_window = window(scaling_window);
-  a.spectrum_window = window(spectrum_window);
+  a.s_window = window(s_window, "s_window");
+  a.t_window = window(t_window, "t_window");
+  a.scaling_window = window(scaling_window, "scaling_window");
+  a.spectrum_window = window(spectrum_window, "spectrum_window");
   if (!bootstrap.is_none())
     a.bootstrap = static_cast<std::size_t>(std::max(0LL, as_integer(bootstrap, "bootstrap")));
   if (!seed.is_none())

@@ -66,5 +66,5 @@ def test_analyze_gives_the_cli_statistics(avalanche_bin, cli_run, tmp_path):
     # Options change what they should (and the same as on the command line).
     narrow = av.analyze(cli_run, s_window=(1e-3, 1.0), bootstrap=200)
     assert narrow["groups"][0]["fits"]["S"]["window"] == [1e-3, 1.0]
-    with pytest.raises(RuntimeError, match="two values"):
-        av.analyze(cli_run, s_window=(1.0, 1e-3))
+    with pytest.raises(ValueError, match=r"s_window needs two values 0 < lo < hi, got \(1.0"):
+        av.analyze(cli_run, s_window=(1.0, 1e-3))  # named as in Python, not --s-window
