@@ -191,6 +191,25 @@ void check_finite_end(const World& w) {
                                                  {"torque", &p.torque}});
   if (bad.empty() && where.empty())
     return;
+  if (!bad.empty() && where.empty() && p.size() > 0) {
+    // A finite state whose sums overflow: name the particle that carries the most energy.
+    std::size_t top = 0;
+    double most = -1;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const double e = (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k] +
+                       (p.inv_inertia[k] > 0 ? p.omega[k] * p.omega[k] / p.inv_inertia[k] : 0.0);
+      if (!(e <= most)) { // NaN and inf included
+        most = e;
+        top = k;
+      }
+    }
+    char values[96];
+    std::snprintf(values, sizeof values, "vx = %g, vy = %g, omega = %g", p.vx[top], p.vy[top],
+                  p.omega[top]);
+    throw BlowUp(bad + "; the particle of tag " + std::to_string(p.tag[top]) + " (index " +
+                     std::to_string(top) + ") carries the most kinetic energy (" + values + ")",
+                 w.box.step);
+  }
   throw BlowUp(bad.empty() ? "non-finite state: " + where
                            : bad + (where.empty() ? "" : "; " + where),
                w.box.step);

@@ -100,8 +100,11 @@ def test_non_finite_observables_end_the_run_as_a_blow_up(tmp_path):
     out = str(tmp_path / "inf.h5")
     with av.Simulation(av.Scene.load(QUICK, set=SHORT), output=out) as sim:
         sim.run(steps=600)
-        sim.particles.omega[0] = 1e200
-        with pytest.raises(av.BlowUp, match="non-finite observable kinetic_energy = inf") as err:
+        p = sim.particles
+        p.omega[0] = 1e200
+        with pytest.raises(av.BlowUp, match=rf"non-finite observable kinetic_energy = inf; the "
+                           rf"particle of tag {p.tag[0]} \(index \d+\) carries the most kinetic "
+                           rf"energy \(vx = .*, omega = 1e\+200\)") as err:
             sim.run(steps=50)
         assert err.value.step == 650 and "last good state (step 500)" in str(err.value)
     assert not av.RunFile(out).complete
