@@ -179,6 +179,8 @@ template <class T> py::array view(const std::shared_ptr<Engine>& e, Column<T>& c
   py::array a(py::dtype::of<T>(), {col.size()}, {sizeof(T)}, col.data(), base);
   if (!writable)
     a.attr("setflags")(py::arg("write") = false);
+  if (lease->arrays.size() >= 64) // arrays taken and dropped in a loop: forget the dead ones
+    std::erase_if(lease->arrays, [](const py::weakref& r) { return r().is_none(); });
   lease->arrays.emplace_back(a);
   return a;
 }
