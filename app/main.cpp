@@ -13,6 +13,7 @@
 #include "analysis/commands.hpp"
 #include "app/accuracy_command.hpp"
 #include "app/run_command.hpp"
+#include "app/verify_command.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/h5.hpp"
 #include "engine/scene.hpp"
@@ -116,6 +117,16 @@ int main(int argc, char** argv) {
     std::cout << "accuracy: wrote " << acc.out_dir << "/accuracy.{csv,md,png}\n";
   });
 
+  std::vector<std::string> verify_files;
+  bool verify_json = false;
+  int verify_status = 0;
+  auto* verify = app.add_subcommand(
+      "verify", "check run files: complete, restartable, every checksum, continuous in steps");
+  verify->add_option("runs", verify_files, "run files (HDF5)")->required();
+  verify->add_flag("--json", verify_json, "one JSON document with everything instead of lines");
+  verify->callback(
+      [&] { verify_status = av::app::run_verify(verify_files, verify_json, std::cout); });
+
   av::analysis::register_commands(app);
 
   try {
@@ -141,5 +152,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "avalanche: error: %s\n", e.what());
     return status_error;
   }
-  return run_status;
+  return run_status != 0 ? run_status : verify_status;
 }

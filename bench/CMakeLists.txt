@@ -1,3 +1,8 @@
 add_executable(avalanche-bench avalanche_bench.cpp)
 target_link_libraries(avalanche-bench PRIVATE avalanche_systems CLI11::CLI11
                                       nlohmann_json::nlohmann_json avalanche_warnings)
+
+# Bytes and write cost of the run file's storage filters, dataset by dataset (issue 21).
+add_executable(avalanche-storage-bench storage_bench.cpp)
+target_link_libraries(avalanche-storage-bench PRIVATE avalanche_engine CLI11::CLI11
+                                              nlohmann_json::nlohmann_json avalanche_warnings)

@@ -62,7 +62,15 @@ herr_t take_deepest(unsigned n, const H5E_error2_t* e, void* data) {
   }
   // A file shorter than its superblock says, or addresses past its end: damaged on disk.
   c.damaged_file = e->min_num == H5E_TRUNCATED || e->min_num == H5E_OVERFLOW;
-  if (!os_message.empty())
+  // A chunk whose Fletcher32 checksum does not match, or whose deflate stream is broken (the
+  // checksum is checked first, so this is a chunk damaged before the checksums existed).
+  const bool bad_checksum = desc.find("Fletcher32") != std::string::npos;
+  const bool bad_stream = e->maj_num == H5E_PLINE || desc.starts_with("inflate()");
+  if (bad_checksum || bad_stream) {
+    c.damaged_file = true;
+    c.text = bad_checksum ? "damaged data (a chunk's Fletcher32 checksum does not match)"
+                          : "damaged data (a chunk does not decompress)";
+  } else if (!os_message.empty())
     c.text = desc.starts_with("unable to lock file")
                  ? "the file is in use by another process (" + os_message + ")"
                  : os_message;
@@ -329,6 +337,39 @@ herr_t crc_one(hid_t obj, const char* name, const H5A_info_t*, void* op) {
     w.crc.process_bytes(s->data(), s->size());
   }
   }
+  return 0;
+}
+
+// ---- chunked layout ----------------------------------------------------------------------
+
+/// Elements of the chunk write_dataset uses for a whole dataset: 1 MiB (HDF5's default chunk
+/// cache), so a large snapshot column is checked piece by piece.
+template <class T> constexpr std::size_t whole_chunk = (std::size_t{1} << 20) / sizeof(T);
+
+/// Bytes a stored chunk of `raw` bytes may take: its Fletcher32 checksum, and deflate's worst
+/// case for data it cannot shrink (5 bytes per 16 kB stored block plus the zlib frame).
+std::uint64_t stored_chunk_bytes(std::uint64_t raw, bool compressed) {
+  return raw + 4 + (compressed ? 5 * (raw / 16384 + 1) + 16 : 0);
+}
+
+/// A dataset-creation property list: 1-D chunks of `chunk` elements, shuffle + deflate when
+/// asked, then Fletcher32 (last, so that it covers the bytes as stored and is checked first).
+Handle chunked_layout(hid_t parent, const std::string& name, std::size_t chunk, Filters f) {
+  Handle plist = checked(H5Pcreate(H5P_DATASET_CREATE), parent, name, "chunking");
+  const hsize_t ch = std::max<std::size_t>(chunk, 1);
+  check(H5Pset_chunk(plist.get(), 1, &ch), parent, name, "chunking");
+  if (f.compress) {
+    check(H5Pset_shuffle(plist.get()), parent, name, "setting the shuffle filter of");
+    check(H5Pset_deflate(plist.get(), 1), parent, name, "setting the deflate filter of");
+  }
+  if (f.checksum)
+    check(H5Pset_fletcher32(plist.get()), parent, name, "setting the checksum of");
+  return plist;
+}
+
+herr_t collect_dataset(hid_t, const char* name, const H5O_info_t* info, void* op) {
+  if (info->type == H5O_TYPE_DATASET)
+    static_cast<std::vector<std::string>*>(op)->push_back(name);
   return 0;
 }
 
@@ -710,12 +751,15 @@ std::uint32_t crc32(const void* data, std::size_t bytes) {
 
 template <Element T>
 Handle write_dataset(hid_t parent, const std::string& name, std::span<const T> v,
-                     const std::string& units) {
+                     const std::string& units, Filters filters) {
   quiet();
   const hsize_t n = v.size();
   Handle space = checked(H5Screate_simple(1, &n, nullptr), parent, name, "sizing");
+  Handle plist =
+      n > 0 ? chunked_layout(parent, name, std::min<std::size_t>(n, whole_chunk<T>), filters)
+            : Handle(H5Pcreate(H5P_DATASET_CREATE));
   Handle ds = checked(H5Dcreate2(parent, name.c_str(), stored<T>(), space.get(), H5P_DEFAULT,
-                                 H5P_DEFAULT, H5P_DEFAULT),
+                                 plist.get(), H5P_DEFAULT),
                       parent, name, "creating");
   if (n)
     check(H5Dwrite(ds.get(), native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), parent, name,
@@ -780,15 +824,98 @@ void truncate_dataset(hid_t parent, const std::string& path, std::size_t n) {
   check(H5Dset_extent(ds.get(), &want), parent, path, "truncating");
 }
 
+DatasetInfo dataset_info(hid_t parent, const std::string& path) {
+  DatasetInfo d;
+  Handle ds = open_dataset(parent, path);
+  d.length = dataset_length(parent, path);
+  Handle plist = checked(H5Dget_create_plist(ds.get()), parent, path, "reading the layout of");
+  if (H5Pget_layout(plist.get()) != H5D_CHUNKED)
+    return d;
+  d.chunked = true;
+  hsize_t ch[H5S_MAX_RANK] = {};
+  if (H5Pget_chunk(plist.get(), H5S_MAX_RANK, ch) >= 1)
+    d.chunk = static_cast<std::size_t>(ch[0]);
+  const int filters = H5Pget_nfilters(plist.get());
+  for (int k = 0; k < filters; ++k) {
+    unsigned flags = 0, config = 0;
+    std::size_t nvalues = 0;
+    const H5Z_filter_t id = H5Pget_filter2(plist.get(), static_cast<unsigned>(k), &flags, &nvalues,
+                                           nullptr, 0, nullptr, &config);
+    d.checksum = d.checksum || id == H5Z_FILTER_FLETCHER32;
+    d.compressed = d.compressed || id == H5Z_FILTER_DEFLATE;
+  }
+  return d;
+}
+
+void read_through(hid_t parent, const std::string& path, std::size_t begin, std::size_t end) {
+  quiet();
+  Handle ds = open_dataset(parent, path);
+  Handle type = checked(H5Dget_type(ds.get()), parent, path, "reading the type of");
+  Handle mem =
+      checked(H5Tget_native_type(type.get(), H5T_DIR_ASCEND), parent, path, "reading the type of");
+  const std::size_t element = H5Tget_size(mem.get());
+  Handle space = checked(H5Dget_space(ds.get()), parent, path, "reading the extent of");
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank == 0) { // a scalar
+    std::vector<unsigned char> one(element);
+    check(H5Dread(ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, one.data()), parent, path,
+          "reading");
+    return;
+  }
+  if (rank != 1)
+    throw Error(where(parent, path) + " is not one-dimensional");
+  const DatasetInfo info = dataset_info(parent, path);
+  const std::size_t n = std::min(info.length, end);
+  const std::size_t piece = info.chunked ? info.chunk : std::max<std::size_t>(n, 1);
+  std::vector<unsigned char> buf(std::min(n, piece) * element);
+  for (std::size_t start = begin / piece * piece; start < n; start += piece) {
+    const hsize_t at = start, count = std::min(piece, n - start);
+    check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &at, nullptr, &count, nullptr), parent,
+          path, "reading");
+    Handle mem_space = checked(H5Screate_simple(1, &count, nullptr), parent, path, "reading");
+    check(H5Dread(ds.get(), mem.get(), mem_space.get(), space.get(), H5P_DEFAULT, buf.data()),
+          parent, path, "reading");
+  }
+}
+
+std::vector<std::string> dataset_paths(hid_t group) {
+  quiet();
+  std::vector<std::string> names;
+  check(H5Ovisit2(group, H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &names, H5O_INFO_BASIC),
+        group, "", "listing the datasets of");
+  const std::string base = object_path(group);
+  for (std::string& name : names)
+    name = join(base.empty() ? "/" : base, name);
+  return names;
+}
+
+std::pair<std::uint64_t, std::uint64_t> chunk_location(hid_t parent, const std::string& path,
+                                                       std::size_t index) {
+  quiet();
+  Handle ds = open_dataset(parent, path);
+  if (!dataset_info(parent, path).chunked) {
+    const haddr_t at = H5Dget_offset(ds.get());
+    if (at == HADDR_UNDEF || index != 0)
+      throw Error(where(parent, path) + " has no data at chunk " + std::to_string(index));
+    return {at, H5Dget_storage_size(ds.get())};
+  }
+  Handle space = checked(H5Dget_space(ds.get()), parent, path, "reading the extent of");
+  hsize_t offset[1] = {}, size = 0;
+  unsigned mask = 0;
+  haddr_t at = HADDR_UNDEF;
+  check(H5Dget_chunk_info(ds.get(), space.get(), index, offset, &mask, &at, &size), parent, path,
+        "locating chunk " + std::to_string(index) + " of");
+  return {at, size};
+}
+
 template <Element T>
 Appendable<T>::Appendable(hid_t parent, const std::string& name, const std::string& units,
-                          std::size_t chunk)
-    : chunk_(chunk) {
+                          std::size_t chunk, Filters filters)
+    : chunk_(chunk), compressed_(filters.compress) {
   quiet();
-  const hsize_t zero = 0, unlimited = H5S_UNLIMITED, ch = chunk;
+  const hsize_t zero = 0, unlimited = H5S_UNLIMITED;
   Handle space = checked(H5Screate_simple(1, &zero, &unlimited), parent, name, "sizing");
-  Handle plist(H5Pcreate(H5P_DATASET_CREATE));
-  check(H5Pset_chunk(plist.get(), 1, &ch), parent, name, "chunking");
+  Handle plist = chunked_layout(parent, name, chunk, filters);
   ds_ = checked(H5Dcreate2(parent, name.c_str(), stored<T>(), space.get(), H5P_DEFAULT, plist.get(),
                            H5P_DEFAULT),
                 parent, name, "creating");
@@ -804,6 +931,7 @@ template <Element T> Appendable<T> Appendable<T>::open(hid_t parent, const std::
   if (H5Pget_chunk(plist.get(), 1, &ch) < 1 || ch == 0)
     throw Error(where(parent, name) + " is not chunked and cannot grow");
   a.chunk_ = static_cast<std::size_t>(ch);
+  a.compressed_ = dataset_info(parent, name).compressed;
   return a;
 }
 
@@ -824,14 +952,20 @@ template <Element T> void Appendable<T>::append(std::span<const T> v) {
 }
 
 std::uint64_t append_growth(std::size_t size, std::size_t n, std::size_t chunk,
-                            std::size_t element_bytes) {
+                            std::size_t element_bytes, bool compressed) {
+  if (n == 0)
+    return 0;
   const auto chunks = [&](std::size_t k) { return (k + chunk - 1) / chunk; };
-  return static_cast<std::uint64_t>(chunks(size + n) - chunks(size)) * chunk * element_bytes;
+  // A compressed chunk that grows is stored anew: the partly filled last one counts again.
+  const std::size_t touched =
+      chunks(size + n) - chunks(size) + (compressed && size % chunk != 0 ? 1 : 0);
+  return static_cast<std::uint64_t>(touched) *
+         stored_chunk_bytes(chunk * element_bytes, compressed);
 }
 
 #define AV_H5_INSTANTIATE(T)                                                                       \
   template Handle write_dataset<T>(hid_t, const std::string&, std::span<const T>,                  \
-                                   const std::string&);                                            \
+                                   const std::string&, Filters);                                   \
   template std::vector<T> read_dataset<T>(hid_t, const std::string&);                              \
   template void read_dataset_into<T>(hid_t, const std::string&, std::span<T>);                     \
   template class Appendable<T>;

@@ -160,11 +160,46 @@ std::uint32_t crc32(const void* data, std::size_t bytes);
 
 // ---- datasets ----------------------------------------------------------------------------
 
-/// Writes a whole 1-D dataset at once (contiguous, little-endian), with a `units` attribute
-/// unless `units` is empty. Returns the open dataset for more attributes.
+/// How the chunks of a dataset are stored. Every non-empty 1-D dataset the layer writes is
+/// chunked with a Fletcher32 checksum that HDF5 verifies on every read: a chunk whose bytes
+/// changed on disk is refused (h5::IoError naming the dataset and the file), never returned.
+/// `compress` adds byte shuffle and deflate (zlib level 1) in front of the checksum, which then
+/// covers the stored (compressed) bytes. `checksum = false` writes what files before the
+/// checksums held (the bench's baseline, tests of old files).
+struct Filters {
+  bool checksum = true;
+  bool compress = false;
+};
+inline constexpr Filters checksummed{};
+inline constexpr Filters compressed{.checksum = true, .compress = true};
+
+/// What a dataset's creation property list says about it (`avalanche verify`).
+struct DatasetInfo {
+  bool chunked = false;
+  bool checksum = false;   ///< Fletcher32
+  bool compressed = false; ///< deflate
+  std::size_t chunk = 0;   ///< elements per chunk (chunked only)
+  std::size_t length = 0;
+};
+DatasetInfo dataset_info(hid_t parent, const std::string& path);
+/// Reads every chunk of a dataset of any type that holds elements in [begin, end) (one chunk
+/// in memory at a time), so HDF5 verifies each checksum; throws h5::IoError naming the dataset
+/// on a damaged chunk.
+void read_through(hid_t parent, const std::string& path, std::size_t begin = 0,
+                  std::size_t end = SIZE_MAX);
+/// The paths of every dataset below `group`, in name order ("/series/sigma", ...).
+std::vector<std::string> dataset_paths(hid_t group);
+/// Where a dataset's chunk `index` lies in the file: byte offset and stored size (a contiguous
+/// dataset is one "chunk" 0). Tests damage files there.
+std::pair<std::uint64_t, std::uint64_t> chunk_location(hid_t parent, const std::string& path,
+                                                       std::size_t index);
+
+/// Writes a whole 1-D dataset at once (little-endian, chunked per `filters`; an empty one is
+/// contiguous, there is nothing to check), with a `units` attribute unless `units` is empty.
+/// Returns the open dataset for more attributes.
 template <Element T>
 Handle write_dataset(hid_t parent, const std::string& name, std::span<const T> v,
-                     const std::string& units);
+                     const std::string& units, Filters filters = checksummed);
 /// A scalar double dataset with a `units` attribute.
 Handle write_scalar(hid_t parent, const std::string& name, double v, const std::string& units);
 /// Reads a whole 1-D numeric dataset converted to T; throws if it does not exist.
@@ -179,9 +214,11 @@ void truncate_dataset(hid_t parent, const std::string& path, std::size_t n);
 Handle open_dataset(hid_t parent, const std::string& path);
 
 /// Bytes a chunked dataset of `size` elements may grow by when `n` more are appended: the whole
-/// chunks they start (a chunk is allocated in full when first written).
+/// chunks they start (a chunk is allocated in full when first written), with their checksums.
+/// A compressed chunk may be stored anew at every append to it, so its growth is bounded by the
+/// whole chunk each time (deflate never stores more than the raw bytes plus a little).
 std::uint64_t append_growth(std::size_t size, std::size_t n, std::size_t chunk,
-                            std::size_t element_bytes);
+                            std::size_t element_bytes, bool compressed = false);
 
 /// A chunked, unlimited 1-D dataset that grows by appends.
 template <Element T> class Appendable {
@@ -189,19 +226,22 @@ public:
   static constexpr std::size_t default_chunk = 4096;
   Appendable() = default;
   Appendable(hid_t parent, const std::string& name, const std::string& units,
-             std::size_t chunk = default_chunk);
+             std::size_t chunk = default_chunk, Filters filters = checksummed);
   /// Reopens an existing dataset (restart).
   static Appendable open(hid_t parent, const std::string& name);
   void append(std::span<const T> v);
   std::size_t size() const { return size_; }
   std::size_t chunk() const { return chunk_; }
   /// Bytes the file may grow by when `n` more elements are appended (append_growth).
-  std::uint64_t growth(std::size_t n) const { return append_growth(size_, n, chunk_, sizeof(T)); }
+  std::uint64_t growth(std::size_t n) const {
+    return append_growth(size_, n, chunk_, sizeof(T), compressed_);
+  }
 
 private:
   Handle ds_;
   std::size_t size_ = 0;
   std::size_t chunk_ = default_chunk;
+  bool compressed_ = false;
 };
 
 } // namespace av::h5

@@ -16,6 +16,14 @@ namespace {
 constexpr std::uint64_t burst_slack = 256 * 1024;
 constexpr std::uint64_t per_object = 8 * 1024;
 
+// Storage per dataset (h5::Filters: every chunked dataset carries a Fletcher32 checksum;
+// shuffle + deflate where it shrinks a dataset by 15% or more). Measured with
+// avalanche-storage-bench on N = 8192, output.series_every = 1 (README "Resources"):
+// compressed, the series columns take 0.02 (step, contacts) to 0.75 (kinetic_energy) of their
+// bytes, 0.37 in all, for about 5500 instructions more per row (callgrind), well under 1% of a
+// step at that size; snapshot positions, velocities and forces shrink by only 10-14% at 3-4
+// times the write cost and stay uncompressed, their indices, species, radii and sliding flags
+// shrink 5 to 80 times.
 struct SeriesColumn {
   const char* name;
   const char* units;
@@ -26,22 +34,27 @@ constexpr SeriesColumn series_columns[] = {
     {"sigma_n", "m/t0^2"},  {"sigma_t", "m/t0^2"},
     {"pressure", "m/t0^2"}, {"contacts", "1"},
     {"sliding", "1"},       {"kinetic_energy", "m d0^2/t0^2"}};
+constexpr h5::Filters series_storage = h5::compressed;
 constexpr std::size_t series_count = std::size(series_columns);
 constexpr bool series_is_int(std::size_t k) {
   return k == 0 || k == 7 || k == 8; // step, contacts, sliding
 }
 
+// Catalogue columns (N = 8192, strain step 1e-5, 5400 events): duration and interval compress
+// to 0.31-0.42 of their bytes, start_strain and max_drop_rate to 0.75-0.83, size only to
+// 0.92-0.97 and stays uncompressed (the rule: compress what shrinks by 15% or more).
 struct EventColumn {
   const char* name;
   const char* units;
   double AvalancheRecord::*field;
+  h5::Filters storage;
 };
 constexpr EventColumn event_columns[] = {
-    {"start_strain", "1", &AvalancheRecord::start_strain},
-    {"size", "m d0^2/t0^2", &AvalancheRecord::size},
-    {"duration", "1", &AvalancheRecord::duration},
-    {"max_drop_rate", "m/t0^3", &AvalancheRecord::max_drop_rate},
-    {"interval", "1", &AvalancheRecord::interval}};
+    {"start_strain", "1", &AvalancheRecord::start_strain, h5::compressed},
+    {"size", "m d0^2/t0^2", &AvalancheRecord::size, h5::checksummed},
+    {"duration", "1", &AvalancheRecord::duration, h5::compressed},
+    {"max_drop_rate", "m/t0^3", &AvalancheRecord::max_drop_rate, h5::compressed},
+    {"interval", "1", &AvalancheRecord::interval, h5::compressed}};
 constexpr std::size_t event_count = std::size(event_columns);
 constexpr const char* observables[] = {"sigma", "sigma_n", "sigma_t"};
 
@@ -83,9 +96,11 @@ struct RunFile::Impl {
     for (std::size_t k = 0; k < series_count; ++k) {
       const auto& c = series_columns[k];
       if (series_is_int(k))
-        series_int[k] = {series_group.get(), c.name, c.units};
+        series_int[k] = {series_group.get(), c.name, c.units,
+                         h5::Appendable<std::int64_t>::default_chunk, series_storage};
       else
-        series_real[k] = {series_group.get(), c.name, c.units};
+        series_real[k] = {series_group.get(), c.name, c.units,
+                          h5::Appendable<double>::default_chunk, series_storage};
     }
     has_series = true;
   }
@@ -106,7 +121,8 @@ struct RunFile::Impl {
       h5::write_attr(g, "steady_strain", 0.0);
       h5::write_attr(g, "count", std::int64_t{0});
       for (std::size_t c = 0; c < event_count; ++c)
-        e.columns[c] = {g, event_columns[c].name, event_columns[c].units};
+        e.columns[c] = {g, event_columns[c].name, event_columns[c].units,
+                        h5::Appendable<double>::default_chunk, event_columns[c].storage};
     }
     has_events = true;
   }
@@ -165,7 +181,7 @@ void RunFile::write_header(const SceneConfig& scene, const Derived& d) {
   burst(64 * 1024 + 2 * toml.size(), "the header", false, [&] {
     const hid_t f = impl_->file.get();
     h5::write_attr(f, "format", std::string("avalanche-run"));
-    h5::write_attr(f, "format_version", std::int64_t{1});
+    h5::write_attr(f, "format_version", std::int64_t{2}); // 2: Fletcher32 on every chunked dataset
     h5::write_attr(f, "engine_version", std::string(engine_version));
     h5::write_attr(f, "complete", std::int64_t{0});
     h5::write_attr(f, "scene_toml", toml);
@@ -263,20 +279,24 @@ void RunFile::write_snapshot(const World& w) {
         v[t] = get(order[t]);
       return v;
     };
-    auto put = [](hid_t parent, const char* name, const auto& v, const char* units) {
+    // Few distinct values (indices of neighbours, species, radii, flags) compress; positions,
+    // velocities and forces do not (see series_storage).
+    auto put = [](hid_t parent, const char* name, const auto& v, const char* units,
+                  h5::Filters storage = h5::checksummed) {
       using T = typename std::decay_t<decltype(v)>::value_type;
-      h5::write_dataset<T>(parent, name, v, units);
+      h5::write_dataset<T>(parent, name, v, units, storage);
     };
     put(g.get(), "x", by_tag([&](std::size_t k) { return x[k]; }), "d0");
     put(g.get(), "y", by_tag([&](std::size_t k) { return y[k]; }), "d0");
     put(g.get(), "vx", by_tag([&](std::size_t k) { return p.vx[k]; }), "d0/t0");
     put(g.get(), "vy", by_tag([&](std::size_t k) { return p.vy[k]; }), "d0/t0");
     put(g.get(), "omega", by_tag([&](std::size_t k) { return p.omega[k]; }), "1/t0");
-    put(g.get(), "radius", by_tag([&](std::size_t k) { return p.radius[k]; }), "d0");
+    put(g.get(), "radius", by_tag([&](std::size_t k) { return p.radius[k]; }), "d0",
+        h5::compressed);
     std::vector<std::int64_t> species(n);
     for (std::size_t t = 0; t < n; ++t)
       species[t] = p.species[order[t]];
-    put(g.get(), "species", species, "1");
+    put(g.get(), "species", species, "1", h5::compressed);
 
     std::vector<std::int64_t> ci, cj, sl;
     std::vector<double> fn, ft;
@@ -290,11 +310,11 @@ void RunFile::write_snapshot(const World& w) {
       sl.push_back(c.sliding[k]);
     }
     h5::Handle cg = h5::create_group(g.get(), "contacts");
-    put(cg.get(), "i", ci, "1");
-    put(cg.get(), "j", cj, "1");
+    put(cg.get(), "i", ci, "1", h5::compressed);
+    put(cg.get(), "j", cj, "1", h5::compressed);
     put(cg.get(), "fn", fn, "m d0/t0^2");
     put(cg.get(), "ft", ft, "m d0/t0^2");
-    put(cg.get(), "sliding", sl, "1");
+    put(cg.get(), "sliding", sl, "1", h5::compressed);
   });
   ++snapshot_count_;
 }
@@ -322,8 +342,9 @@ std::uint64_t RunFile::buffered_bytes() const {
   std::uint64_t b = 0;
   const std::size_t rows = m.buffered_rows, have = m.series_length();
   if (rows > 0) {
-    b += series_count *
-         (h5::append_growth(have, rows, h5::Appendable<double>::default_chunk, 8) + per_object);
+    b += series_count * (h5::append_growth(have, rows, h5::Appendable<double>::default_chunk, 8,
+                                           series_storage.compress) +
+                         per_object);
     if (!m.has_series)
       b += per_object;
   }
@@ -331,9 +352,10 @@ std::uint64_t RunFile::buffered_bytes() const {
     b += 4 * per_object + 3 * event_count * per_object;
   for (const auto& e : m.events) {
     const std::size_t count = static_cast<std::size_t>(e.count);
-    b += event_count *
-         (h5::append_growth(count, e.pending.size(), h5::Appendable<double>::default_chunk, 8) +
-          per_object);
+    for (const EventColumn& c : event_columns)
+      b += h5::append_growth(count, e.pending.size(), h5::Appendable<double>::default_chunk, 8,
+                             c.storage.compress) +
+           per_object;
   }
   return b;
 }
@@ -481,6 +503,19 @@ void RunFile::restore_checkpoint(World& w, CheckpointExtras& x) {
   const bool main_ok = usable == checkpoint_group;
   // Read (and verify) before anything in the file changes: a refusal leaves it as it was.
   read_checkpoint(f, usable, w, x);
+  // The chunks the restart appends to (the last one it keeps of each series and catalogue
+  // column): their checksums are checked here, so a damaged one is refused up front too.
+  const auto keeps_intact = [&](const std::string& group, std::size_t keep) {
+    if (keep == 0 || !h5::exists(f, group))
+      return;
+    h5::Handle g = h5::open_group(f, group);
+    for (const std::string& path : h5::dataset_paths(g.get()))
+      h5::read_through(f, path, keep - 1, keep);
+  };
+  keeps_intact("series", static_cast<std::size_t>(x.counts.series_rows));
+  for (int k = 0; k < 3; ++k)
+    keeps_intact(std::string("avalanches/") + observable_groups[k],
+                 static_cast<std::size_t>(x.counts.avalanches[k]));
 
   burst(0, "the restart", true, [&] {
     if (!main_ok) { // killed between writing the new copy and the swap

@@ -43,11 +43,13 @@ set_tests_properties(hard PROPERTIES TIMEOUT 600)
 # The run loop through the library and the built CLI (checkpoint, restart, signals; issue 6).
 find_package(HDF5 REQUIRED COMPONENTS C)
 # Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
+# Checksums, `avalanche verify` and old files (issue 21) too.
 add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
-                        app/test_exit_codes.cpp app/test_resources.cpp)
+                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp)
 target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
+target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>"
+                                            AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_app avalanche)
 add_test(NAME app COMMAND test_app --test-suite-exclude=tmpfs)
 set_tests_properties(app PROPERTIES TIMEOUT 120)
