@@ -181,6 +181,8 @@ void register_commands(CLI::App& app) {
     try {
       fs::create_directories(fa->out_dir);
       const int rc = run_figures(fa->stats, fa->out_dir, fa->dpi);
+      if (rc == 4) // figures.py said which dataset of which file is damaged, in one line
+        throw CLI::RuntimeError(4);
       if (rc != 0)
         throw std::runtime_error("figures.py exited with status " + std::to_string(rc));
     } catch (const CLI::Error&) {

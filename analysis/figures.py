@@ -50,8 +50,19 @@ def load(paths):
                 groups.append(read_group(path, gid, g))
             if "across/fss" in f:
                 for _, a in f["across/fss"].items():
-                    fss.append({"attrs": dict(a.attrs), **{k: a[k][()] for k in a}})
+                    fss.append({"attrs": dict(a.attrs), **{k: read_data(a[k]) for k in a}})
     return groups, fss
+
+
+def read_data(v):
+    """A dataset's values; a damaged chunk (its checksum does not match) is one line naming the
+    dataset and the file, exit status 4 (the CLI's I/O error)."""
+    try:
+        return v[()]
+    except OSError as e:
+        print(f"avalanche figures: I/O error: damaged data reading {v.name} in {v.file.filename} "
+              f"({e})", file=sys.stderr)
+        sys.exit(4)
 
 
 def read_tree(g):
@@ -60,9 +71,9 @@ def read_tree(g):
         if isinstance(v, h5py.Group):
             out[k] = read_tree(v)
         elif v.shape == ():  # scalar datasets (means) carry their error as attributes
-            out[k] = {"value": v[()], "attrs": dict(v.attrs)}
+            out[k] = {"value": read_data(v), "attrs": dict(v.attrs)}
         else:
-            out[k] = v[()]
+            out[k] = read_data(v)
     return out
 
 

@@ -62,13 +62,13 @@ void check_series(hid_t file, const RunHeader& h, FileReport& r) {
   const std::size_t rows = h5::dataset_length(file, "/series/step");
   for (const DatasetCheck& d : r.datasets)
     if (d.path.starts_with("/series/") && d.length != rows)
-      r.continuity.push_back(d.path + " holds " + std::to_string(d.length) + " rows, /series/step " +
-                             std::to_string(rows));
+      r.continuity.push_back(d.path + " holds " + std::to_string(d.length) +
+                             " rows, /series/step " + std::to_string(rows));
   const auto every_it = h.attrs.find("output.series_every");
-  const std::int64_t every = every_it != h.attrs.end() &&
-                                     std::holds_alternative<std::int64_t>(every_it->second)
-                                 ? std::get<std::int64_t>(every_it->second)
-                                 : 0;
+  const std::int64_t every =
+      every_it != h.attrs.end() && std::holds_alternative<std::int64_t>(every_it->second)
+          ? std::get<std::int64_t>(every_it->second)
+          : 0;
   if (every <= 0)
     return;
   const std::vector<std::int64_t> step = h5::read_dataset<std::int64_t>(file, "/series/step");
@@ -202,14 +202,14 @@ std::string plural(std::size_t n, const char* what) {
 } // namespace
 
 std::size_t FileReport::damaged() const {
-  return static_cast<std::size_t>(
-      std::count_if(datasets.begin(), datasets.end(), [](const auto& d) { return !d.error.empty(); }));
+  return static_cast<std::size_t>(std::count_if(datasets.begin(), datasets.end(),
+                                                [](const auto& d) { return !d.error.empty(); }));
 }
 
 std::size_t FileReport::unchecked() const {
-  return static_cast<std::size_t>(std::count_if(datasets.begin(), datasets.end(), [](const auto& d) {
-    return d.error.empty() && !d.checksum && d.length > 0;
-  }));
+  return static_cast<std::size_t>(
+      std::count_if(datasets.begin(), datasets.end(),
+                    [](const auto& d) { return d.error.empty() && !d.checksum && d.length > 0; }));
 }
 
 bool FileReport::sound() const {
@@ -237,8 +237,7 @@ FileReport verify_file(const std::string& path) {
     check_checkpoint(f.get(), h, r);
     if (const std::size_t n = r.unchecked())
       r.lacks.push_back("Fletcher32 checksums on " + plural(n, "dataset") + " of " +
-                        std::to_string(r.datasets.size()) +
-                        " (written before run-file format 2)");
+                        std::to_string(r.datasets.size()) + " (written before run-file format 2)");
   } catch (const std::exception& e) {
     if (!r.opened)
       r.open_error = message_of(e);
@@ -254,11 +253,12 @@ std::string verdict_line(const FileReport& r) {
   std::string state = r.complete ? "complete" : "incomplete";
   if (!r.failure.empty())
     state += " (failed: " + r.failure + ")";
-  std::string ck = r.checkpoint.present
-                       ? "checkpoint at step " + std::to_string(r.checkpoint.step) +
-                             (r.checkpoint.restartable ? " restarts"
-                                                       : " does not restart: " + r.checkpoint.problem)
-                       : "no checkpoint";
+  std::string ck =
+      r.checkpoint.present
+          ? "checkpoint at step " + std::to_string(r.checkpoint.step) +
+                (r.checkpoint.restartable ? " restarts"
+                                          : " does not restart: " + r.checkpoint.problem)
+          : "no checkpoint";
   std::string data = plural(r.datasets.size(), "dataset") + " read";
   if (const std::size_t n = r.unchecked())
     data += ", " + std::to_string(n) + " without checksums";
@@ -296,9 +296,12 @@ json to_json(const FileReport& r) {
   j["failure"] = r.failure;
   j["restarts"] = r.restarts;
   const CheckpointCheck& c = r.checkpoint;
-  j["checkpoint"] = {{"present", c.present},       {"group", c.group},
-                     {"step", c.step},             {"strain", c.strain},
-                     {"format_version", c.format_version}, {"restartable", c.restartable},
+  j["checkpoint"] = {{"present", c.present},
+                     {"group", c.group},
+                     {"step", c.step},
+                     {"strain", c.strain},
+                     {"format_version", c.format_version},
+                     {"restartable", c.restartable},
                      {"problem", c.problem}};
   json ds = json::array();
   for (const DatasetCheck& d : r.datasets)

@@ -27,13 +27,13 @@ struct DatasetCheck {
 
 struct CheckpointCheck {
   bool present = false;
-  std::string group;          ///< "checkpoint", or "checkpoint_new" after a kill mid-swap
+  std::string group; ///< "checkpoint", or "checkpoint_new" after a kill mid-swap
   std::int64_t step = -1;
   double strain = 0;
   std::int64_t format_version = 0;
   bool restartable = false;
-  bool damaged = false;       ///< refused because a CRC-32 does not match
-  std::string problem;        ///< why a restart would refuse it ("" when it would not)
+  bool damaged = false; ///< refused because a CRC-32 does not match
+  std::string problem;  ///< why a restart would refuse it ("" when it would not)
 };
 
 struct FileReport {

@@ -81,14 +81,15 @@ void measure(hid_t run, const std::string& path, const std::string& scratch, int
       cpu.push_back(cpu_seconds() - t0);
     }
     std::sort(cpu.begin(), cpu.end());
-    nlohmann::json j{{"dataset", path},
-                     {"storage", s.name},
-                     {"elements", v.size()},
-                     {"raw_bytes", v.size() * sizeof(T)},
-                     {"stored_bytes", bytes},
-                     {"ratio", static_cast<double>(bytes) / static_cast<double>(v.size() * sizeof(T))},
-                     {"cpu_ns_per_element", 1e9 * cpu[cpu.size() / 2] / static_cast<double>(v.size())},
-                     {"repeat", repeat}};
+    nlohmann::json j{
+        {"dataset", path},
+        {"storage", s.name},
+        {"elements", v.size()},
+        {"raw_bytes", v.size() * sizeof(T)},
+        {"stored_bytes", bytes},
+        {"ratio", static_cast<double>(bytes) / static_cast<double>(v.size() * sizeof(T))},
+        {"cpu_ns_per_element", 1e9 * cpu[cpu.size() / 2] / static_cast<double>(v.size())},
+        {"repeat", repeat}};
     std::printf("%s\n", j.dump().c_str());
     std::fflush(stdout);
   }

@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
-#include <tuple>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -138,12 +138,12 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
   };
   const std::string xyz = dir.file("out.xyz");
   const std::vector<Kind> kinds = {
-      {"/series/sigma", {}},                 // series, compressed
-      {"/series/contacts", {}},              // series, integers
-      {"/avalanches/total/size", {}},        // catalogue, checksum only
-      {"/avalanches/normal/duration", {}},   // catalogue, compressed
-      {"/spectrum/power", {}},               // spectrum
-      {"/snapshots/0/x", {"export", "", "-o", xyz}},       // snapshot column
+      {"/series/sigma", {}},                                  // series, compressed
+      {"/series/contacts", {}},                               // series, integers
+      {"/avalanches/total/size", {}},                         // catalogue, checksum only
+      {"/avalanches/normal/duration", {}},                    // catalogue, compressed
+      {"/spectrum/power", {}},                                // spectrum
+      {"/snapshots/0/x", {"export", "", "-o", xyz}},          // snapshot column
       {"/snapshots/1/contacts/i", {"export", "", "-o", xyz}}, // snapshot contacts, compressed
       {"/checkpoint/particles/x", {"run", "--restart", ""}},  // checkpoint
   };
@@ -184,14 +184,36 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
     CHECK(report.damaged() == 1);
   }
 
+  // figures reads STATS.h5, whose datasets carry checksums too.
+  {
+    const std::string stats = dir.file("stats.h5");
+    REQUIRE(run_binary({"analyze", good, "-o", stats, "-q"}) == 0);
+    std::string damaged;
+    {
+      h5::Handle f = h5::open_file(stats);
+      for (const std::string& path : h5::dataset_paths(f.get()))
+        if (damaged.empty() && path.starts_with("/groups/") &&
+            h5::dataset_info(f.get(), path).chunked)
+          damaged = path;
+    }
+    REQUIRE(!damaged.empty());
+    flip_byte(stats, damaged);
+    const CliResult r = run_cli(dir, {"figures", stats, "-o", dir.file("figures")});
+    CAPTURE(r.err);
+    CHECK(r.code == 4);
+    CHECK(r.lines() == 1);
+    CHECK(r.err.find(damaged) != std::string::npos);
+    CHECK(r.err.find(stats) != std::string::npos);
+  }
+
   // A damaged chunk the restart appends to is refused before the file changes.
   {
     const std::string bad = dir.file("bad_series.h5");
     fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
     flip_byte(bad, "/series/sigma");
     const auto before = fs::file_size(bad);
-    const CliResult r = run_cli(dir, with({"run", "--restart", bad, "--set", "shear.steps=3100"},
-                                          quiet));
+    const CliResult r =
+        run_cli(dir, with({"run", "--restart", bad, "--set", "shear.steps=3100"}, quiet));
     CHECK(r.code == 4);
     CHECK(r.lines() == 1);
     CHECK(r.err.find("/series/sigma") != std::string::npos);
@@ -211,15 +233,16 @@ TEST_CASE("integrity: a run killed and restarted twice verifies as continuous; g
   // which the restart must cut back and write again, not repeat.
   const std::string kill = std::string(app::sigkill_at_step_env);
   const std::vector<std::string> often = {"--set", "output.flush_seconds=1e-4"};
-  int status = wait_status(spawn(with(with({"run", scene, "-o", run}, quiet), often),
-                                 {kill + "=1230"}));
+  int status =
+      wait_status(spawn(with(with({"run", scene, "-o", run}, quiet), often), {kill + "=1230"}));
   REQUIRE(WIFSIGNALED(status));
   app::FileReport r = app::verify_file(run);
   CHECK(r.sound()); // incomplete, but it restarts
   CHECK(!r.complete);
   CHECK(r.checkpoint.restartable);
   CHECK(r.checkpoint.step == 1000);
-  status = wait_status(spawn(with(with({"run", "--restart", run}, quiet), often), {kill + "=2240"}));
+  status =
+      wait_status(spawn(with(with({"run", "--restart", run}, quiet), often), {kill + "=2240"}));
   REQUIRE(WIFSIGNALED(status));
   REQUIRE(run_binary(with({"run", "--restart", run}, quiet)) == 0);
 
@@ -252,14 +275,12 @@ TEST_CASE("integrity: a run killed and restarted twice verifies as continuous; g
         };
         h5::remove(g.get(), name);
         if (integer)
-          h5::write_dataset<std::int64_t>(g.get(), name,
-                                          cut(h5::read_dataset<std::int64_t>(
-                                              h5::open_file(run).get(), path)),
-                                          "1");
+          h5::write_dataset<std::int64_t>(
+              g.get(), name, cut(h5::read_dataset<std::int64_t>(h5::open_file(run).get(), path)),
+              "1");
         else
-          h5::write_dataset<double>(g.get(), name,
-                                    cut(h5::read_dataset<double>(h5::open_file(run).get(), path)),
-                                    "1");
+          h5::write_dataset<double>(
+              g.get(), name, cut(h5::read_dataset<double>(h5::open_file(run).get(), path)), "1");
       }
     }
     const app::FileReport bad = app::verify_file(gap);
@@ -340,7 +361,8 @@ TEST_CASE("integrity: a run file written before the checksums reads, verifies an
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   TempDir dir("integrity_old");
   const std::string old = dir.file("old.h5");
-  const std::string fixture = std::string(AVALANCHE_SOURCE_DIR) + "/tests/data/old-format-run.h5.gz";
+  const std::string fixture =
+      std::string(AVALANCHE_SOURCE_DIR) + "/tests/data/old-format-run.h5.gz";
   REQUIRE(std::system(("gzip -dc " + fixture + " > " + old).c_str()) == 0);
 
   const Run run = read_run(old);
