@@ -6,3 +6,8 @@ target_link_libraries(avalanche-bench PRIVATE avalanche_systems CLI11::CLI11
 add_executable(avalanche-storage-bench storage_bench.cpp)
 target_link_libraries(avalanche-storage-bench PRIVATE avalanche_engine CLI11::CLI11
                                               nlohmann_json::nlohmann_json avalanche_warnings)
+
+# Resident memory and disk of a long run (issue 21); ctest runs a short case with --check.
+add_executable(avalanche-memory-bench memory_bench.cpp)
+target_link_libraries(avalanche-memory-bench PRIVATE avalanche_app CLI11::CLI11
+                                             nlohmann_json::nlohmann_json avalanche_warnings)

@@ -367,6 +367,17 @@ Handle chunked_layout(hid_t parent, const std::string& name, std::size_t chunk, 
   return plist;
 }
 
+/// A dataset-access property list whose chunk cache holds one chunk of `chunk_bytes`: an
+/// appended dataset only ever touches its last chunk, and HDF5's default cache (1 MiB per open
+/// dataset) would keep up to 32 filled chunks of each growing column in memory for the whole
+/// run (24 MiB over the 25 columns of a long run).
+Handle one_chunk_cache(hid_t parent, const std::string& name, std::size_t chunk_bytes) {
+  Handle dapl = checked(H5Pcreate(H5P_DATASET_ACCESS), parent, name, "opening");
+  check(H5Pset_chunk_cache(dapl.get(), 11, chunk_bytes, 1.0), parent, name,
+        "sizing the chunk cache of");
+  return dapl;
+}
+
 herr_t collect_dataset(hid_t, const char* name, const H5O_info_t* info, void* op) {
   if (info->type == H5O_TYPE_DATASET)
     static_cast<std::vector<std::string>*>(op)->push_back(name);
@@ -916,22 +927,23 @@ Appendable<T>::Appendable(hid_t parent, const std::string& name, const std::stri
   const hsize_t zero = 0, unlimited = H5S_UNLIMITED;
   Handle space = checked(H5Screate_simple(1, &zero, &unlimited), parent, name, "sizing");
   Handle plist = chunked_layout(parent, name, chunk, filters);
+  Handle dapl = one_chunk_cache(parent, name, chunk * sizeof(T));
   ds_ = checked(H5Dcreate2(parent, name.c_str(), stored<T>(), space.get(), H5P_DEFAULT, plist.get(),
-                           H5P_DEFAULT),
+                           dapl.get()),
                 parent, name, "creating");
   write_attr(ds_.get(), "units", units);
 }
 
 template <Element T> Appendable<T> Appendable<T>::open(hid_t parent, const std::string& name) {
   Appendable a;
-  a.ds_ = open_dataset(parent, name);
   a.size_ = dataset_length(parent, name);
-  Handle plist = checked(H5Dget_create_plist(a.ds_.get()), parent, name, "reading the layout of");
-  hsize_t ch = 0;
-  if (H5Pget_chunk(plist.get(), 1, &ch) < 1 || ch == 0)
+  const DatasetInfo info = dataset_info(parent, name);
+  if (!info.chunked || info.chunk == 0)
     throw Error(where(parent, name) + " is not chunked and cannot grow");
-  a.chunk_ = static_cast<std::size_t>(ch);
-  a.compressed_ = dataset_info(parent, name).compressed;
+  a.chunk_ = info.chunk;
+  Handle dapl = one_chunk_cache(parent, name, a.chunk_ * sizeof(T));
+  a.ds_ = checked(H5Dopen2(parent, name.c_str(), dapl.get()), parent, name, "opening dataset");
+  a.compressed_ = info.compressed;
   return a;
 }
 
