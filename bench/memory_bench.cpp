@@ -1,13 +1,13 @@
 // avalanche-memory-bench: what a long run costs in memory and disk. Runs a scene (default: the
 // scene defaults, i.e. the paper's physics, at N = 512 and strain step 1e-5, flushing every
-// second) into a real run file through the same loop as `avalanche
-// run`, and every --every steps prints one JSON line: step, strain, resident memory (from
-// /proc/self/statm), the run file's size, the events written. The last line sums it up: the
-// resident memory after the first tenth of the run (the first rebuilds, the pair store at its
-// size), its largest growth over the rest (before the run's end writes its final snapshot and
-// checkpoint), and the file's bytes per unit strain.
+// second) into a real run file through the same loop as `avalanche run`, and every --every
+// steps prints one JSON line: step, strain, resident memory (from /proc/self/statm), the run
+// file's size, the candidate pairs. The last line sums it up: the resident memory once
+// --settle of the run is done (the first rebuilds, the pair store at its size, the first
+// checkpoints), its largest growth over the rest (before the run's end writes its final
+// snapshot and checkpoint), and the file's bytes per unit strain.
 // With --check it exits 1 when the growth exceeds --max-growth (bytes), for ctest.
-//   avalanche-memory-bench --n 512 --steps 10000000 --every 500000     (a long run, minutes)
+//   avalanche-memory-bench --n 512 --steps 10000000 --every 500000 --strain-step 1e-7  (minutes)
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -32,6 +32,12 @@ double resident_bytes() {
   return resident * static_cast<double>(sysconf(_SC_PAGE_SIZE));
 }
 
+std::string exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -39,7 +45,7 @@ int main(int argc, char** argv) {
   std::string scene_path;
   std::vector<std::string> overrides;
   std::int64_t n = 512, steps = 1000000, every = 100000;
-  double strain_step = 1e-5, max_growth = 0;
+  double strain_step = 1e-5, max_growth = 0, settle = 0.1;
   std::string out;
   bool check = false;
   app.add_option("--scene", scene_path, "scene file (default: the scene defaults)");
@@ -49,7 +55,10 @@ int main(int argc, char** argv) {
   app.add_option("--strain-step", strain_step, "strain per step");
   app.add_option("--set", overrides, "override a scene key: section.key=value")->take_all();
   app.add_option("-o,--output", out, "run file (default: a temporary file, removed)");
-  app.add_option("--max-growth", max_growth, "with --check: allowed growth after the first tenth");
+  app.add_option("--settle", settle,
+                 "fraction of the run before the baseline (the first rebuilds and checkpoints)")
+      ->check(CLI::Range(0.0, 0.9));
+  app.add_option("--max-growth", max_growth, "with --check: allowed growth after the baseline");
   app.add_flag("--check", check, "exit 1 if the resident memory grows by more than --max-growth");
   CLI11_PARSE(app, argc, argv);
   av::h5::skip_cleanup_at_exit();
@@ -60,7 +69,7 @@ int main(int argc, char** argv) {
            ("avalanche-memory-bench-" + std::to_string(getpid()) + ".h5"))
               .string();
   std::vector<std::string> sets = {"particles.n=" + std::to_string(n),
-                                   "shear.strain_step=" + std::to_string(strain_step),
+                                   "shear.strain_step=" + exact(strain_step),
                                    "shear.steps=" + std::to_string(steps),
                                    "shear.steady_from=0", "output.flush_seconds=1"};
   sets.insert(sets.end(), overrides.begin(), overrides.end());
@@ -73,7 +82,7 @@ int main(int argc, char** argv) {
     opt.threads = 1;
     opt.quiet = true;
     av::app::Simulation sim(scene, opt);
-    // The samples after the first tenth, but the last: the run's end writes its final snapshot
+    // The samples after the baseline, but the last: the run's end writes its final snapshot
     // and checkpoint, transients of the end, not of the length of the run.
     std::vector<double> after;
     double baseline = -1, strain0 = sim.world().box.strain;
@@ -86,7 +95,8 @@ int main(int argc, char** argv) {
       const auto& w = sim.world();
       const double rss = resident_bytes();
       const double bytes = static_cast<double>(std::filesystem::file_size(out));
-      if (baseline < 0 && w.box.step - step0 >= steps / 10) {
+      if (baseline < 0 &&
+          static_cast<double>(w.box.step - step0) >= settle * static_cast<double>(steps)) {
         baseline = rss;
         strain0 = w.box.strain;
         bytes0 = bytes;
@@ -110,8 +120,8 @@ int main(int argc, char** argv) {
     nlohmann::json j{{"n", n},
                      {"steps", steps},
                      {"series_every", scene.output.series_every},
-                     {"resident_after_first_tenth", baseline},
-                     {"growth_after_first_tenth", growth},
+                     {"resident_at_baseline", baseline},
+                     {"growth_after_baseline", growth},
                      {"resident_at_end", resident_bytes()},
                      {"file_bytes", file_bytes},
                      {"file_bytes_per_unit_strain", strain > 0 ? (file_bytes - bytes0) / strain : 0.0}};
@@ -120,8 +130,8 @@ int main(int argc, char** argv) {
     if (temporary)
       std::filesystem::remove(out);
     if (check && growth > max_growth) {
-      std::fprintf(stderr, "avalanche-memory-bench: resident memory grew by %s after the first "
-                           "tenth of the run (allowed %s)\n",
+      std::fprintf(stderr, "avalanche-memory-bench: resident memory grew by %s after --settle "
+                           "(allowed %s)\n",
                    av::h5::human_bytes(growth).c_str(), av::h5::human_bytes(max_growth).c_str());
       return 1;
     }

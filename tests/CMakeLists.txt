@@ -131,3 +131,15 @@ if(AVALANCHE_FUZZ)
            COMMAND fuzz_scene -runs=20000 -seed=1 -dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene.dict
                    ${fuzz_corpus} ${PROJECT_SOURCE_DIR}/scenes)
 endif()
+
+# Resident memory stays flat over a run once its first checkpoints are written (issue 21): N =
+# 256, 2e5 steps, a series row every 10 steps and a checkpoint every 2e4 (ten of them). The
+# allowance: after the baseline this case grew by 0.2 MiB (HDF5's metadata cache taking the
+# B-tree nodes of the growing datasets); 1 MiB is five times that, and a tenth of what one
+# dataset's default chunk cache alone would keep.
+if(AVALANCHE_BUILD_BENCH)
+  add_test(NAME memory_flat COMMAND avalanche-memory-bench --n 256 --steps 200000 --every 10000
+                                    --set output.series_every=10 --set output.checkpoint_every=20000
+                                    --settle 0.25 --check --max-growth 1048576)
+  set_tests_properties(memory_flat PROPERTIES TIMEOUT 60)
+endif()
