@@ -57,6 +57,11 @@ constexpr double header_bytes = 256e3; // attributes, scene_toml, root metadata
 constexpr double snapshot_particle = 6 * sizeof(double) + sizeof(std::int64_t);
 constexpr double snapshot_contact = 2 * sizeof(double) + 3 * sizeof(std::int64_t);
 constexpr double series_row = 10 * 8;
+// What the compressed series (engine/run_file.cpp) stores per row, measured with
+// avalanche-storage-bench at N = 8192: 30.7 bytes at output.series_every = 1 (0.38 of the raw
+// bytes), 53 at series_every = 100 (0.66: the stresses of rows further apart share fewer bytes).
+// The estimate takes the sparser figure; the disk check takes the raw bytes, an upper bound.
+constexpr double series_row_compressed = 53;
 
 double read_number_file(const std::string& path) {
   std::ifstream in(path);
@@ -114,6 +119,7 @@ ResourceEstimate estimate_resources(const SceneConfig& s, const Derived& d,
   const double steps = static_cast<double>(std::max<std::int64_t>(0, total_steps(s) - from_step));
   if (s.output.series_every > 0)
     e.series_bytes = std::ceil(steps / static_cast<double>(s.output.series_every) + 1) * series_row;
+  e.series_compressed_bytes = e.series_bytes / series_row * series_row_compressed;
   // Snapshots every snapshot_every of strain over what is left, and the final one.
   const double strain_left = steps * std::max(s.shear.strain_step, s.shear.transient_strain_step);
   const double per_snapshot = n * snapshot_particle + pairs * snapshot_contact;
@@ -131,6 +137,21 @@ ResourceEstimate estimate_resources(const SceneConfig& s, const Derived& d,
       (s.analysis.spectrum ? 2.0 * static_cast<double>(s.analysis.spectrum_segment) * sizeof(double)
                            : 0.0);
   return e;
+}
+
+std::string resources_text(const SceneConfig& s, const Derived& d) {
+  const ResourceEstimate e = estimate_resources(s, d);
+  auto b = [](double x) { return h5::human_bytes(x); };
+  std::string t = "resources (estimated from the scene):\n";
+  t += "  memory: about " + b(e.memory_bytes) + " resident\n";
+  t += "  run file: at most " + b(e.disk_bytes()) + "\n";
+  if (e.series_bytes > 0)
+    t += "    series: at most " + b(e.series_bytes) + " (" + b(series_row) +
+         " a row), about " + b(e.series_compressed_bytes) + " as compressed\n";
+  t += "    snapshots: " + std::to_string(e.snapshots) + ", " + b(e.snapshot_bytes) + "\n";
+  t += "    checkpoints: " + b(e.checkpoint_bytes) + " (two copies while one replaces the other)\n";
+  t += "    avalanche catalogues: 40 bytes an event per observable, not counted above\n";
+  return t;
 }
 
 MachineResources machine_resources(const std::string& output_path, double existing_bytes) {

@@ -16,7 +16,8 @@ struct ResourceEstimate {
   double pairs_per_particle = 0; ///< candidate pairs within range + skin, per disk
   double world_bytes = 0;        ///< the stores and the neighbor state (avalanche-bench's figure)
   double memory_bytes = 0;       ///< peak resident memory of the run
-  double series_bytes = 0;       ///< /series
+  double series_bytes = 0;       ///< /series, at most (uncompressed rows)
+  double series_compressed_bytes = 0; ///< /series as its compression typically stores it
   std::int64_t snapshots = 0;    ///< snapshots still to write
   double snapshot_bytes = 0;     ///< all of them
   double checkpoint_bytes = 0;   ///< the checkpoints' room (two copies during the swap)
@@ -31,6 +32,9 @@ struct ResourceEstimate {
 /// snapshots and checkpoints).
 ResourceEstimate estimate_resources(const SceneConfig& scene, const Derived& d,
                                     std::int64_t from_step = 0);
+
+/// The estimate as `avalanche plan` prints it: memory, and the run file's parts.
+std::string resources_text(const SceneConfig& scene, const Derived& d);
 
 /// What this machine offers a run (bytes).
 struct MachineResources {

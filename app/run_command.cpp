@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "app/resources.hpp"
 #include "systems/plan.hpp"
 
 namespace av::app {
@@ -67,7 +68,7 @@ std::string plan_text(const SceneConfig& scene) {
         "positions, velocities, spins, static_props, box, pairs, geometry, "
         "normal_force, tangential_force",
         "every " + std::to_string(scene.output.snapshot_every) + " strain");
-  return text;
+  return text + resources_text(scene, d); // memory and the run file's bytes
 }
 
 RunSummary run(const RunOptions& opt) {

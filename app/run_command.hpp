@@ -30,7 +30,7 @@ RunSummary run_scene(const SceneConfig& scene, const RunOptions& opt);
 /// Continues `opt.restart` from its checkpoint: the scene is its `scene_toml` with
 /// `opt.overrides` applied; only the keys restart_keys() lists may change.
 RunSummary restart_run(const RunOptions& opt);
-/// The plan of a scene as text.
+/// The plan of a scene as text, then the memory and run-file bytes it needs (resources_text).
 std::string plan_text(const SceneConfig& scene);
 
 } // namespace av::app
