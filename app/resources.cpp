@@ -146,8 +146,8 @@ std::string resources_text(const SceneConfig& s, const Derived& d) {
   t += "  memory: about " + b(e.memory_bytes) + " resident\n";
   t += "  run file: at most " + b(e.disk_bytes()) + "\n";
   if (e.series_bytes > 0)
-    t += "    series: at most " + b(e.series_bytes) + " (" + b(series_row) +
-         " a row), about " + b(e.series_compressed_bytes) + " as compressed\n";
+    t += "    series: at most " + b(e.series_bytes) + " (" + b(series_row) + " a row), about " +
+         b(e.series_compressed_bytes) + " as compressed\n";
   t += "    snapshots: " + std::to_string(e.snapshots) + ", " + b(e.snapshot_bytes) + "\n";
   t += "    checkpoints: " + b(e.checkpoint_bytes) + " (two copies while one replaces the other)\n";
   t += "    avalanche catalogues: 40 bytes an event per observable, not counted above\n";

@@ -18,10 +18,10 @@ struct ResourceEstimate {
   double memory_bytes = 0;       ///< peak resident memory of the run
   double series_bytes = 0;       ///< /series, at most (uncompressed rows)
   double series_compressed_bytes = 0; ///< /series as its compression typically stores it
-  std::int64_t snapshots = 0;    ///< snapshots still to write
-  double snapshot_bytes = 0;     ///< all of them
-  double checkpoint_bytes = 0;   ///< the checkpoints' room (two copies during the swap)
-  double other_bytes = 0;        ///< header, spectrum
+  std::int64_t snapshots = 0;         ///< snapshots still to write
+  double snapshot_bytes = 0;          ///< all of them
+  double checkpoint_bytes = 0;        ///< the checkpoints' room (two copies during the swap)
+  double other_bytes = 0;             ///< header, spectrum
   double disk_bytes() const {
     return series_bytes + snapshot_bytes + checkpoint_bytes + other_bytes;
   }

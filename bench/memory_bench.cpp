@@ -68,14 +68,15 @@ int main(int argc, char** argv) {
     out = (std::filesystem::temp_directory_path() /
            ("avalanche-memory-bench-" + std::to_string(getpid()) + ".h5"))
               .string();
-  std::vector<std::string> sets = {"particles.n=" + std::to_string(n),
-                                   "shear.strain_step=" + exact(strain_step),
-                                   "shear.steps=" + std::to_string(steps),
-                                   "shear.steady_from=0", "output.flush_seconds=1"};
+  std::vector<std::string> sets = {
+      "particles.n=" + std::to_string(n), "shear.strain_step=" + exact(strain_step),
+      "shear.steps=" + std::to_string(steps), "shear.steady_from=0", "output.flush_seconds=1"};
   sets.insert(sets.end(), overrides.begin(), overrides.end());
   try {
-    const av::SceneConfig scene = scene_path.empty() ? av::parse_scene("[particles]\n[contact]\n[shear]\n[output]\n", sets, "the scene defaults")
-                                                     : av::load_scene(scene_path, sets);
+    const av::SceneConfig scene =
+        scene_path.empty() ? av::parse_scene("[particles]\n[contact]\n[shear]\n[output]\n", sets,
+                                             "the scene defaults")
+                           : av::load_scene(scene_path, sets);
     av::app::SimulationOptions opt;
     opt.output = out;
     opt.overwrite = true;
@@ -117,21 +118,23 @@ int main(int argc, char** argv) {
     const double peak = after.empty() ? baseline : *std::max_element(after.begin(), after.end());
     const double growth = std::max(0.0, peak - baseline);
     const double file_bytes = static_cast<double>(std::filesystem::file_size(out));
-    nlohmann::json j{{"n", n},
-                     {"steps", steps},
-                     {"series_every", scene.output.series_every},
-                     {"resident_at_baseline", baseline},
-                     {"growth_after_baseline", growth},
-                     {"resident_at_end", resident_bytes()},
-                     {"file_bytes", file_bytes},
-                     {"file_bytes_per_unit_strain", strain > 0 ? (file_bytes - bytes0) / strain : 0.0}};
+    nlohmann::json j{
+        {"n", n},
+        {"steps", steps},
+        {"series_every", scene.output.series_every},
+        {"resident_at_baseline", baseline},
+        {"growth_after_baseline", growth},
+        {"resident_at_end", resident_bytes()},
+        {"file_bytes", file_bytes},
+        {"file_bytes_per_unit_strain", strain > 0 ? (file_bytes - bytes0) / strain : 0.0}};
     sim.close();
     std::printf("%s\n", j.dump().c_str());
     if (temporary)
       std::filesystem::remove(out);
     if (check && growth > max_growth) {
-      std::fprintf(stderr, "avalanche-memory-bench: resident memory grew by %s after --settle "
-                           "(allowed %s)\n",
+      std::fprintf(stderr,
+                   "avalanche-memory-bench: resident memory grew by %s after --settle "
+                   "(allowed %s)\n",
                    av::h5::human_bytes(growth).c_str(), av::h5::human_bytes(max_growth).c_str());
       return 1;
     }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -160,10 +161,11 @@ TEST_CASE("h5: typed datasets, attributes and appends round trip") {
   CHECK_FALSE(h5::attr_int(f.get(), "x"));     // a float is not an integer
 
   h5::Appendable<double> a(f.get(), "grow", "1", 4);
-  CHECK(a.growth(1) == 4 * sizeof(double)); // the first element allocates a whole chunk
+  // The first element allocates a whole chunk, with its 4-byte checksum.
+  CHECK(a.growth(1) == 4 * sizeof(double) + 4);
   a.append(std::vector<double>{1, 2, 3});
   CHECK(a.growth(1) == 0); // the chunk has room
-  CHECK(a.growth(6) == 2 * 4 * sizeof(double));
+  CHECK(a.growth(6) == 2 * (4 * sizeof(double) + 4));
   a.append(std::vector<double>{4, 5});
   h5::truncate_dataset(f.get(), "grow", 4);
   CHECK(h5::read_dataset<double>(f.get(), "grow") == std::vector<double>{1, 2, 3, 4});
@@ -275,4 +277,81 @@ TEST_CASE("run file: every burst stays within the space it reserved") {
   CHECK(out.reservation_overruns() == 0);
   CHECK(out.has_data());
   CHECK_FALSE(out.damaged());
+}
+
+TEST_CASE("h5: every dataset is checksummed; a flipped byte is refused naming the dataset") {
+  Scratch tmp;
+  const std::string path = tmp.file("sums.h5");
+  std::vector<double> ramp(10000);
+  for (std::size_t k = 0; k < ramp.size(); ++k)
+    ramp[k] = 0.5 * static_cast<double>(k);
+  {
+    h5::Handle f = h5::create_file(path, true);
+    h5::write_dataset<double>(f.get(), "plain", ramp, "1");
+    h5::write_dataset<double>(f.get(), "packed", ramp, "1", h5::compressed);
+    h5::write_dataset<double>(f.get(), "empty", std::vector<double>{}, "1");
+    h5::write_dataset<double>(f.get(), "old", ramp, "1", {.checksum = false, .compress = false});
+    h5::Appendable<std::int64_t> a(f.get(), "grow", "1", 1000, h5::compressed);
+    std::vector<std::int64_t> steps(2500);
+    for (std::size_t k = 0; k < steps.size(); ++k)
+      steps[k] = static_cast<std::int64_t>(10 * k);
+    a.append(steps);
+    a.append(steps);
+    CHECK(a.growth(1) == h5::append_growth(5000, 1, 1000, 8, true));
+  }
+  h5::Handle f = h5::open_file(path);
+  const h5::DatasetInfo plain = h5::dataset_info(f.get(), "plain");
+  CHECK((plain.chunked && plain.checksum && !plain.compressed && plain.length == 10000));
+  const h5::DatasetInfo packed = h5::dataset_info(f.get(), "packed");
+  CHECK((packed.checksum && packed.compressed));
+  CHECK(!h5::dataset_info(f.get(), "empty").chunked);
+  CHECK(!h5::dataset_info(f.get(), "old").checksum);
+  const h5::DatasetInfo grow = h5::dataset_info(f.get(), "grow");
+  CHECK((grow.chunk == 1000 && grow.length == 5000 && grow.compressed && grow.checksum));
+  CHECK(h5::Appendable<std::int64_t>::open(f.get(), "grow").growth(1) ==
+        h5::append_growth(5000, 1, 1000, 8, true));
+  CHECK(h5::read_dataset<double>(f.get(), "packed") == ramp);
+  CHECK(h5::dataset_paths(f.get()) ==
+        std::vector<std::string>{"/empty", "/grow", "/old", "/packed", "/plain"});
+  for (const char* name : {"plain", "packed", "empty", "old", "grow"})
+    CHECK_NOTHROW(h5::read_through(f.get(), name));
+  // The compressed ramp is stored in a fraction of its bytes; the checksum adds 4 a chunk.
+  CHECK(h5::chunk_location(f.get(), "packed", 0).second < 80000 / 4);
+  CHECK(h5::chunk_location(f.get(), "plain", 0).second == 80000 + 4);
+  CHECK(h5::chunk_location(f.get(), "old", 0).second == 80000);
+  f.reset();
+
+  // A flipped byte in each: the checksummed ones are refused, the old one reads back wrong.
+  for (const char* name : {"plain", "packed", "grow", "old"}) {
+    CAPTURE(name);
+    const std::string copy = tmp.file(std::string("flip_") + name + ".h5");
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+    std::uint64_t at = 0, size = 0;
+    {
+      h5::Handle g = h5::open_file(copy);
+      std::tie(at, size) = h5::chunk_location(g.get(), name, 0);
+    }
+    const int fd = ::open(copy.c_str(), O_RDWR);
+    REQUIRE(fd >= 0);
+    unsigned char b = 0;
+    REQUIRE(pread(fd, &b, 1, static_cast<off_t>(at + size / 3)) == 1);
+    b ^= 0x01;
+    REQUIRE(pwrite(fd, &b, 1, static_cast<off_t>(at + size / 3)) == 1);
+    ::close(fd);
+    h5::Handle g = h5::open_file(copy);
+    if (std::string(name) == "old") {
+      CHECK(h5::read_dataset<double>(g.get(), name) != ramp); // what the checksums prevent
+      continue;
+    }
+    bool io = false;
+    const std::string msg = error_of([&] { h5::read_through(g.get(), name); }, &io);
+    CHECK(io);
+    CHECK(msg == "damaged data (a chunk's Fletcher32 checksum does not match) reading /" +
+                     std::string(name) + " in " + copy);
+    if (std::string(name) != "grow") {
+      const std::string again = error_of([&] { h5::read_dataset<double>(g.get(), name); }, &io);
+      CHECK(io);
+      CHECK(again == msg);
+    }
+  }
 }
