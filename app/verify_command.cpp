@@ -213,7 +213,8 @@ std::size_t FileReport::unchecked() const {
 }
 
 bool FileReport::sound() const {
-  return opened && damaged() == 0 && continuity.empty() && (complete || checkpoint.restartable);
+  return opened && damaged() == 0 && !checkpoint.damaged && continuity.empty() &&
+         (complete || checkpoint.restartable);
 }
 
 FileReport verify_file(const std::string& path) {

@@ -52,8 +52,8 @@ struct FileReport {
 
   std::size_t damaged() const;
   std::size_t unchecked() const;
-  /// Every dataset reads, the series and catalogues are continuous, and the file is either
-  /// complete or restartable from its checkpoint.
+  /// Every dataset reads (the checkpoint's pass their CRC-32s), the series and catalogues are
+  /// continuous, and the file is either complete or restartable from its checkpoint.
   bool sound() const;
 };
 

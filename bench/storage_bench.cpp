@@ -35,9 +35,8 @@ struct Storage {
   const char* name;
   h5::Filters filters;
 };
-constexpr Storage storages[] = {{"none", {.checksum = false, .compress = false}},
-                                {"checksummed", h5::checksummed},
-                                {"compressed", h5::compressed}};
+constexpr Storage storages[] = {
+    {"none", h5::unfiltered}, {"checksummed", h5::checksummed}, {"compressed", h5::compressed}};
 
 bool appended(const std::string& path) {
   return path.starts_with("/series/") || path.starts_with("/avalanches/");

@@ -142,7 +142,9 @@ template <class V> std::uint32_t crc_of(const V& v) {
 
 template <class V> void put(hid_t g, const char* name, const V& v) {
   using T = typename V::value_type;
-  h5::Handle ds = h5::write_dataset<T>(g, name, std::span<const T>(v.data(), v.size()), "");
+  // Contiguous, as before the run file's Fletcher32 filters: the CRC-32 below is its check.
+  h5::Handle ds =
+      h5::write_dataset<T>(g, name, std::span<const T>(v.data(), v.size()), "", h5::unfiltered);
   h5::write_attr(ds.get(), crc_attr, static_cast<std::int64_t>(crc_of(v)));
 }
 

@@ -766,9 +766,10 @@ Handle write_dataset(hid_t parent, const std::string& name, std::span<const T> v
   quiet();
   const hsize_t n = v.size();
   Handle space = checked(H5Screate_simple(1, &n, nullptr), parent, name, "sizing");
+  const bool chunked = n > 0 && (filters.checksum || filters.compress);
   Handle plist =
-      n > 0 ? chunked_layout(parent, name, std::min<std::size_t>(n, whole_chunk<T>), filters)
-            : Handle(H5Pcreate(H5P_DATASET_CREATE));
+      chunked ? chunked_layout(parent, name, std::min<std::size_t>(n, whole_chunk<T>), filters)
+              : Handle(H5Pcreate(H5P_DATASET_CREATE));
   Handle ds = checked(H5Dcreate2(parent, name.c_str(), stored<T>(), space.get(), H5P_DEFAULT,
                                  plist.get(), H5P_DEFAULT),
                       parent, name, "creating");

@@ -164,14 +164,16 @@ std::uint32_t crc32(const void* data, std::size_t bytes);
 /// chunked with a Fletcher32 checksum that HDF5 verifies on every read: a chunk whose bytes
 /// changed on disk is refused (h5::IoError naming the dataset and the file), never returned.
 /// `compress` adds byte shuffle and deflate (zlib level 1) in front of the checksum, which then
-/// covers the stored (compressed) bytes. `checksum = false` writes what files before the
-/// checksums held (the bench's baseline, tests of old files).
+/// covers the stored (compressed) bytes. `unfiltered` writes what files before the checksums
+/// held: whole datasets contiguous, appended ones chunked without filters (the checkpoint, which
+/// carries its own CRC-32s; the bench's baseline; tests of old files).
 struct Filters {
   bool checksum = true;
   bool compress = false;
 };
 inline constexpr Filters checksummed{};
 inline constexpr Filters compressed{.checksum = true, .compress = true};
+inline constexpr Filters unfiltered{.checksum = false, .compress = false};
 
 /// What a dataset's creation property list says about it (`avalanche verify`).
 struct DatasetInfo {
@@ -194,8 +196,8 @@ std::vector<std::string> dataset_paths(hid_t group);
 std::pair<std::uint64_t, std::uint64_t> chunk_location(hid_t parent, const std::string& path,
                                                        std::size_t index);
 
-/// Writes a whole 1-D dataset at once (little-endian, chunked per `filters`; an empty one is
-/// contiguous, there is nothing to check), with a `units` attribute unless `units` is empty.
+/// Writes a whole 1-D dataset at once (little-endian, chunked per `filters`; an empty or an
+/// unfiltered one is contiguous), with a `units` attribute unless `units` is empty.
 /// Returns the open dataset for more attributes.
 template <Element T>
 Handle write_dataset(hid_t parent, const std::string& name, std::span<const T> v,

@@ -124,7 +124,10 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
     for (const std::string& path : h5::dataset_paths(f.get())) {
       const h5::DatasetInfo info = h5::dataset_info(f.get(), path);
       CAPTURE(path);
-      CHECK((info.checksum || info.length == 0));
+      if (path.starts_with("/checkpoint/")) // contiguous, with its own CRC-32s
+        CHECK((!info.chunked && h5::has_attr(h5::open_dataset(f.get(), path).get(), "crc32")));
+      else
+        CHECK((info.checksum || info.length == 0));
     }
     CHECK(h5::dataset_info(f.get(), "/series/step").compressed);
     CHECK(!h5::dataset_info(f.get(), "/snapshots/0/x").compressed);
@@ -135,6 +138,7 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
   struct Kind {
     std::string dataset;
     std::vector<std::string> reader; ///< the command that reads it ({} = analyze)
+    std::string named = dataset;     ///< how the messages name it
   };
   const std::string xyz = dir.file("out.xyz");
   const std::vector<Kind> kinds = {
@@ -145,7 +149,7 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
       {"/spectrum/power", {}},                                // spectrum
       {"/snapshots/0/x", {"export", "", "-o", xyz}},          // snapshot column
       {"/snapshots/1/contacts/i", {"export", "", "-o", xyz}}, // snapshot contacts, compressed
-      {"/checkpoint/particles/x", {"run", "--restart", ""}},  // checkpoint
+      {"/checkpoint/particles/x", {"run", "--restart", ""}, "dataset x of /checkpoint/particles"},
   };
   for (const Kind& k : kinds) {
     CAPTURE(k.dataset);
@@ -164,7 +168,7 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
     CAPTURE(r.err);
     CHECK(r.code == 4);
     CHECK(r.lines() == 1);
-    CHECK(r.err.find(k.dataset) != std::string::npos);
+    CHECK(r.err.find(k.named) != std::string::npos);
     CHECK(r.err.find(bad) != std::string::npos);
 
     // The library's reader, which the Python RunFile calls, refuses it the same way.
@@ -179,9 +183,15 @@ TEST_CASE("integrity: a flipped byte in any kind of dataset is refused by every 
     const CliResult v = verify_cli(dir, bad);
     CHECK(v.code == 4);
     CHECK(v.err.find("DAMAGED") != std::string::npos);
-    CHECK(v.err.find(k.dataset) != std::string::npos);
+    CHECK(v.err.find(k.named) != std::string::npos);
     const app::FileReport report = app::verify_file(bad);
-    CHECK(report.damaged() == 1);
+    if (k.dataset.starts_with("/checkpoint/")) {
+      CHECK(report.damaged() == 0); // contiguous: its CRC-32 is what finds it
+      CHECK(report.checkpoint.damaged);
+      CHECK(!report.checkpoint.restartable);
+    } else {
+      CHECK(report.damaged() == 1);
+    }
   }
 
   // figures reads STATS.h5, whose datasets carry checksums too.

@@ -49,7 +49,9 @@ def test_every_chunked_dataset_carries_a_checksum(run_file):
         f.visititems(lambda name, o: found.append(o) if isinstance(o, h5py.Dataset) else None)
         chunked = [d for d in found if d.chunks]
         assert chunked and all(d.fletcher32 for d in chunked)
-        assert all(d.size == 0 for d in found if not d.chunks)
+        # Only the checkpoint (its own CRC-32s) and empty datasets are contiguous.
+        assert all(d.size == 0 or d.name.startswith("/checkpoint/") for d in found
+                   if not d.chunks)
         assert f["series/sigma"].compression == "gzip" and f["series/sigma"].shuffle
         assert f["snapshots/0/x"].compression is None
 
