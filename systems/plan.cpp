@@ -47,59 +47,83 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   auto& v = plan.systems;
 
   const IntegrateParams ip{.rotation = e.rotation};
-  // Geometry, history and normal force in one vectorized pass (contact_force, equal to
-  // contact_update + normal_force); the Coulomb cap stays its own system. A variant law
-  // advances the history in the friction projection instead (history_in_projection).
+  // Geometry, history, normal force and, under the standard law, the whole tangential law in one
+  // vectorized pass (contact_force, equal to contact_update + normal_force + friction_projection,
+  // operation for operation), which also leaves the stress sums when stress runs every step. A
+  // variant law keeps its friction projection as its own system, which advances the history
+  // (history_in_projection), and the stress system sums the stored slots.
   const kern::FrictionLaw law = friction_law(scene);
+  const kern::TangentialMode mode = tangential_mode(e.friction, law);
+  const bool fused_stress = e.stress_every_step && (mode == kern::TangentialMode::none ||
+                                                    mode == kern::TangentialMode::capped);
   const ContactForceParams cf{.k_n = d.k_n,
                               .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
-                              .tangential = tangential_mode(e.friction, law),
-                              .advance_history = !history_in_projection(law)};
+                              .tangential = mode,
+                              .k_t = d.k_t,
+                              .eta_t = d.eta_t,
+                              .mu = scene.contact.mu,
+                              .advance_history = !history_in_projection(law),
+                              .stress = fused_stress ? &st->stress_partials : nullptr};
   const FrictionParams fp{.k_t = d.k_t,
                           .eta_t = d.eta_t,
                           .mu = scene.contact.mu,
                           .law = law,
                           .k_n = d.k_n,
                           .advance_history = true};
-  const ForceAccumulateParams fa{.frictional = e.friction};
-  const StressParams sp{.frictional = e.friction};
+  // The force gather and the second half kick in one sweep over the particles.
+  const ForceAccumulateParams fa{.frictional = e.friction, .kick = true, .rotation = e.rotation};
+  const StressParams sp{.frictional = e.friction,
+                        .partials = fused_stress ? &st->stress_partials : nullptr};
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
   const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
-  v.push_back({"integrate_first_half",
-               D::forces | D::static_props | spin_rw,
-               D::velocities | D::positions | spin_w,
-               [ip](World& w) { integrate_first_half(ip, w); },
-               {},
-               "velocity Verlet: half kick + drift"});
-  if (e.shear)
-    v.push_back({"affine_shear",
-                 bits(D::positions),
-                 D::positions | D::box,
-                 [](World& w) { affine_shear(w); },
+  if (e.shear) // one sweep: the half kick, the drift, the affine step and the rebuild measure
+    v.push_back({"kick_drift_shear",
+                 D::forces | D::static_props | spin_rw | D::positions | D::pairs,
+                 D::velocities | D::positions | spin_w | D::box,
+                 [ip, st](World& w) { st->displacement2 = kick_drift_shear(ip, w); },
                  {},
-                 "x += dgamma y, LE offset += dgamma L"});
-  // A rebuild re-sorts every particle column into cell order, so it writes them all.
+                 "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, "
+                 "displacement since the rebuild: one sweep"});
+  else
+    v.push_back({"integrate_first_half",
+                 D::forces | D::static_props | spin_rw,
+                 D::velocities | D::positions | spin_w,
+                 [ip](World& w) { integrate_first_half(ip, w); },
+                 {},
+                 "velocity Verlet: half kick + drift"});
+  // A rebuild re-sorts every particle column into cell order, so it writes them all. The sweep's
+  // displacement measure is used once; without it (a system run alone) it is measured here.
   v.push_back({"neighbor_rebuild",
                D::positions | D::box | D::static_props,
                D::pairs | D::positions | D::velocities | D::spins | D::forces | D::torques |
                    D::static_props | D::box | D::history,
-               [](World& w) { neighbor_update(w); },
+               [st](World& w) {
+                 const double m = st->displacement2;
+                 st->displacement2 = -1.0;
+                 if (m >= 0)
+                   neighbor_update(w, m);
+                 else
+                   neighbor_update(w);
+               },
                {},
                "when a pair may have closed the skin; re-sorts particles in cell order"});
   v.push_back({"contact_force",
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
                    spin_rw | (e.friction ? bits(D::history) : 0u),
-               D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u),
+               D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u) |
+                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u),
                [cf](World& w) { contact_force(cf, w); },
                {},
-               !e.friction ? "geometry + normal spring-dashpot, one SIMD pass"
-               : cf.advance_history
-                   ? "geometry + history + normal spring-dashpot, one SIMD pass"
-                   : "geometry + vt + normal spring-dashpot, one SIMD pass (history advanced "
-                     "by the friction projection)"});
-  if (e.friction)
+               std::string(mode == kern::TangentialMode::none ? "geometry + normal spring-dashpot"
+                           : mode == kern::TangentialMode::capped
+                               ? "geometry + normal and tangential spring-dashpots + history + "
+                                 "Coulomb cap"
+                               : "geometry + vt + normal spring-dashpot (history advanced by the "
+                                 "friction projection)") +
+                   (fused_stress ? " + stress sums" : "") + ", one SIMD pass"});
+  if (mode != kern::TangentialMode::none && mode != kern::TangentialMode::capped)
     v.push_back({"friction_projection",
                  D::geometry | D::normal_force | D::history,
                  D::tangential_force | D::history,
@@ -107,24 +131,18 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  {},
                  "tangential spring-dashpot + Coulomb cap, SIMD; law: " + describe_law(law)});
   v.push_back({"force_accumulate",
-               D::geometry | D::normal_force | D::pairs | D::static_props |
+               D::geometry | D::normal_force | D::pairs | D::static_props | D::velocities | spin_w |
                    (e.friction ? bits(D::tangential_force) : 0u),
-               bits(D::forces) | (e.rotation ? bits(D::torques) : 0u),
+               D::forces | D::velocities | spin_w | (e.rotation ? bits(D::torques) : 0u),
                [fa](World& w) { force_accumulate(fa, w); },
                {},
-               "per-particle gather"});
-  v.push_back({"integrate_second_half",
-               D::forces | D::static_props | spin_rw,
-               D::velocities | spin_w,
-               [ip](World& w) { integrate_second_half(ip, w); },
-               {},
-               "half kick"});
+               "per-particle gather + velocity Verlet second half kick, one sweep"});
   v.push_back({"advance_clock",
                bits(D::box),
                bits(D::box),
                [](World& w) {
                  ++w.box.step;
-                 w.box.time += w.dt;
+                 w.box.time = w.time_at(w.box.step); // the clock's product, not a sum
                },
                {},
                "step, time"});
@@ -224,9 +242,23 @@ std::string describe_plan(const Plan& plan) {
 }
 
 void set_shear_rate(const SceneConfig& scene, World& w) {
-  const bool fast = w.box.step < transient_steps(scene);
-  w.strain_step = fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
+  const std::int64_t fast = transient_steps(scene);
+  const bool in_fast = w.box.step < fast;
+  w.strain_step = in_fast ? scene.shear.transient_strain_step : scene.shear.strain_step;
   w.box.shear_rate = w.strain_step / w.dt;
+  if (w.box.strain == strain_at_step(scene, w.box.step)) {
+    // On the scene's own clock (a fresh run, or a restart of one): its origin, so every run of
+    // the scene reaches the same strain at the same step, whatever it was cut into.
+    w.step_origin = in_fast ? 0 : fast;
+    w.strain_origin = strain_at_step(scene, w.step_origin);
+    w.time_origin = static_cast<double>(w.step_origin) * w.dt;
+  } else {
+    // A world brought from elsewhere (another rate before, as the accuracy ladders do, or a
+    // file whose strain was summed): the clock goes on from where the world is.
+    w.step_origin = w.box.step;
+    w.strain_origin = w.box.strain;
+    w.time_origin = w.box.time;
+  }
 }
 
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
@@ -262,6 +294,8 @@ void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
 kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law) {
   if (!frictional)
     return kern::TangentialMode::none;
+  if (law.standard())
+    return kern::TangentialMode::capped;
   return law.velocity == kern::FrictionLaw::Velocity::peculiar
              ? kern::TangentialMode::history_peculiar
              : kern::TangentialMode::history;
