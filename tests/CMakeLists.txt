@@ -43,11 +43,13 @@ set_tests_properties(hard PROPERTIES TIMEOUT 600)
 # The run loop through the library and the built CLI (checkpoint, restart, signals; issue 6).
 find_package(HDF5 REQUIRED COMPONENTS C)
 # Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
+# Checksums, `avalanche verify` and old files (issue 21) too.
 add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
-                        app/test_exit_codes.cpp app/test_resources.cpp)
+                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp)
 target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
+target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>"
+                                            AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_app avalanche)
 add_test(NAME app COMMAND test_app --test-suite-exclude=tmpfs)
 set_tests_properties(app PROPERTIES TIMEOUT 120)
@@ -128,4 +130,16 @@ if(AVALANCHE_FUZZ)
   add_test(NAME scene_libfuzzer
            COMMAND fuzz_scene -runs=20000 -seed=1 -dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/scene.dict
                    ${fuzz_corpus} ${PROJECT_SOURCE_DIR}/scenes)
+endif()
+
+# Resident memory stays flat over a run once its first checkpoints are written (issue 21): N =
+# 256, 2e5 steps, a series row every 10 steps and a checkpoint every 2e4 (ten of them). The
+# allowance: after the baseline this case grew by 0.2 MiB (HDF5's metadata cache taking the
+# B-tree nodes of the growing datasets); 1 MiB is five times that, and a tenth of what one
+# dataset's default chunk cache alone would keep.
+if(AVALANCHE_BUILD_BENCH)
+  add_test(NAME memory_flat COMMAND avalanche-memory-bench --n 256 --steps 200000 --every 10000
+                                    --set output.series_every=10 --set output.checkpoint_every=20000
+                                    --settle 0.25 --check --max-growth 1048576)
+  set_tests_properties(memory_flat PROPERTIES TIMEOUT 60)
 endif()
