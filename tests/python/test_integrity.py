@@ -62,10 +62,10 @@ def test_a_damaged_chunk_is_refused_with_its_name(run_file, tmp_path, avalanche_
     bad = str(tmp_path / "bad.h5")
     shutil.copy(run_file, bad)
     flip_byte(bad, dataset)
-    with pytest.raises(RuntimeError, match="damaged data") as err:
+    with pytest.raises(OSError, match="damaged data") as err:
         av.RunFile(bad)
     assert dataset in str(err.value) and bad in str(err.value)
-    with pytest.raises(RuntimeError, match=dataset):
+    with pytest.raises(OSError, match=dataset):
         av.analyze([bad], bootstrap=10)
     status, report = verify(avalanche_bin, bad)
     assert status == 4 and not report["sound"]
@@ -79,7 +79,7 @@ def test_a_damaged_snapshot_is_refused_when_read(run_file, tmp_path):
     flip_byte(bad, "/snapshots/0/contacts/fn")
     run = av.RunFile(bad)  # the snapshots are read on demand
     run.snapshot(1)
-    with pytest.raises(RuntimeError, match="/snapshots/0/contacts/fn"):
+    with pytest.raises(OSError, match="/snapshots/0/contacts/fn"):
         run.snapshot(0)
 
 
