@@ -74,7 +74,7 @@ TEST_CASE("end to end: runs -> STATS.h5 + JSON + figures + extxyz") {
   CHECK(r.groups[0].mu == 0.0);
   CHECK(r.groups[0].n == 256);
   CHECK(r.groups[1].n == 1024);
-  CHECK(r.groups[2].mu == doctest::Approx(0.1));
+  CHECK(r.groups[2].mu == doctest::Approx(0.1).epsilon(1e-15).scale(0));
   CHECK(r.groups[2].runs.size() == 2); // seeds pooled
   CHECK(r.groups[2].events.at("total") == 12000);
   CHECK(r.groups[0].events.at("tangential") == 0);
@@ -91,7 +91,9 @@ TEST_CASE("end to end: runs -> STATS.h5 + JSON + figures + extxyz") {
   CHECK(g.fluct.present);
   CHECK(g.fluct.corr_u_un > 0.9);            // sigma is dominated by sigma_n
   CHECK(std::abs(g.fluct.corr_un_ut) < 0.2); // independent parts
-  CHECK(g.fluct.ratio_t_n == doctest::Approx(0.1).epsilon(0.01));
+  // <sigma_t>/<sigma_n> = 0.001/0.010 up to the series' means of AR(1) noise: relative
+  // scatter ~1e-2 x 0.03 (their standard errors over 4000 correlated points), so 3e-3 is ~7 SE.
+  CHECK(g.fluct.ratio_t_n == doctest::Approx(0.1).epsilon(3e-3).scale(0));
   CHECK(std::isnan(r.groups[0].fluct.corr_u_ut)); // sigma_t = 0 at mu = 0
   REQUIRE(r.fss.size() == 1);
   CHECK(r.fss[0].mu == 0.0);
@@ -194,7 +196,7 @@ TEST_CASE("the CLI subcommands analyze and export run through CLI11") {
   CHECK(fs::exists(stats));
   std::ifstream in(js);
   const auto j = nlohmann::json::parse(in);
-  CHECK(j["groups"][0]["fits"]["S"]["window"][0] == doctest::Approx(1e-4));
+  CHECK(j["groups"][0]["fits"]["S"]["window"][0] == doctest::Approx(1e-4).epsilon(1e-15).scale(0));
   CHECK(j["groups"][0]["fits"]["S"]["exponent_mle"].is_number());
   {
     CLI::App app("avalanche");
@@ -267,11 +269,14 @@ TEST_CASE("avalanche sizes in another unit: S and M scale by 1/k_n or 1/<p>, T d
   CHECK(q.size_scale == doctest::Approx(1.0 / 0.02)); // the synthetic pressure
   for (const char* k : {"S", "S_n", "S_t", "M", "S_c"}) {
     CAPTURE(k);
-    CHECK(b.means.at(k).mean == doctest::Approx(a.means.at(k).mean * b.size_scale));
-    CHECK(q.means.at(k).mean == doctest::Approx(a.means.at(k).mean * q.size_scale));
+    CHECK(b.means.at(k).mean ==
+          doctest::Approx(a.means.at(k).mean * b.size_scale).epsilon(1e-12).scale(0));
+    CHECK(q.means.at(k).mean ==
+          doctest::Approx(a.means.at(k).mean * q.size_scale).epsilon(1e-12).scale(0));
   }
   CHECK(b.means.at("T").mean == a.means.at("T").mean);
-  CHECK(b.scale.at("s_max") == doctest::Approx(a.scale.at("s_max") * b.size_scale));
+  CHECK(b.scale.at("s_max") ==
+        doctest::Approx(a.scale.at("s_max") * b.size_scale).epsilon(1e-12).scale(0));
   CHECK(b.scale.at("frac_t_in_window") == a.scale.at("frac_t_in_window"));
   // The scale checks read what the catalogue holds: fractions in the windows add up.
   CHECK(a.scale.at("frac_s_in_window") + a.scale.at("frac_s_above_window") +

@@ -51,7 +51,7 @@ TEST_CASE("the PDF is normalized and its bins are decade aligned") {
   for (std::size_t i = 0; i < pdf.density.size(); ++i)
     integral += pdf.density[i] * (pdf.edges[i + 1] - pdf.edges[i]);
   CHECK(integral == doctest::Approx(1.0).epsilon(1e-12));
-  CHECK(pdf.edges.front() == doctest::Approx(1e-3));
+  CHECK(pdf.edges.front() == doctest::Approx(1e-3).epsilon(1e-12).scale(0));
   CHECK(pdf.total == x.size());
 }
 

@@ -26,7 +26,9 @@ TEST_CASE("binned averages of T = c S^0.5 recover the exponent 0.5") {
   CHECK(f.ci_lo < 0.5);
   CHECK(f.ci_hi > 0.5);
   // <lognormal(0, 0.3)> = exp(0.045): the prefactor is the mean, not the median.
-  CHECK(f.prefactor == doctest::Approx(2e-4 * std::exp(0.045)).epsilon(0.03));
+  // 1e5 points in the window with 30% noise: the prefactor (the mean at S = 1, the window's
+  // middle in log S) is known to ~0.1%; 1% is relative (the prefactor is 2e-4).
+  CHECK(f.prefactor == doctest::Approx(2e-4 * std::exp(0.045)).epsilon(0.01).scale(0));
 }
 
 TEST_CASE("finite-size scaling fits recover alpha, chi and d_f from synthetic means") {
@@ -51,9 +53,12 @@ TEST_CASE("finite-size scaling fits recover alpha, chi and d_f from synthetic me
   const PowerFit fd = fit_power_means(n, sc, se_sc);
   MESSAGE("alpha = " << fa.exponent << " [" << fa.ci_lo << ", " << fa.ci_hi
                      << "]  chi = " << -fc.exponent << "  d_f = " << 2 * fd.exponent);
-  CHECK(fa.exponent == doctest::Approx(alpha).epsilon(0.03));
-  CHECK(-fc.exponent == doctest::Approx(chi).epsilon(0.03));
-  CHECK(2 * fd.exponent == doctest::Approx(2 * df_over_d).epsilon(0.03));
+  // Exponents are compared absolutely: 1% errors on 7 points spread over ln N in [6.9, 11.1]
+  // (standard deviation 1.39) give a slope error of 0.01 / (1.39 sqrt 7) = 0.0027; 0.01 is
+  // 3.7 of those (d_f = 2 x slope: twice that).
+  CHECK(std::abs(fa.exponent - alpha) < 0.01);
+  CHECK(std::abs(-fc.exponent - chi) < 0.01);
+  CHECK(std::abs(2 * fd.exponent - 2 * df_over_d) < 0.02);
   CHECK(fa.ci_lo < alpha);
   CHECK(fa.ci_hi > alpha);
   CHECK(-fc.ci_hi < chi);
@@ -67,7 +72,8 @@ TEST_CASE("S_c and its delta-method error agree with a direct resampling") {
   for (auto& v : s)
     v = e(rng);
   const MeanSe sc = cutoff_size(s);
-  CHECK(sc.mean == doctest::Approx(2.0).epsilon(0.05)); // <S^2>/<S> = 2 for Exp(1)
+  // <S^2>/<S> = 2 for Exp(1); the spread below is 0.02 (1%): 4% is 4 of those.
+  CHECK(sc.mean == doctest::Approx(2.0).epsilon(0.04).scale(0));
   // Spread of S_c over independent samples of the same size.
   std::vector<double> reps;
   for (int r = 0; r < 200; ++r) {
@@ -77,7 +83,8 @@ TEST_CASE("S_c and its delta-method error agree with a direct resampling") {
   }
   const MeanSe spread = mean_se(reps);
   const double sd = spread.se * std::sqrt(static_cast<double>(reps.size()));
-  CHECK(sc.se == doctest::Approx(sd).epsilon(0.25));
+  // Relative: a standard deviation from 200 samples scatters by 1/sqrt(2 x 199) = 5%.
+  CHECK(sc.se == doctest::Approx(sd).epsilon(0.2).scale(0));
   const MeanSe m = mean_se(std::vector<double>{1.0, 2.0, 3.0, std::nan("")});
   CHECK(m.n == 3);
   CHECK(m.mean == doctest::Approx(2.0));

@@ -24,10 +24,12 @@ TEST_CASE("white noise of variance s^2 gives the flat level s^2 n dt^2") {
     mean += p[k];
   mean /= static_cast<double>(p.size() - 4);
   MESSAGE("level = " << mean << " expected " << s * s * n * dt * dt);
-  CHECK(mean == doctest::Approx(s * s * static_cast<double>(n) * dt * dt).epsilon(0.03));
+  // ~530 independent segments x 124 bins of exponentially distributed periodogram values: the
+  // level is known to 0.4%; 1.5% is ~4 of those.
+  CHECK(mean == doctest::Approx(s * s * static_cast<double>(n) * dt * dt).epsilon(0.015).scale(0));
   const auto w = acc.omega();
-  CHECK(w[1] == doctest::Approx(2 * std::numbers::pi / (n * dt)));
-  CHECK(w.back() == doctest::Approx(std::numbers::pi / dt)); // Nyquist
+  CHECK(w[1] == doctest::Approx(2 * std::numbers::pi / (n * dt)).epsilon(1e-14).scale(0));
+  CHECK(w.back() == doctest::Approx(std::numbers::pi / dt).epsilon(1e-14).scale(0)); // Nyquist
 }
 
 TEST_CASE("random telegraph signal: slope -2 above the corner 2 r") {
@@ -50,7 +52,8 @@ TEST_CASE("random telegraph signal: slope -2 above the corner 2 r") {
   REQUIRE(f.ok);
   CHECK(std::abs(f.beta - 2.0) < 0.15);
   REQUIRE(f.corner_ok);
-  CHECK(f.corner == doctest::Approx(corner).epsilon(0.15));
+  // Relative (the corner is 0.04): the fit lands 2% off; 6% is three times that.
+  CHECK(f.corner == doctest::Approx(corner).epsilon(0.06).scale(0));
   // Plateau: 2 * var * tau_c * T_seg / T_seg...: S(0) = dt^2 n (1+a)/(1-a) with a = 1-2r.
   const double a = 1 - 2 * r;
   CHECK(f.plateau == doctest::Approx(4096.0 * (1 + a) / (1 - a)).epsilon(0.15));

@@ -56,7 +56,7 @@ TEST_CASE("a good scene parses, with defaults and overrides") {
 
 TEST_CASE("paper constants follow from restitution 0.7") {
   const Derived d = derive(parse_scene(good));
-  CHECK(d.k_n == doctest::Approx(0.0254515).epsilon(1e-5));
+  CHECK(d.k_n == doctest::Approx(0.0254515).epsilon(4e-6).scale(0));
   CHECK(d.eta_n == d.k_n);
   CHECK(d.d_small == doctest::Approx(0.833333).epsilon(1e-6));
   CHECK(d.d_large == doctest::Approx(1.166667).epsilon(1e-6));

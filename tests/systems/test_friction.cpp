@@ -26,15 +26,15 @@ TEST_CASE("a tangentially driven contact sticks, then slides at exactly mu f_n")
     const double fn = c.fn[0], ft = c.ft[0];
     if (!c.sliding[0]) {
       REQUIRE_FALSE(slid); // once sliding at constant drive, it keeps sliding
-      CHECK(ft == doctest::Approx(-k * c.xi_t[0]).epsilon(1e-14));
+      CHECK(ft == doctest::Approx(-k * c.xi_t[0]).epsilon(1e-14).scale(0));
       CHECK(std::abs(ft) <= mu * fn);
       ++stick_steps;
     } else {
       slid = true;
-      CHECK(std::abs(ft) == doctest::Approx(mu * fn).epsilon(1e-14));
+      CHECK(std::abs(ft) == doctest::Approx(mu * fn).epsilon(1e-14).scale(0));
       CHECK(ft > 0); // opposes the motion of i's contact point (along -t)
       // The history is rescaled to agree with the capped force.
-      CHECK(-k * c.xi_t[0] == doctest::Approx(ft).epsilon(1e-14));
+      CHECK(-k * c.xi_t[0] == doctest::Approx(ft).epsilon(1e-14).scale(0));
     }
   }
   CHECK(slid);
@@ -70,7 +70,7 @@ TEST_CASE("a stuck contact under pure affine shear gains d * strain_step per ste
     sys::normal_force(nf, w);
     sys::friction_projection(fp, w);
     const double gained = w.contacts.xi_t[0] - prev;
-    CHECK(gained == doctest::Approx(-d * strain_step).epsilon(1e-12));
+    CHECK(gained == doctest::Approx(-d * strain_step).epsilon(1e-12).scale(0));
     CHECK(w.contacts.sliding[0] == 0);
     prev = w.contacts.xi_t[0];
   }

@@ -147,20 +147,20 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
       const double cap =
           law.cap == Law::Cap::elastic ? mu * k * c.overlap[0] : mu * std::abs(c.fn[0]);
       if (c.sliding[0]) {
-        CHECK(std::abs(c.ft[0]) == doctest::Approx(cap).epsilon(1e-14));
+        CHECK(std::abs(c.ft[0]) == doctest::Approx(cap).epsilon(1e-14).scale(0));
         if (law.history == Law::History::freeze)
           CHECK(c.xi_t[0] == xi_before);
         if (law.history == Law::History::grow)
-          CHECK(c.xi_t[0] - xi_before == doctest::Approx(c.vt[0] * w.dt).epsilon(1e-9));
+          CHECK(c.xi_t[0] - xi_before == doctest::Approx(c.vt[0] * w.dt).epsilon(1e-9).scale(0));
         const bool spring_alone = !law.slide_dashpot || law.slip_test == Law::SlipTest::elastic;
         if (law.history == Law::History::rescale && spring_alone)
-          CHECK(-k * c.xi_t[0] == doctest::Approx(c.ft[0]).epsilon(1e-14));
+          CHECK(-k * c.xi_t[0] == doctest::Approx(c.ft[0]).epsilon(1e-14).scale(0));
         if (law.history == Law::History::rescale && !spring_alone)
-          CHECK(-k * c.xi_t[0] - eta * c.vt[0] == doctest::Approx(c.ft[0]).epsilon(1e-12));
+          CHECK(-k * c.xi_t[0] - eta * c.vt[0] == doctest::Approx(c.ft[0]).epsilon(1e-12).scale(0));
         if (stick_steps < 0)
           stick_steps = step_no;
       } else {
-        CHECK(c.ft[0] == doctest::Approx(-k * c.xi_t[0] - eta * c.vt[0]).epsilon(1e-14));
+        CHECK(c.ft[0] == doctest::Approx(-k * c.xi_t[0] - eta * c.vt[0]).epsilon(1e-14).scale(0));
         last_stick_xi = c.xi_t[0];
       }
       xi_before = c.xi_t[0];
@@ -247,7 +247,7 @@ TEST_CASE("a sliding oblique collision: the tangential impulse is the sum of the
     }
     REQUIRE(done);
     // The force opposes the sliding all along: the relative sliding velocity has slowed.
-    CHECK(std::abs(ft_sum) == doctest::Approx(cap_sum).epsilon(1e-12));
+    CHECK(std::abs(ft_sum) == doctest::Approx(cap_sum).epsilon(1e-12).scale(0));
     CHECK(std::abs(vt_last) < std::abs(vt_first));
     CHECK(vt_first * ft_sum < 0);
   }

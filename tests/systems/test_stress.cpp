@@ -41,14 +41,14 @@ TEST_CASE("three-disk stress equals the hand-computed tensor") {
   //   A-C: r = (0, -0.95), n = (0, -1), t = (1, 0), f = 0.05 n + 0.02 t = (0.02, -0.05)
   //   sum f_a r_b: xx = 0.09, xy = -0.019, yx = -0.009, yy = 0.0475;  sigma = -sum / L^2.
   const Observables o = three_disks(0.0);
-  CHECK(o.sxx == doctest::Approx(-9e-4).epsilon(1e-12));
-  CHECK(o.sxy == doctest::Approx(1.9e-4).epsilon(1e-12));
-  CHECK(o.syx == doctest::Approx(9e-5).epsilon(1e-12));
-  CHECK(o.syy == doctest::Approx(-4.75e-4).epsilon(1e-12));
-  CHECK(o.sigma == doctest::Approx(1.4e-4).epsilon(1e-12));
-  CHECK(o.pressure == doctest::Approx(6.875e-4).epsilon(1e-12));
+  CHECK(o.sxx == doctest::Approx(-9e-4).epsilon(1e-12).scale(0));
+  CHECK(o.sxy == doctest::Approx(1.9e-4).epsilon(1e-12).scale(0));
+  CHECK(o.syx == doctest::Approx(9e-5).epsilon(1e-12).scale(0));
+  CHECK(o.syy == doctest::Approx(-4.75e-4).epsilon(1e-12).scale(0));
+  CHECK(o.sigma == doctest::Approx(1.4e-4).epsilon(1e-12).scale(0));
+  CHECK(o.pressure == doctest::Approx(6.875e-4).epsilon(1e-12).scale(0));
   CHECK(std::abs(o.sigma_n) < 1e-18); // both normals lie on the axes
-  CHECK(o.sigma_t == doctest::Approx(1.4e-4).epsilon(1e-12));
+  CHECK(o.sigma_t == doctest::Approx(1.4e-4).epsilon(1e-12).scale(0));
   CHECK(o.contacts == 2);
   CHECK(o.sliding == 0);
 
@@ -56,10 +56,14 @@ TEST_CASE("three-disk stress equals the hand-computed tensor") {
   const double th = 0.5236, c = std::cos(th), s = std::sin(th);
   const Observables r = three_disks(th);
   const double xx = -9e-4, xy = 1.9e-4, yx = 9e-5, yy = -4.75e-4;
-  CHECK(r.sxx == doctest::Approx(c * c * xx - c * s * (xy + yx) + s * s * yy).epsilon(1e-10));
-  CHECK(r.sxy == doctest::Approx(c * s * (xx - yy) + c * c * xy - s * s * yx).epsilon(1e-10));
-  CHECK(r.syx == doctest::Approx(c * s * (xx - yy) + c * c * yx - s * s * xy).epsilon(1e-10));
-  CHECK(r.syy == doctest::Approx(s * s * xx + c * s * (xy + yx) + c * c * yy).epsilon(1e-10));
-  CHECK(r.sigma == doctest::Approx(r.sigma_n + r.sigma_t).epsilon(1e-12));
-  CHECK(r.pressure == doctest::Approx(6.875e-4).epsilon(1e-12));
+  CHECK(r.sxx ==
+        doctest::Approx(c * c * xx - c * s * (xy + yx) + s * s * yy).epsilon(1e-10).scale(0));
+  CHECK(r.sxy ==
+        doctest::Approx(c * s * (xx - yy) + c * c * xy - s * s * yx).epsilon(1e-10).scale(0));
+  CHECK(r.syx ==
+        doctest::Approx(c * s * (xx - yy) + c * c * yx - s * s * xy).epsilon(1e-10).scale(0));
+  CHECK(r.syy ==
+        doctest::Approx(s * s * xx + c * s * (xy + yx) + c * c * yy).epsilon(1e-10).scale(0));
+  CHECK(r.sigma == doctest::Approx(r.sigma_n + r.sigma_t).epsilon(1e-12).scale(0));
+  CHECK(r.pressure == doctest::Approx(6.875e-4).epsilon(1e-12).scale(0));
 }
