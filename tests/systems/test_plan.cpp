@@ -1,10 +1,12 @@
 // The plan schedules only what a scene needs; forcing everything on changes nothing.
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include <doctest/doctest.h>
 
 #include "support/scene_runner.hpp"
+#include "systems/spectrum_accumulator.hpp"
 
 using namespace av;
 
@@ -112,4 +114,47 @@ TEST_CASE("positive strain rate gives a positive mean shear stress") {
   });
   CHECK(mean > 0);
   CHECK(w.obs.pressure > 0);
+}
+
+TEST_CASE("the online spectrum takes -d sigma/dt per step over the steady state, at dt") {
+  // Wiring of systems/plan.cpp: the signal is the stress drop rate -(sigma_k - sigma_{k-1})/dt
+  // (SPEC "Avalanches", per time, not per strain), only steps that end past steady_from count
+  // (the first of them gives no rate: it has no predecessor in the steady state), the segment
+  // is spectrum_segment rounded up to even, and the sample time is the scene's dt. A reference
+  // accumulator fed that signal must equal the plan's bit for bit.
+  SceneConfig s = small_scene(0.1);
+  s.shear.dt = 0.05; // not the default, so a hard-wired 0.1 or a missing 1/dt shows
+  // A binary strain step (2^-13): every strain is exact, and step 100 ends at steady_from
+  // itself, which is not "past" it.
+  s.shear.strain_step = std::ldexp(1.0, -13);
+  s.shear.steady_from = 100 * s.shear.strain_step;
+  s.analysis.spectrum = true;
+  s.analysis.spectrum_segment = 63; // odd: the plan makes it 64
+  validate(s);
+  World w = test::packed(s);
+  std::vector<double> sigma, strain;
+  const sys::Plan plan = test::advance(s, w, 400, [&](const World& x) {
+    sigma.push_back(x.obs.sigma);
+    strain.push_back(x.box.strain);
+  });
+  REQUIRE(plan.state->spectrum);
+  const SpectrumAccumulator& got = plan.state->spectrum->accumulator;
+  CHECK(got.segment_length() == 64);
+  CHECK(got.sample_dt() == 0.05);
+  SpectrumAccumulator want(64, 0.05);
+  bool have = false;
+  std::size_t steady = 0;
+  for (std::size_t k = 0; k < sigma.size(); ++k) {
+    if (strain[k] <= s.shear.steady_from)
+      continue;
+    ++steady;
+    if (have)
+      want.push(-(sigma[k] - sigma[k - 1]) / 0.05);
+    have = true;
+  }
+  CHECK(steady == 300);
+  CHECK(got.pushed() == steady - 1);
+  CHECK(got.segments() == want.segments());
+  REQUIRE(got.segments() >= 8);
+  CHECK(got.power() == want.power());
 }
