@@ -88,7 +88,16 @@ std::string write_synthetic_run(const std::string& path, const SyntheticRun& cfg
   h5::write_attr(root.get(), "derived.k_n", 0.0254515);
 
   const auto seed = static_cast<std::uint64_t>(cfg.seed) * 7919 + static_cast<std::uint64_t>(cfg.n);
-  const auto s = sample_truncated_power_law(cfg.events, cfg.tau, cfg.s_lo, cfg.s_hi, seed);
+  std::vector<double> s;
+  if (cfg.size_log_sd > 0) {
+    std::mt19937_64 rng(seed);
+    std::lognormal_distribution<double> ln(cfg.size_log_mean, cfg.size_log_sd);
+    s.resize(cfg.events);
+    for (double& v : s)
+      v = ln(rng);
+  } else {
+    s = sample_truncated_power_law(cfg.events, cfg.tau, cfg.s_lo, cfg.s_hi, seed);
+  }
   write_catalog(f.get(), "total", "sigma", s, box, cfg.t_prefactor, cfg.mean_interval, seed + 1);
   // Normal part: larger and rarer; tangential part: smaller and more frequent (the paper's order).
   std::vector<double> sn(s.size() / 2), st;

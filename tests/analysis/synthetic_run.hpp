@@ -16,6 +16,10 @@ struct SyntheticRun {
   std::size_t events = 20000;
   double tau = 1.33; ///< P(S) ~ S^-tau on [s_lo, s_hi]
   double s_lo = 1e-5, s_hi = 10.0;
+  /// > 0: S is lognormal instead, ln S ~ Normal(size_log_mean, size_log_sd^2), so that
+  /// <S> = exp(m + s^2/2) and S_c = <S^2>/<S> = exp(m + 3 s^2/2) are known exactly.
+  double size_log_sd = 0;
+  double size_log_mean = 0;
   double t_prefactor = 1e-4;    ///< T = c S^1/2 (times lognormal noise)
   double mean_interval = 1e-4;  ///< exponential intervals (strain)
   bool tangential = true;       ///< false: empty /avalanches/tangential (mu = 0)
