@@ -7,7 +7,6 @@ add_executable(test_engine
   engine/test_scene.cpp
   engine/test_scene_fuzz.cpp
   engine/test_schedule.cpp
-  kernels/test_simd_kernels.cpp
   systems/test_collision.cpp
   systems/test_contact_force.cpp
   systems/test_friction.cpp
@@ -26,6 +25,20 @@ target_compile_definitions(test_engine PRIVATE AVALANCHE_SOURCE_DIR="${PROJECT_S
 add_test(NAME engine COMMAND test_engine --test-suite-exclude=fuzz)
 # The seeded mutation fuzzer of the scene parser (bounded: a few thousand mutants, seconds).
 add_test(NAME scene_fuzz COMMAND test_engine --test-suite=fuzz)
+
+# The vector contact passes against the scalar reference, one ctest entry per instruction set:
+# an ISA this CPU cannot run is reported as skipped (exit 77), not passed.
+add_executable(test_simd kernels/simd_main.cpp kernels/test_simd_kernels.cpp)
+target_link_libraries(test_simd PRIVATE avalanche_kernels doctest::doctest avalanche_warnings)
+foreach(isa avx512bw fma3+avx2 sse4.2)
+  string(REGEX REPLACE "[^a-z0-9]+" "_" entry "${isa}")
+  add_test(NAME kernels.simd.${entry}
+           COMMAND test_simd --isa=${isa} "--test-case=*scalar reference: ${isa}")
+  # A filter that matched no test case would pass with nothing checked: that fails too.
+  set_tests_properties(kernels.simd.${entry} PROPERTIES SKIP_RETURN_CODE 77
+                       FAIL_REGULAR_EXPRESSION "test cases: *0 \\|")
+endforeach()
+add_test(NAME kernels.dispatch COMMAND test_simd "--test-case=dispatch*")
 
 add_subdirectory(analysis)
 
@@ -75,19 +88,38 @@ add_test(NAME fidelity_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fidelit
                                     ${PROJECT_SOURCE_DIR})
 set_tests_properties(fidelity_page PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
-# The Python module (python/, issue 14): pytest with the interpreter it was built for.
-if(TARGET avalanche_python)
+# The Python tests (pytest, numpy, h5py): the module's suite (tests/python) and the numpy
+# references (tests/reference). A missing test dependency fails the configure instead of
+# leaving the tests unregistered; -DAVALANCHE_PYTHON_TESTS=OFF leaves them out on purpose.
+option(AVALANCHE_PYTHON_TESTS "Register the Python tests (needs pytest, numpy and h5py)" ON)
+if(AVALANCHE_PYTHON_TESTS)
+  if(NOT Python_Interpreter_FOUND)
+    find_package(Python 3.8 COMPONENTS Interpreter)
+  endif()
+  if(NOT Python_Interpreter_FOUND)
+    message(FATAL_ERROR "AVALANCHE_PYTHON_TESTS needs a Python 3 interpreter "
+                        "(-DPython_EXECUTABLE=...), or -DAVALANCHE_PYTHON_TESTS=OFF")
+  endif()
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy, h5py"
-                  RESULT_VARIABLE python_test_modules OUTPUT_QUIET ERROR_QUIET)
-  if(python_test_modules EQUAL 0)
-    set(python_test_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>"
-                        "AVALANCHE_BIN=$<TARGET_FILE:avalanche>"
-                        "AVALANCHE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
-    # An AddressSanitizer build of the module needs the ASan runtime loaded first, which a
-    # Python that is not built with it does not do: preload it, and libstdc++ with it (ASan
-    # resolves the C++ throw it intercepts when it starts; the interpreter does not link
+                  RESULT_VARIABLE python_test_modules OUTPUT_QUIET ERROR_VARIABLE python_test_error)
+  if(NOT python_test_modules EQUAL 0)
+    string(STRIP "${python_test_error}" python_test_error)
+    message(FATAL_ERROR "the Python tests need pytest, numpy and h5py for ${Python_EXECUTABLE} "
+                        "(Debian: python3-pytest python3-numpy python3-h5py): ${python_test_error}. "
+                        "Configure with -DAVALANCHE_PYTHON_TESTS=OFF to build without them.")
+  endif()
+  set(python_test_env "AVALANCHE_BIN=$<TARGET_FILE:avalanche>"
+                      "AVALANCHE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+  set(reference_tests ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_run_recompute.py)
+  set(reference_env ${python_test_env})
+  if(TARGET avalanche_python)
+    # The tests that import the module (python/, issue 14) run with the interpreter it was
+    # built for. An AddressSanitizer build of the module needs the ASan runtime loaded first,
+    # which a Python that is not built with it does not do: preload it, and libstdc++ with it
+    # (ASan resolves the C++ throw it intercepts when it starts; the interpreter does not link
     # libstdc++). The interpreter's own allocations live until exit, so leak detection is off
-    # for this test (the C++ suites check leaks); every other ASan and UBSan check stays on.
+    # for these tests (the C++ suites check leaks); every other ASan and UBSan check stays on.
+    list(APPEND python_test_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>")
     string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize=address" asan_at)
     if(NOT asan_at EQUAL -1)
       foreach(lib libasan.so libstdc++.so)
@@ -103,10 +135,18 @@ if(TARGET avalanche_python)
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                  ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+    # The independent integrator drives the engine through the module.
+    list(APPEND reference_tests ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_trajectory.py)
+    set(reference_env ${python_test_env})
   else()
-    message(STATUS "pytest, numpy or h5py missing for ${Python_EXECUTABLE}: "
-                   "the python test is not registered")
+    message(STATUS "AVALANCHE_BUILD_PYTHON is off: tests/python and "
+                   "tests/reference/test_trajectory.py are not run")
   endif()
+  # The engine checked against references it did not write (issue 23): numpy recomputations of
+  # what a CLI run wrote, and an independent integrator of a few disks.
+  add_test(NAME reference COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                  ${reference_tests})
+  set_tests_properties(reference PROPERTIES ENVIRONMENT "${reference_env}" TIMEOUT 300)
 endif()
 
 # libFuzzer harness of the scene parser (clang only: `cmake --preset fuzz`); ctest runs it on the

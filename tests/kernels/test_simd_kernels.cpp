@@ -1,5 +1,6 @@
 // The vector contact passes equal the scalar reference on random contacts (touching and not,
-// sticking and sliding lanes mixed), for every compiled instruction set this CPU can run.
+// sticking and sliding lanes mixed), for every compiled instruction set; one this CPU cannot run
+// is reported as skipped (simd_main.cpp), not passed.
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -131,10 +132,9 @@ template <class Arch> bool can_run() {
 }
 
 template <class Arch> void compare_isa() {
-  if (!can_run<Arch>()) {
-    MESSAGE("skipped: this CPU cannot run " << Arch::name());
-    return;
-  }
+  // ctest runs each instruction set as its own entry (kernels.simd.*), which reports "skipped"
+  // through simd_main.cpp when the CPU lacks it; run directly, a missing ISA is a failure.
+  REQUIRE_MESSAGE(can_run<Arch>(), "this CPU cannot run " << Arch::name());
   for (TangentialMode mode : {TangentialMode::none, TangentialMode::history,
                               TangentialMode::history_peculiar, TangentialMode::capped})
     for (bool clamp : {false, true}) {
@@ -163,9 +163,16 @@ template <class Arch> void compare_isa() {
 
 } // namespace
 
-TEST_CASE_TEMPLATE("vector contact passes equal the scalar reference", Arch, isa_avx512, isa_avx2,
-                   isa_sse4_2) {
-  compare_isa<Arch>();
+// One test case per instruction set, named after it (Arch::name()), so that ctest can run each
+// alone and say which were skipped.
+TEST_CASE("vector contact passes equal the scalar reference: avx512bw") {
+  compare_isa<isa_avx512>();
+}
+TEST_CASE("vector contact passes equal the scalar reference: fma3+avx2") {
+  compare_isa<isa_avx2>();
+}
+TEST_CASE("vector contact passes equal the scalar reference: sse4.2") {
+  compare_isa<isa_sse4_2>();
 }
 
 TEST_CASE("dispatch names the instruction set in use; scalar on request") {
