@@ -97,7 +97,8 @@ TEST_CASE("exponential data: the likelihood ratio favours the truncated exponent
   CHECK(mle.tests[0].alternative == "truncated_exponential");
   CHECK(mle.tests[0].log_ratio < 0);
   CHECK(mle.tests[0].favoured == "truncated_exponential");
-  CHECK(mle.tests[0].alt_params[0] == doctest::Approx(8.0).epsilon(0.05));
+  // Relative: the rate of 2e4 exponential samples is known to 1/sqrt(2e4) = 0.7%; 3% is 4 of those.
+  CHECK(mle.tests[0].alt_params[0] == doctest::Approx(8.0).epsilon(0.03).scale(0));
 }
 
 TEST_CASE("lognormal data: the likelihood ratio favours the truncated lognormal") {
@@ -116,8 +117,10 @@ TEST_CASE("lognormal data: the likelihood ratio favours the truncated lognormal"
   REQUIRE(mle.tests.size() == 2);
   CHECK(mle.tests[1].alternative == "truncated_lognormal");
   CHECK(mle.tests[1].favoured == "truncated_lognormal");
-  CHECK(mle.tests[1].alt_params[0] == doctest::Approx(std::log(0.01)).epsilon(0.05));
-  CHECK(mle.tests[1].alt_params[1] == doctest::Approx(1.0).epsilon(0.05));
+  // Relative: 2e4 samples of a lognormal truncated at about +-2.3 sigma fix its location to
+  // ~0.01 (0.2% of ln 0.01) and its width to ~0.75%; the bounds are ~4 of those.
+  CHECK(mle.tests[1].alt_params[0] == doctest::Approx(std::log(0.01)).epsilon(0.01).scale(0));
+  CHECK(mle.tests[1].alt_params[1] == doctest::Approx(1.0).epsilon(0.03).scale(0));
 }
 
 TEST_CASE("the Clauset scan finds the start of the power law") {

@@ -50,13 +50,16 @@ TEST_CASE("a pair straddling the Lees-Edwards boundary feels the unwrapped pair'
     // The peculiar velocity of an image equals the particle's: the streaming part is added
     // from the image separation, the same in both worlds.
     const PairForce a = pair_force(wrapped, 1e-3), b = pair_force(open, 1e-3);
-    CHECK(a.fn == doctest::Approx(b.fn).epsilon(1e-12));
-    CHECK(a.ft == doctest::Approx(b.ft).epsilon(1e-12));
-    CHECK(a.fx == doctest::Approx(b.fx).epsilon(1e-12));
-    CHECK(a.fy == doctest::Approx(b.fy).epsilon(1e-12));
-    CHECK(a.torque_i == doctest::Approx(b.torque_i).epsilon(1e-12));
-    CHECK(a.torque_j == doctest::Approx(b.torque_j).epsilon(1e-12));
-    CHECK(a.xi == doctest::Approx(b.xi).epsilon(1e-12));
+    // Relative: the wrapped pair's separation is a difference of coordinates of size L/2,
+    // rounded at ~1e-15, so the overlap (0.05) and every force are known to ~1e-13 of
+    // themselves; 1e-11 is room for the few operations that follow.
+    CHECK(a.fn == doctest::Approx(b.fn).epsilon(1e-11).scale(0));
+    CHECK(a.ft == doctest::Approx(b.ft).epsilon(1e-11).scale(0));
+    CHECK(a.fx == doctest::Approx(b.fx).epsilon(1e-11).scale(0));
+    CHECK(a.fy == doctest::Approx(b.fy).epsilon(1e-11).scale(0));
+    CHECK(a.torque_i == doctest::Approx(b.torque_i).epsilon(1e-11).scale(0));
+    CHECK(a.torque_j == doctest::Approx(b.torque_j).epsilon(1e-11).scale(0));
+    CHECK(a.xi == doctest::Approx(b.xi).epsilon(1e-11).scale(0));
   }
 }
 

@@ -43,8 +43,9 @@ void check_against_brute_force(World& w) {
     const double dy = p.y[c.i[k]] - p.y[c.j[k]] + c.shift_y[k] * w.box.length;
     double mx = p.x[c.i[k]] - p.x[c.j[k]], my = p.y[c.i[k]] - p.y[c.j[k]];
     w.box.minimum_image(mx, my);
-    CHECK(dx == doctest::Approx(mx).epsilon(1e-12));
-    CHECK(dy == doctest::Approx(my).epsilon(1e-12));
+    // Absolute, in units of the box: both are sums of coordinates of size L, rounded at ~1e-16 L.
+    CHECK(dx == doctest::Approx(mx).epsilon(1e-13).scale(w.box.length));
+    CHECK(dy == doctest::Approx(my).epsilon(1e-13).scale(w.box.length));
   }
   CHECK(got.size() == c.size()); // no duplicates
   CHECK(got == expected);
