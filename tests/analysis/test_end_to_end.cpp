@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include "analysis/analyze.hpp"
 #include "analysis/commands.hpp"
 #include "analysis/export_xyz.hpp"
@@ -20,7 +22,9 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("avalanche-analysis-test-" + name);
+  // Per process: suites of several build trees may run at once on one machine.
+  const fs::path d = fs::temp_directory_path() /
+                     ("avalanche-analysis-test-" + name + "-" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

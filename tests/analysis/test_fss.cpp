@@ -3,6 +3,8 @@
 // must give back alpha, chi, d_f and tau = 2 - alpha d / d_f.
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include "analysis/analyze.hpp"
 #include "synthetic_run.hpp"
 
@@ -24,7 +26,8 @@ TEST_CASE("finite-size scaling of synthetic runs gives back the planted alpha, c
   // Lognormal sizes: ln <S> = m + s^2/2 and ln S_c = m + 3 s^2/2, so s^2 = ln(S_c/<S>) and m
   // follow from the two planted powers of N. S_c/<S> = e^0.3 (N/1024)^(d_f/2 - alpha).
   const double ln_mean0 = std::log(0.05), ln_ratio0 = 0.3;
-  const fs::path dir = fs::temp_directory_path() / "avalanche-analysis-test-fss";
+  const fs::path dir =
+      fs::temp_directory_path() / ("avalanche-analysis-test-fss-" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::vector<std::string> runs;

@@ -39,7 +39,9 @@ struct Scratch {
 /// What `f` writes to stderr (fd 2), captured through a temporary file.
 template <class F> std::string stderr_of(F&& f) {
   std::fflush(stderr);
-  const std::string path = (fs::temp_directory_path() / "avalanche_test_h5_stderr.txt").string();
+  const std::string path = (fs::temp_directory_path() /
+                            ("avalanche_test_h5_stderr_" + std::to_string(getpid()) + ".txt"))
+                               .string();
   const int saved = dup(STDERR_FILENO);
   const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   dup2(fd, STDERR_FILENO);

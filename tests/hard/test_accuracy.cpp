@@ -5,13 +5,16 @@
 
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include "app/accuracy_command.hpp"
 
 using namespace av;
 namespace fs = std::filesystem;
 
 TEST_CASE("accuracy ladders on a tiny scene") {
-  const fs::path dir = fs::temp_directory_path() / "avalanche-accuracy";
+  const fs::path dir =
+      fs::temp_directory_path() / ("avalanche-accuracy-" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path scene = dir / "scene.toml";

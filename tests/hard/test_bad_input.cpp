@@ -7,6 +7,8 @@
 
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include "app/run_command.hpp"
 #include "engine/run_reader.hpp"
 #include "support/scene_runner.hpp"
@@ -18,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir() {
-  const auto dir = fs::temp_directory_path() / "avalanche-bad-input";
+  const auto dir = fs::temp_directory_path() / ("avalanche-bad-input-" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir;
 }

@@ -7,6 +7,8 @@
 
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include "app/run_command.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/run_reader.hpp"
@@ -27,7 +29,9 @@ bool all_finite(const World& w) {
 }
 
 std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "avalanche-tests";
+  // Per process: suites of several build trees may run at once on one machine.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("avalanche-tests-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const auto p = dir / name;
   std::filesystem::remove(p);
