@@ -19,6 +19,7 @@ import dataclasses
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -37,30 +38,37 @@ class Fault:
     first: str = ""  # ctest -R regex of the tests run first (a speed-up; the suite follows)
 
 
+# In order of rebuild cost (analysis, systems, then the kernels' headers that most files include),
+# so that a run cut short has covered the most.
 FAULTS = [
-    # --- kernels: the contact law -------------------------------------------------------------
-    Fault("dashpot-sign", "kernels/contact_law.hpp",
-          "const T f = k_n * overlap - eta_n * vn;", "const T f = k_n * overlap + eta_n * vn;",
-          "normal dashpot pushes with the approach instead of against it", "engine|reference"),
-    Fault("lever-arm", "kernels/contact_law.hpp",
-          "((ri - half_overlap) * wi + (rj - half_overlap) * wj)",
-          "((ri + half_overlap) * wi + (rj - half_overlap) * wj)",
-          "contact point of i placed outside the overlap (lever arm R + xi/2)", "reference|engine"),
-    Fault("streaming-dropped", "kernels/contact_law.hpp",
-          "const T ux = dvx + shear_rate * dy;", "const T ux = dvx;",
-          "streaming velocity left out of the relative velocity", "engine|reference"),
-    Fault("rescale-dashpot-sign", "kernels/contact_law.hpp",
-          "r.xi = choose(touching, choose(slide, -(capped + eta_t * vt) / k_t, xi), T(0.0));",
-          "r.xi = choose(touching, choose(slide, -(capped - eta_t * vt) / k_t, xi), T(0.0));",
-          "sliding history rescaled with the dashpot's sign flipped", "engine|reference"),
-    Fault("dynamic-friction-direction", "kernels/contact_law.hpp",
-          "const T sense = choose(m.dir_velocity, choose(vt != T(0.0), -vt, tested), tested);",
-          "const T sense = choose(m.dir_velocity, choose(vt != T(0.0), vt, tested), tested);",
-          "dynamic friction (paper.toml's law) pulls along the sliding velocity",
-          "engine|reference"),
-    Fault("predicted-velocity-factor", "kernels/contact_kernels_impl.hpp",
-          "const T h(0.5 * k.dt);", "const T h(k.dt);",
-          "contact velocities predicted a whole step ahead instead of half", "reference|engine"),
+    # --- analysis: statistics and the finite-size combination ---------------------------------
+    Fault("se-n-minus-one", "analysis/scaling.cpp",
+          "(s2 - n * r.mean * r.mean) / (n - 1)) / n)", "(s2 - n * r.mean * r.mean) / n) / n)",
+          "standard error with the biased variance", "analysis"),
+    Fault("cutoff-size-covariance-sign", "analysis/scaling.cpp",
+          "v11 / (m1 * m1) - 2 * v12 / (m1 * m2);", "v11 / (m1 * m1) + 2 * v12 / (m1 * m2);",
+          "S_c's delta-method error with the covariance term's sign flipped", "analysis"),
+    Fault("block-se-factor", "analysis/block_average.cpp",
+          "r.se = std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));",
+          "r.se = std::sqrt(ss / static_cast<double>(v.size() - 1));",
+          "block standard error without the 1/n of the mean", "analysis"),
+    Fault("fss-d-f-factor", "analysis/analyze.cpp",
+          "interval_from(f.sc_fit, 2.0, f.d_f, f.d_f_lo, f.d_f_hi);",
+          "interval_from(f.sc_fit, 1.0, f.d_f, f.d_f_lo, f.d_f_hi);",
+          "d_f taken as the S_c slope (the factor d = 2 dropped)", "analysis"),
+    Fault("fss-chi-sign", "analysis/analyze.cpp",
+          "interval_from(f.dg_fit, -1.0, f.chi, f.chi_lo, f.chi_hi);",
+          "interval_from(f.dg_fit, 1.0, f.chi, f.chi_lo, f.chi_hi);",
+          "chi with the wrong sign", "analysis"),
+    Fault("fss-tau-pred", "analysis/analyze.cpp",
+          "f.tau_pred = 2.0 - a / bb;", "f.tau_pred = 2.0 - 2.0 * a / bb;",
+          "tau = 2 - alpha d/d_f with d/d_f counted twice", "analysis"),
+    Fault("means-interval-column", "analysis/analyze.cpp",
+          'g.means["dgamma"] = mean_se(tot.interval);', 'g.means["dgamma"] = mean_se(nor.interval);',
+          "<dgamma> read from the normal catalogue", "analysis|python|reference"),
+    Fault("mle-normalisation", "analysis/power_law.cpp",
+          "return -tau * mean_log - log_z;", "return -tau * mean_log + log_z;",
+          "truncated power law's normalisation with the wrong sign", "analysis"),
     # --- systems: integration, shear, forces, stress ------------------------------------------
     Fault("second-half-spin-kick", "systems/integrate.cpp",
           "      if (prm.rotation)\n        p.omega[k] += h * p.torque[k] * p.inv_inertia[k];\n"
@@ -105,34 +113,29 @@ FAULTS = [
     Fault("welch-mean-kept", "systems/spectrum_accumulator.cpp",
           "fft_->in[j] = window_[j] * (buffer_[j] - mean);", "fft_->in[j] = window_[j] * buffer_[j];",
           "segment mean not removed before the FFT", "analysis.spectrum|reference"),
-    # --- analysis: statistics and the finite-size combination ---------------------------------
-    Fault("se-n-minus-one", "analysis/scaling.cpp",
-          "(s2 - n * r.mean * r.mean) / (n - 1)) / n)", "(s2 - n * r.mean * r.mean) / n) / n)",
-          "standard error with the biased variance", "analysis"),
-    Fault("cutoff-size-covariance-sign", "analysis/scaling.cpp",
-          "v11 / (m1 * m1) - 2 * v12 / (m1 * m2);", "v11 / (m1 * m1) + 2 * v12 / (m1 * m2);",
-          "S_c's delta-method error with the covariance term's sign flipped", "analysis"),
-    Fault("block-se-factor", "analysis/block_average.cpp",
-          "r.se = std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));",
-          "r.se = std::sqrt(ss / static_cast<double>(v.size() - 1));",
-          "block standard error without the 1/n of the mean", "analysis"),
-    Fault("fss-d-f-factor", "analysis/analyze.cpp",
-          "interval_from(f.sc_fit, 2.0, f.d_f, f.d_f_lo, f.d_f_hi);",
-          "interval_from(f.sc_fit, 1.0, f.d_f, f.d_f_lo, f.d_f_hi);",
-          "d_f taken as the S_c slope (the factor d = 2 dropped)", "analysis"),
-    Fault("fss-chi-sign", "analysis/analyze.cpp",
-          "interval_from(f.dg_fit, -1.0, f.chi, f.chi_lo, f.chi_hi);",
-          "interval_from(f.dg_fit, 1.0, f.chi, f.chi_lo, f.chi_hi);",
-          "chi with the wrong sign", "analysis"),
-    Fault("fss-tau-pred", "analysis/analyze.cpp",
-          "f.tau_pred = 2.0 - a / bb;", "f.tau_pred = 2.0 - 2.0 * a / bb;",
-          "tau = 2 - alpha d/d_f with d/d_f counted twice", "analysis"),
-    Fault("means-interval-column", "analysis/analyze.cpp",
-          'g.means["dgamma"] = mean_se(tot.interval);', 'g.means["dgamma"] = mean_se(nor.interval);',
-          "<dgamma> read from the normal catalogue", "analysis|python|reference"),
-    Fault("mle-normalisation", "analysis/power_law.cpp",
-          "return -tau * mean_log - log_z;", "return -tau * mean_log + log_z;",
-          "truncated power law's normalisation with the wrong sign", "analysis"),
+    # --- kernels: the contact law -------------------------------------------------------------
+    Fault("dashpot-sign", "kernels/contact_law.hpp",
+          "const T f = k_n * overlap - eta_n * vn;", "const T f = k_n * overlap + eta_n * vn;",
+          "normal dashpot pushes with the approach instead of against it", "engine|reference"),
+    Fault("lever-arm", "kernels/contact_law.hpp",
+          "((ri - half_overlap) * wi + (rj - half_overlap) * wj)",
+          "((ri + half_overlap) * wi + (rj - half_overlap) * wj)",
+          "contact point of i placed outside the overlap (lever arm R + xi/2)", "reference|engine"),
+    Fault("streaming-dropped", "kernels/contact_law.hpp",
+          "const T ux = dvx + shear_rate * dy;", "const T ux = dvx;",
+          "streaming velocity left out of the relative velocity", "engine|reference"),
+    Fault("rescale-dashpot-sign", "kernels/contact_law.hpp",
+          "r.xi = choose(touching, choose(slide, -(capped + eta_t * vt) / k_t, xi), T(0.0));",
+          "r.xi = choose(touching, choose(slide, -(capped - eta_t * vt) / k_t, xi), T(0.0));",
+          "sliding history rescaled with the dashpot's sign flipped", "engine|reference"),
+    Fault("dynamic-friction-direction", "kernels/contact_law.hpp",
+          "const T sense = choose(m.dir_velocity, choose(vt != T(0.0), -vt, tested), tested);",
+          "const T sense = choose(m.dir_velocity, choose(vt != T(0.0), vt, tested), tested);",
+          "dynamic friction (paper.toml's law) pulls along the sliding velocity",
+          "engine|reference"),
+    Fault("predicted-velocity-factor", "kernels/contact_kernels_impl.hpp",
+          "const T h(0.5 * k.dt);", "const T h(k.dt);",
+          "contact velocities predicted a whole step ahead instead of half", "reference|engine"),
 ]
 
 EXCLUDE = {"build", ".git", "out", "__pycache__", ".snakemake"}
@@ -150,7 +153,10 @@ def sync_tree(src: Path, dst: Path) -> None:
             a, b = Path(dirpath) / name, dst / rel / name
             seen.add(b)
             if not b.exists() or a.read_bytes() != b.read_bytes():
-                shutil.copy2(a, b)
+                # A new mtime (not copy2's old one): a file a killed run left mutated must be
+                # rebuilt, and ninja goes by mtimes.
+                shutil.copyfile(a, b)
+                shutil.copymode(a, b)
     for dirpath, dirnames, filenames in os.walk(dst):
         if Path(dirpath) == dst:
             dirnames[:] = [d for d in dirnames if d not in EXCLUDE]
@@ -193,12 +199,19 @@ def suite(build: Path, log: Path, regex: str, jobs: int) -> tuple[bool, str]:
     return rc == 0, "" if rc == 0 else failed_tests(build)
 
 
+def stop(signum, frame):
+    raise SystemExit(f"stopped by signal {signum}")  # runs the finally that restores the file
+
+
 def main() -> int:
+    signal.signal(signal.SIGTERM, stop)
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--work", default=str(ROOT / "build" / "mutate"))
     ap.add_argument("--only", default="", help="comma-separated fault ids")
     ap.add_argument("--list", action="store_true", help="list the faults and exit")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="skip the unchanged suite (only to resume a run whose baseline passed)")
     args = ap.parse_args()
     faults = FAULTS
     if args.only:
@@ -230,10 +243,11 @@ def main() -> int:
     t0 = time.time()
     if run(["cmake", "--build", build], src, log) != 0:
         sys.exit(f"the unchanged source does not build (see {log})")
-    ok, which = suite(build, log, "", args.jobs)
-    if not ok:
-        sys.exit(f"the unchanged suite fails ({which}; see {log}): nothing to learn from faults")
-    print(f"baseline: builds and passes ({time.time() - t0:.0f} s)", flush=True)
+    if not args.no_baseline:
+        ok, which = suite(build, log, "", args.jobs)
+        if not ok:
+            sys.exit(f"the unchanged suite fails ({which}; see {log}): nothing to learn from faults")
+        print(f"baseline: builds and passes ({time.time() - t0:.0f} s)", flush=True)
 
     results = []
     for f in faults:
