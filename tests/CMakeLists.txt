@@ -71,7 +71,9 @@ set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 
 # The campaign workflow end to end on campaigns/tiny (Snakemake; skipped when it is missing).
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
                                $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
-set_tests_properties(campaign PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+# It takes ~50 s on a busy 2-core machine (and timed out at 60 s there): the timeout guards
+# against a hang, not the speed.
+set_tests_properties(campaign PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 
 # The convention study's workflow and report on campaigns/conventions/tiny.yaml.
 add_test(NAME conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/conventions_smoke.sh
