@@ -106,6 +106,7 @@ if(AVALANCHE_PYTHON_TESTS)
                   RESULT_VARIABLE python_test_modules OUTPUT_QUIET ERROR_VARIABLE python_test_error)
   if(NOT python_test_modules EQUAL 0)
     string(STRIP "${python_test_error}" python_test_error)
+    string(REGEX MATCH "[^\n]*$" python_test_error "${python_test_error}") # the exception
     message(FATAL_ERROR "the Python tests need pytest, numpy and h5py for ${Python_EXECUTABLE} "
                         "(Debian: python3-pytest python3-numpy python3-h5py): ${python_test_error}. "
                         "Configure with -DAVALANCHE_PYTHON_TESTS=OFF to build without them.")
