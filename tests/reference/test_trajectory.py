@@ -186,12 +186,16 @@ def engine_run(law, tmp_path):
         o = np.argsort(p.tag)
         radius = p.radius[o].copy()
         # Write the start state (by tag) over the packing, then refresh the forces of the last
-        # evaluation, which the first half kick uses: no disk touches, so they are zero.
+        # evaluation, which the first half kick uses, with the plan's own force systems (the
+        # standard law's friction is fused into contact_force; force_accumulate also gives the
+        # second half kick): no disk touches, so the forces are zero and the kick changes nothing.
         p.x[o], p.y[o], p.vx[o], p.vy[o], p.omega[o] = START.T
         for name in ("contact_force", "friction_projection", "force_accumulate"):
-            sim.system(name)()
+            if name in sim.systems:
+                sim.system(name)()
         p = sim.particles
         assert np.all(p.fx == 0) and np.all(p.torque == 0)
+        assert np.array_equal(engine_state(sim), START)
         out = [engine_state(sim)]
         offsets = [sim.box.offset]
         for _ in range(STEPS):
