@@ -17,7 +17,9 @@ step, forces at the new positions with the velocities predicted to the end of th
 old forces (v + dt/2 f/m on top of the half kick), second half kick.
 
 The disks are placed so that two pairs collide across the sheared (top/bottom) boundary and
-across the periodic sides, obliquely and spinning, so that contacts slide.
+across the periodic sides, obliquely and spinning, so that contacts slide, and so that a
+sliding contact meets a trial force that does not oppose its sliding velocity, where the two
+laws part (test_the_comparison_sees_the_lever_arm checks that they do).
 """
 import math
 import os
@@ -41,7 +43,7 @@ START = np.array([
     [-2.0, 0.3, 0.05, 0.0, 0.02],  # tag 2 and 3 collide obliquely in the bulk
     [-0.6, 0.6, -0.03, 0.01, 0.0],
     [2.8, -0.8, 0.05, 0.0, 0.0],  # tag 4 and 5 meet across the periodic sides
-    [-2.8, -0.5, -0.04, 0.0, -0.01],
+    [-2.8, -0.85, -0.04, 0.0, -0.01],
 ])
 
 
@@ -182,18 +184,14 @@ def engine_run(law, tmp_path):
     """The engine's trajectory from START, by tag: (steps + 1, 6, 5) and the radii by tag."""
     sc = scene(law)
     with av.Simulation(sc, threads=1, output=str(tmp_path / "run.h5"), overwrite=True) as sim:
+        # Place the start state (by tag) over the packing: place() rebuilds the pairs and
+        # recomputes the forces the first half kick uses; no disk touches, so they are zero.
+        tags = np.arange(len(START))
+        sim.place(tags, x=START[:, 0], y=START[:, 1], vx=START[:, 2], vy=START[:, 3],
+                  omega=START[:, 4])
         p = sim.particles
         o = np.argsort(p.tag)
         radius = p.radius[o].copy()
-        # Write the start state (by tag) over the packing, then refresh the forces of the last
-        # evaluation, which the first half kick uses, with the plan's own force systems (the
-        # standard law's friction is fused into contact_force; force_accumulate also gives the
-        # second half kick): no disk touches, so the forces are zero and the kick changes nothing.
-        p.x[o], p.y[o], p.vx[o], p.vy[o], p.omega[o] = START.T
-        for name in ("contact_force", "friction_projection", "force_accumulate"):
-            if name in sim.systems:
-                sim.system(name)()
-        p = sim.particles
         assert np.all(p.fx == 0) and np.all(p.torque == 0)
         assert np.array_equal(engine_state(sim), START)
         out = [engine_state(sim)]
@@ -207,6 +205,8 @@ def engine_run(law, tmp_path):
 
 def reference_run(sc, radius, lever="midpoint", start=START):
     ref = Reference(sc, radius, start, lever)
+    ref.forces()
+    assert not ref.touching.any(), "the start state must have no contact"
     out = [np.stack([ref.x, ref.y, ref.vx, ref.vy, ref.w], axis=1).copy()]
     slid = across = 0
     for _ in range(STEPS):
@@ -235,11 +235,11 @@ def deviation(a, b, L, offsets):
 # at every step, and the two sides hold x in different images (the engine wraps positions into
 # the box at its rebuilds, the reference never does), so each step rounds x differently, by up
 # to an ulp of |x| < 2 L (1.8e-15 d0): at most 1.8e-12 d0 after 1000 steps if every rounding
-# adds up (measured: 7e-13). The bound on positions is 1e-11 d0. Velocities and spins see the
-# position error through the springs (k_n = 0.025) and their own round-off (measured 4e-14 d0/t0
-# and 1.4e-14/t0): bounded at 1e-12. A reference run started 1e-15 d0 away measures how much
-# the collisions amplify an error (printed: a factor of a few). Any change of the physics
-# is far above this: the lever arm alone moves the disks by 1.7e-2 d0 (the test below).
+# adds up (measured: 7.6e-13). The bound on positions is 1e-11 d0. Velocities and spins see the
+# position error through the springs (k_n = 0.025) and their own round-off (measured 3e-14 d0/t0
+# and 1.7e-14/t0): bounded at 1e-12. A reference run started 1e-15 d0 away measures how much
+# the collisions amplify an error (printed: 1e-15 grows to 1.8e-14). Any change of the physics
+# is far above this: the lever arm alone moves the disks by 0.13 d0, dynamic friction by 0.018 d0 (the test below).
 POS_TOL, VEL_TOL, SPIN_TOL = 1e-11, 1e-12, 1e-12
 
 
