@@ -31,6 +31,13 @@ struct NeighborState {
   /// `tag` keeps identities). Off by default: callers that index particles across rebuilds
   /// (the packing generator, hand-built test worlds) must not see them move.
   bool reorder = false;
+  /// Squared co-moving displacement of the particle at index k (now at x, y) since the last
+  /// rebuild, dg the strain since then: the measure neighbor_needs_rebuild bounds.
+  double displacement2(double x, double y, std::size_t k, double dg) const {
+    const double dx = x - x_ref[k] - dg * y;
+    const double dy = y - y_ref[k];
+    return dx * dx + dy * dy;
+  }
 };
 
 struct World {

@@ -1,6 +1,7 @@
 #include "systems/force_accumulate.hpp"
 
 #include "engine/parallel.hpp"
+#include "systems/integrate.hpp"
 
 namespace av::sys {
 namespace {
@@ -42,12 +43,8 @@ void gather(const ContactStore& c, ParticleStore& p, double h, std::size_t b, st
     p.fx[q] = fx;
     p.fy[q] = fy;
     p.torque[q] = tq;
-    if constexpr (Kick) {
-      p.vx[q] += h * p.fx[q] * p.inv_mass[q];
-      p.vy[q] += h * p.fy[q] * p.inv_mass[q];
-      if constexpr (Rotation)
-        p.omega[q] += h * p.torque[q] * p.inv_inertia[q];
-    }
+    if constexpr (Kick)
+      half_kick(p, q, h, Rotation);
   }
 }
 

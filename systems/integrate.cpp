@@ -12,12 +12,9 @@ void integrate_first_half(const IntegrateParams& prm, World& w) {
   const double dt = w.dt, h = 0.5 * w.dt;
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
-      p.vx[k] += h * p.fx[k] * p.inv_mass[k];
-      p.vy[k] += h * p.fy[k] * p.inv_mass[k];
+      half_kick(p, k, h, prm.rotation);
       p.x[k] += dt * p.vx[k];
       p.y[k] += dt * p.vy[k];
-      if (prm.rotation)
-        p.omega[k] += h * p.torque[k] * p.inv_inertia[k];
     }
   });
 }
@@ -32,18 +29,12 @@ double kick_drift_shear(const IntegrateParams& prm, World& w) {
   const MaxValue m = deterministic_reduce<MaxValue>(p.size(), [&](std::size_t b, std::size_t e) {
     MaxValue r;
     for (std::size_t k = b; k < e; ++k) {
-      p.vx[k] += h * p.fx[k] * p.inv_mass[k];
-      p.vy[k] += h * p.fy[k] * p.inv_mass[k];
+      half_kick(p, k, h, prm.rotation);
       p.x[k] += dt * p.vx[k];
       p.y[k] += dt * p.vy[k];
-      if (prm.rotation)
-        p.omega[k] += h * p.torque[k] * p.inv_inertia[k];
       p.x[k] += dg * p.y[k];
-      if (measure) {
-        const double dx = p.x[k] - ns.x_ref[k] - dgr * p.y[k];
-        const double dy = p.y[k] - ns.y_ref[k];
-        r.v = std::max(r.v, dx * dx + dy * dy);
-      }
+      if (measure)
+        r.v = std::max(r.v, ns.displacement2(p.x[k], p.y[k], k, dgr));
     }
     return r;
   });
@@ -56,12 +47,8 @@ void integrate_second_half(const IntegrateParams& prm, World& w) {
   ParticleStore& p = w.particles;
   const double h = 0.5 * w.dt;
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
-    for (std::size_t k = b; k < e; ++k) {
-      p.vx[k] += h * p.fx[k] * p.inv_mass[k];
-      p.vy[k] += h * p.fy[k] * p.inv_mass[k];
-      if (prm.rotation)
-        p.omega[k] += h * p.torque[k] * p.inv_inertia[k];
-    }
+    for (std::size_t k = b; k < e; ++k)
+      half_kick(p, k, h, prm.rotation);
   });
 }
 

@@ -14,6 +14,16 @@ struct IntegrateParams {
   bool rotation = true; ///< integrate spins (mu = 0 needs none)
 };
 
+/// Velocity Verlet's half kick of the particle at index k, h = dt/2: v += h F/m, and with
+/// `rotation` w += h T/I. Every kick of the step is this one (the integrate systems,
+/// kick_drift_shear, force_accumulate's sweep), so the fused sweeps give the same bits.
+inline void half_kick(ParticleStore& p, std::size_t k, double h, bool rotation) {
+  p.vx[k] += h * p.fx[k] * p.inv_mass[k];
+  p.vy[k] += h * p.fy[k] * p.inv_mass[k];
+  if (rotation)
+    p.omega[k] += h * p.torque[k] * p.inv_inertia[k];
+}
+
 /// First half: v += (dt/2) F/m, x += dt v; and w += (dt/2) T/I.
 /// Reads forces, torques, static props. Writes velocities, spins, positions.
 void integrate_first_half(const IntegrateParams& prm, World& w);

@@ -55,11 +55,8 @@ bool neighbor_needs_rebuild(const World& w) {
   const double dg = w.box.strain - ns.strain_ref;
   const MaxValue m = deterministic_reduce<MaxValue>(p.size(), [&](std::size_t b, std::size_t e) {
     MaxValue r;
-    for (std::size_t k = b; k < e; ++k) {
-      const double dx = p.x[k] - ns.x_ref[k] - dg * p.y[k];
-      const double dy = p.y[k] - ns.y_ref[k];
-      r.v = std::max(r.v, dx * dx + dy * dy);
-    }
+    for (std::size_t k = b; k < e; ++k)
+      r.v = std::max(r.v, ns.displacement2(p.x[k], p.y[k], k, dg));
     return r;
   });
   return rebuild_due(w, m.v);
