@@ -24,14 +24,14 @@ namespace {
 // trip when a store gains a column, so the estimate is updated with it.
 static_assert(aggregate_fields<ParticleStore>() == 13, "ParticleStore changed: update below");
 constexpr double particle_row = 11 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t);
-static_assert(aggregate_fields<ContactStore>() == 16, "ContactStore changed: update below");
+static_assert(aggregate_fields<ContactStore>() == 17, "ContactStore changed: update below");
 // i, j; shift_x, shift_y, nx, ny, overlap, dist, xi_t, fn, ft, and vn, vt when in use; sliding;
 // one `incident` entry. Capacity grows by a 32nd beyond the size (ContactStore::resize).
 constexpr double pair_row = (2 * sizeof(std::uint32_t) + 11 * sizeof(double) +
                              sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
                             (1.0 + 1.0 / 32);
-// Per disk: x_ref, y_ref and two `first` entries.
-constexpr double neighbor_row = 2 * sizeof(double) + 2 * sizeof(std::uint32_t);
+// Per disk: x_ref, y_ref, two `first` entries and the contact pass's record (8 doubles).
+constexpr double neighbor_row = 2 * sizeof(double) + 2 * sizeof(std::uint32_t) + 8 * sizeof(double);
 // The rebuild's transients: the old pairs with their histories and the new pair lists (about
 // 48 bytes per pair), and the cell list (16 per disk).
 constexpr double rebuild_pair = 48, rebuild_particle = 16;

@@ -51,8 +51,9 @@ template <class C, class F> void contact_columns(C& c, F&& f) {
   f("sliding", c.sliding);
   f("first", c.first);
   f("incident", c.incident);
+  // records: the contact pass's scratch, rewritten by every pass, is not state.
 }
-static_assert(aggregate_fields<ContactStore>() == 16,
+static_assert(aggregate_fields<ContactStore>() == 17,
               "ContactStore changed: update contact_columns() in engine/checkpoint.cpp");
 
 template <class B, class F> void box_fields(B& b, F&& f) {

@@ -78,6 +78,10 @@ struct ContactStore {
   Column<std::uint32_t> first;
   Column<std::uint32_t> incident;
 
+  /// Scratch of the contact pass: its per-particle records (kern::fill_records, 8 doubles a
+  /// particle), rewritten every pass; not part of the state.
+  Column<double> records;
+
   std::size_t size() const { return i.size(); }
   /// Sizes the per-slot columns to n slots (vn, vt only if in use). Grows the capacity by a
   /// 32nd beyond n when it must grow, so the pair list's slow growth under shear does not

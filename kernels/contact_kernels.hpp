@@ -45,6 +45,34 @@ struct StressLanes {
   }
 };
 
+/// A particle as the contact pass reads it: one record of `record::stride` doubles (64 bytes,
+/// one cache line when the array is 64-byte aligned) per particle, so that a slot's two
+/// particles cost two lines instead of a dozen columns' worth.
+namespace record {
+enum Field : std::size_t {
+  x,      ///< position (d0)
+  y,      ///< position (d0)
+  vx,     ///< peculiar velocity predicted to the end of the step, v + (dt/2) F/m (d0/t0)
+  vy,     ///< as vx
+  omega,  ///< spin predicted to the end of the step, omega + (dt/2) T/I (1/t0); 0 without spins
+  radius, ///< (d0)
+  stride = 8
+};
+} // namespace record
+
+/// The particle columns fill_records reads; the spin columns null for a frictionless scene.
+struct ParticleColumns {
+  const double *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr, *fx = nullptr,
+               *fy = nullptr, *inv_mass = nullptr, *radius = nullptr;
+  const double *omega = nullptr, *torque = nullptr, *inv_inertia = nullptr;
+};
+
+/// Writes the records of particles [begin, end) into `rec` (record::stride doubles each), with
+/// h = dt/2: the prediction v + (h F) / m is the operation the contact pass used to do for every
+/// slot, so the forces are the same bits.
+void fill_records(double* rec, const ParticleColumns& p, double h, std::size_t begin,
+                  std::size_t end);
+
 /// Columns read and written by the contact passes. Pointers that a mode does not use may be null.
 struct ContactColumns {
   // pair slots
@@ -52,10 +80,8 @@ struct ContactColumns {
   const std::uint32_t* j = nullptr;
   const double* shift_x = nullptr; ///< periodic x shift, a multiple of L (d0)
   const double* shift_y = nullptr; ///< -1, 0, +1: which y image of j
-  // particles
-  const double *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr, *fx = nullptr,
-               *fy = nullptr, *inv_mass = nullptr, *radius = nullptr;
-  const double *omega = nullptr, *torque = nullptr, *inv_inertia = nullptr; ///< frictional modes
+  /// particles: fill_records' records (the spin read only by the frictional modes)
+  const double* particles = nullptr;
   // per slot results
   double *nx = nullptr, *ny = nullptr, *dist = nullptr, *overlap = nullptr, *fn = nullptr;
   double* vt = nullptr;   ///< TangentialMode::history[_peculiar] (read by the friction pass)

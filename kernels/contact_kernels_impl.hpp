@@ -20,15 +20,18 @@ struct ScalarLanes {
   using Index = std::uint32_t;
   static constexpr std::size_t width = 1;
   static Index index(const std::uint32_t* p) { return *p; }
-  static T gather(const double* base, Index i) { return base[i]; }
+  /// Field F of particle i's record.
+  template <std::size_t F> static T field(const double* rec, Index i) {
+    return rec[std::size_t{i} * record::stride + F];
+  }
   static T load(const double* p) { return *p; }
   static void store(double* p, T v) { *p = v; }
   static void store_flag(std::uint8_t* p, T v) { *p = v > 0.5 ? 1 : 0; }
   static T load_flag(const std::uint8_t* p) { return static_cast<double>(*p); }
 };
 
-/// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle data is gathered lane by
-/// lane (scalar loads inserted into the register): on the CPUs measured (AMD Zen 4) this beats
+/// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle records are gathered lane
+/// by lane (scalar loads inserted into the register): on the CPUs measured (AMD Zen 4) this beats
 /// the hardware gather instructions, whose cost is per element anyway, and it reads the 32-bit
 /// pair indices directly.
 template <class Arch> struct BatchLanes {
@@ -36,12 +39,13 @@ template <class Arch> struct BatchLanes {
   using Index = const std::uint32_t*;
   static constexpr std::size_t width = T::size;
   static Index index(const std::uint32_t* p) { return p; }
-  template <std::size_t... L>
-  static T gather_lanes(const double* base, Index i, std::index_sequence<L...>) {
-    return T{base[i[L]]...};
+  template <std::size_t F, std::size_t... L>
+  static T field_lanes(const double* rec, Index i, std::index_sequence<L...>) {
+    return T{rec[std::size_t{i[L]} * record::stride + F]...};
   }
-  static T gather(const double* base, Index i) {
-    return gather_lanes(base, i, std::make_index_sequence<width>{});
+  /// Field F of the records of particles i[0..width).
+  template <std::size_t F> static T field(const double* rec, Index i) {
+    return field_lanes<F>(rec, i, std::make_index_sequence<width>{});
   }
   static T load(const double* p) { return T::load_unaligned(p); }
   static void store(double* p, const T& v) { v.store_unaligned(p); }
@@ -128,22 +132,22 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   using T = typename L::T;
   const auto i = L::index(c.i + s);
   const auto j = L::index(c.j + s);
+  const double* rec = c.particles;
   const T sy = L::load(c.shift_y + s);
-  const T dx = L::gather(c.x, i) - L::gather(c.x, j) + L::load(c.shift_x + s) + sy * T(k.offset);
-  const T dy = L::gather(c.y, i) - L::gather(c.y, j) + sy * T(k.length);
-  const T h(0.5 * k.dt);
-  const T mi = L::gather(c.inv_mass, i), mj = L::gather(c.inv_mass, j);
-  const T dvx = (L::gather(c.vx, i) + h * L::gather(c.fx, i) * mi) -
-                (L::gather(c.vx, j) + h * L::gather(c.fx, j) * mj);
-  const T dvy = (L::gather(c.vy, i) + h * L::gather(c.fy, i) * mi) -
-                (L::gather(c.vy, j) + h * L::gather(c.fy, j) * mj);
+  const T dx = L::template field<record::x>(rec, i) - L::template field<record::x>(rec, j) +
+               L::load(c.shift_x + s) + sy * T(k.offset);
+  const T dy =
+      L::template field<record::y>(rec, i) - L::template field<record::y>(rec, j) + sy * T(k.length);
+  const T dvx = L::template field<record::vx>(rec, i) - L::template field<record::vx>(rec, j);
+  const T dvy = L::template field<record::vy>(rec, i) - L::template field<record::vy>(rec, j);
   T wi(0.0), wj(0.0);
   if constexpr (M != TangentialMode::none) {
-    wi = L::gather(c.omega, i) + h * L::gather(c.torque, i) * L::gather(c.inv_inertia, i);
-    wj = L::gather(c.omega, j) + h * L::gather(c.torque, j) * L::gather(c.inv_inertia, j);
+    wi = L::template field<record::omega>(rec, i);
+    wj = L::template field<record::omega>(rec, j);
   }
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
-      dx, dy, L::gather(c.radius, i), L::gather(c.radius, j), dvx, dvy, wi, wj, T(k.shear_rate));
+      dx, dy, L::template field<record::radius>(rec, i),
+      L::template field<record::radius>(rec, j), dvx, dvy, wi, wj, T(k.shear_rate));
   const T fn = normal_force(g.overlap, g.vn, T(k.k_n), T(k.eta_n), T(k.clamp));
   L::store(c.nx + s, g.nx);
   L::store(c.ny + s, g.ny);

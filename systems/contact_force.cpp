@@ -17,25 +17,34 @@ void contact_force(const ContactForceParams& prm, World& w) {
   else
     release(c.vt);
 
+  kern::ParticleColumns pc;
+  pc.x = p.x.data();
+  pc.y = p.y.data();
+  pc.vx = p.vx.data();
+  pc.vy = p.vy.data();
+  pc.fx = p.fx.data();
+  pc.fy = p.fy.data();
+  pc.inv_mass = p.inv_mass.data();
+  pc.radius = p.radius.data();
+  if (frictional) {
+    pc.omega = p.omega.data();
+    pc.torque = p.torque.data();
+    pc.inv_inertia = p.inv_inertia.data();
+  }
+  c.records.resize(p.size() * kern::record::stride);
+  double* rec = c.records.data();
+  const double h = 0.5 * w.dt;
+  parallel_blocks(p.size(),
+                  [&](std::size_t b, std::size_t e) { kern::fill_records(rec, pc, h, b, e); });
+
   kern::ContactColumns cols;
   cols.i = c.i.data();
   cols.j = c.j.data();
   cols.shift_x = c.shift_x.data();
   cols.shift_y = c.shift_y.data();
-  cols.x = p.x.data();
-  cols.y = p.y.data();
-  cols.vx = p.vx.data();
-  cols.vy = p.vy.data();
-  cols.fx = p.fx.data();
-  cols.fy = p.fy.data();
-  cols.inv_mass = p.inv_mass.data();
-  cols.radius = p.radius.data();
-  if (frictional) {
-    cols.omega = p.omega.data();
-    cols.torque = p.torque.data();
-    cols.inv_inertia = p.inv_inertia.data();
+  cols.particles = rec;
+  if (frictional)
     cols.xi_t = c.xi_t.data();
-  }
   cols.nx = c.nx.data();
   cols.ny = c.ny.data();
   cols.dist = c.dist.data();

@@ -21,6 +21,7 @@ struct Lab {
   std::size_t n = 0, m = 0;
   std::vector<std::uint32_t> i, j;
   std::vector<double> sx, sy, x, y, vx, vy, fx, fy, im, r, om, tq, ii;
+  std::vector<double> rec; ///< the particles' records (fill_records)
   std::vector<double> nx, ny, dist, ov, fn, vt, xi, ft;
   std::vector<std::uint8_t> sl;
 
@@ -61,12 +62,17 @@ struct Lab {
     sl.assign(m, 9);
   }
 
+  /// The columns, with the records filled for the constants' time step (dt = 0.1).
   ContactColumns cols() {
+    ParticleColumns p;
+    p.x = x.data(), p.y = y.data(), p.vx = vx.data(), p.vy = vy.data(), p.fx = fx.data();
+    p.fy = fy.data(), p.inv_mass = im.data(), p.radius = r.data(), p.omega = om.data();
+    p.torque = tq.data(), p.inv_inertia = ii.data();
+    rec.assign(n * record::stride, 0.0);
+    fill_records(rec.data(), p, 0.5 * 0.1, 0, n);
     ContactColumns c;
     c.i = i.data(), c.j = j.data(), c.shift_x = sx.data(), c.shift_y = sy.data();
-    c.x = x.data(), c.y = y.data(), c.vx = vx.data(), c.vy = vy.data(), c.fx = fx.data();
-    c.fy = fy.data(), c.inv_mass = im.data(), c.radius = r.data(), c.omega = om.data();
-    c.torque = tq.data(), c.inv_inertia = ii.data();
+    c.particles = rec.data();
     c.nx = nx.data(), c.ny = ny.data(), c.dist = dist.data(), c.overlap = ov.data();
     c.fn = fn.data(), c.vt = vt.data(), c.xi_t = xi.data(), c.ft = ft.data();
     c.sliding = sl.data();
