@@ -136,8 +136,8 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   const T sy = L::load(c.shift_y + s);
   const T dx = L::template field<record::x>(rec, i) - L::template field<record::x>(rec, j) +
                L::load(c.shift_x + s) + sy * T(k.offset);
-  const T dy =
-      L::template field<record::y>(rec, i) - L::template field<record::y>(rec, j) + sy * T(k.length);
+  const T dy = L::template field<record::y>(rec, i) - L::template field<record::y>(rec, j) +
+               sy * T(k.length);
   const T dvx = L::template field<record::vx>(rec, i) - L::template field<record::vx>(rec, j);
   const T dvy = L::template field<record::vy>(rec, i) - L::template field<record::vy>(rec, j);
   T wi(0.0), wj(0.0);
@@ -146,8 +146,8 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
     wj = L::template field<record::omega>(rec, j);
   }
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
-      dx, dy, L::template field<record::radius>(rec, i),
-      L::template field<record::radius>(rec, j), dvx, dvy, wi, wj, T(k.shear_rate));
+      dx, dy, L::template field<record::radius>(rec, i), L::template field<record::radius>(rec, j),
+      dvx, dvy, wi, wj, T(k.shear_rate));
   const T fn = normal_force(g.overlap, g.vn, T(k.k_n), T(k.eta_n), T(k.clamp));
   L::store(c.nx + s, g.nx);
   L::store(c.ny + s, g.ny);
