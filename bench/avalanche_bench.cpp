@@ -12,6 +12,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -53,9 +54,14 @@ double machine_busy_seconds() {
 }
 
 /// Other processes of this project that may compete for the cores: the CLI, the benches, the
-/// test executables and compilers (a build), by their command names in /proc.
-std::vector<std::string> competing_processes() {
-  std::vector<std::string> out;
+/// test executables and compilers (a build), by their command names in /proc. Those stopped
+/// (state T, e.g. a build paused with SIGSTOP for the measurement) use no CPU: they are listed
+/// in `paused`, not as competing.
+struct ProjectProcesses {
+  std::vector<std::string> competing, paused;
+};
+ProjectProcesses project_processes() {
+  ProjectProcesses out;
   const std::string self = std::to_string(getpid());
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
@@ -66,11 +72,25 @@ std::vector<std::string> competing_processes() {
     std::string name;
     if (!std::getline(in, name))
       continue;
+    // /proc/PID/stat: "pid (comm) state ...": the state follows the last ')'.
+    std::ifstream st(e.path() / "stat");
+    const std::string stat((std::istreambuf_iterator<char>(st)), std::istreambuf_iterator<char>());
+    const std::size_t close = stat.rfind(')');
+    const bool stopped = close != std::string::npos && close + 2 < stat.size() &&
+                         (stat[close + 2] == 'T' || stat[close + 2] == 't');
     for (const char* prefix : {"avalanche", "test_", "cc1plus", "ninja", "snakemake", "ctest"})
       if (name.rfind(prefix, 0) == 0)
-        out.push_back(name + "[" + pid + "]");
+        (stopped ? out.paused : out.competing).push_back(name + "[" + pid + "]");
   }
   return out;
+}
+
+/// Sorted union without repeats.
+std::vector<std::string> merged(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  return a;
 }
 
 /// Heap bytes of the world's columns (capacities) per particle: particles, pairs, incidence and
@@ -98,7 +118,7 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   for (std::int64_t k = 0; k < warmup; ++k)
     sched.run_step(w);
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
-  const std::vector<std::string> before = competing_processes();
+  const ProjectProcesses before = project_processes();
   const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
   const auto t0 = Clock::now();
@@ -107,10 +127,9 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
   const double cpu = cpu_seconds() - c0;
   const double others = std::max(0.0, machine_busy_seconds() - busy0 - cpu) / sec;
-  std::vector<std::string> competing = competing_processes();
-  competing.insert(competing.end(), before.begin(), before.end());
-  std::sort(competing.begin(), competing.end());
-  competing.erase(std::unique(competing.begin(), competing.end()), competing.end());
+  const ProjectProcesses after = project_processes();
+  const std::vector<std::string> competing = merged(after.competing, before.competing);
+  const std::vector<std::string> paused = merged(after.paused, before.paused);
   const std::int64_t rebuilds = w.neighbor.rebuilds - rebuilds0;
 
   nlohmann::json j;
@@ -137,6 +156,7 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   // not a measurement of this code, and says so.
   j["other_cpu_cores"] = others;
   j["competing_processes"] = competing;
+  j["paused_processes"] = paused;
   j["loaded"] = others > 0.05 || !competing.empty();
   if (profile) {
     std::vector<double> t(plan.systems.size(), 0.0);

@@ -242,9 +242,12 @@ def load_verdict(rows):
     bad = [r for r in rows if is_loaded(r)]
     unknown = [r for r in rows if is_loaded(r) is None]
     cores = max((r["other_cpu_cores"] for r in rows if is_loaded(r) is not None), default=0.0)
+    paused = sorted({command_name(p) for r in rows for p in r.get("paused_processes", [])})
     if not bad and not unknown:
         return para(f"**Load: none.** All {len(rows)} results were taken with no competing project "
-                    f"process and other processes using at most {cores:.2f} cores during any case.")
+                    f"process and other processes using at most {cores:.2f} cores during any case"
+                    + (f" (stopped with SIGSTOP for the measurement: {', '.join(paused)})"
+                       if paused else "") + ".")
     seen = sorted({command_name(p) for r in bad for p in r["competing_processes"]})
     return para(f"**This page is not a measurement.** Loaded results (other processes used the CPU "
                 f"or project processes ran): {len(bad)} of {len(rows)} (other processes used up "
