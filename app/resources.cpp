@@ -24,10 +24,11 @@ namespace {
 // trip when a store gains a column, so the estimate is updated with it.
 static_assert(aggregate_fields<ParticleStore>() == 13, "ParticleStore changed: update below");
 constexpr double particle_row = 11 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t);
-static_assert(aggregate_fields<ContactStore>() == 17, "ContactStore changed: update below");
-// i, j; shift_x, shift_y, nx, ny, overlap, dist, xi_t, fn, ft, and vn, vt when in use; sliding;
-// one `incident` entry. Capacity grows by a 32nd beyond the size (ContactStore::resize).
-constexpr double pair_row = (2 * sizeof(std::uint32_t) + 11 * sizeof(double) +
+static_assert(aggregate_fields<ContactStore>() == 18, "ContactStore changed: update below");
+// i, j; shift_x, shift_y, nx, ny, overlap, dist, xi_t, fn, ft, and either the pair_force record
+// (4 doubles, the plan's pipeline) or vn, vt (a variant law's); sliding; one `incident` entry.
+// Capacity grows by a 32nd beyond the size (ContactStore::resize).
+constexpr double pair_row = (2 * sizeof(std::uint32_t) + 13 * sizeof(double) +
                              sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
                             (1.0 + 1.0 / 32);
 // Per disk: x_ref, y_ref, two `first` entries and the contact pass's record (8 doubles).

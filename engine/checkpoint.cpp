@@ -51,9 +51,10 @@ template <class C, class F> void contact_columns(C& c, F&& f) {
   f("sliding", c.sliding);
   f("first", c.first);
   f("incident", c.incident);
-  // records: the contact pass's scratch, rewritten by every pass, is not state.
+  // pair_force and records: the contact pass's outputs for the gather and its scratch, rewritten
+  // by every pass, are not state.
 }
-static_assert(aggregate_fields<ContactStore>() == 17,
+static_assert(aggregate_fields<ContactStore>() == 18,
               "ContactStore changed: update contact_columns() in engine/checkpoint.cpp");
 
 template <class B, class F> void box_fields(B& b, F&& f) {

@@ -33,6 +33,7 @@ enum class Data : std::uint32_t {
   run_file = 1u << 14,
   static_props = 1u << 15, ///< radius, inverse mass and inertia
   last_good = 1u << 16,    ///< the health check's copy of the last good state
+  pair_forces = 1u << 17,  ///< per slot: the force on i and both torques (the contact pass's)
 };
 inline constexpr std::uint32_t operator|(Data a, Data b) {
   return static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b);

@@ -78,6 +78,11 @@ struct ContactStore {
   Column<std::uint32_t> first;
   Column<std::uint32_t> incident;
 
+  /// The contact pass's per-slot forces for the force gather (kern::pair_force layout, 4 doubles a
+  /// slot), written when the plan asks for them (sys::ContactForceParams::pair_forces) and
+  /// released otherwise; derived every step, not part of the state.
+  Column<double> pair_force;
+
   /// Scratch of the contact pass: its per-particle records (kern::fill_records, 8 doubles a
   /// particle), rewritten every pass; not part of the state.
   Column<double> records;

@@ -73,6 +73,12 @@ struct ParticleColumns {
 void fill_records(double* rec, const ParticleColumns& p, double h, std::size_t begin,
                   std::size_t end);
 
+/// Doubles per slot of ContactColumns::pair_force: F_x, F_y on i, l_i f_t, l_j f_t.
+inline constexpr std::size_t pair_force_stride = 4;
+namespace pair_force {
+enum Field : std::size_t { fx, fy, torque_i, torque_j };
+} // namespace pair_force
+
 /// Columns read and written by the contact passes. Pointers that a mode does not use may be null.
 struct ContactColumns {
   // pair slots
@@ -88,6 +94,11 @@ struct ContactColumns {
   double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)
   double* ft = nullptr;   ///< TangentialMode::capped and the friction pass
   std::uint8_t* sliding = nullptr;
+  /// Modes none and capped (whose forces are final in the pass): per slot s, at
+  /// pair_force + pair_force_stride * s, the force on i (f_n n + f_t t: x, y) and the torques
+  /// -l f_t's factors l_i f_t, l_j f_t with l = r - overlap/2 (zeros without friction), so the
+  /// force gather reads one record per slot. Null: not written.
+  double* pair_force = nullptr;
   /// Where the contact pass (modes none and capped) adds the stress sums of its slots; null:
   /// no sums.
   StressLanes* stress = nullptr;

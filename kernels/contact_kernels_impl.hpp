@@ -27,6 +27,13 @@ struct ScalarLanes {
   static T load(const double* p) { return *p; }
   static void store(double* p, T v) { *p = v; }
   static void store_flag(std::uint8_t* p, T v) { *p = v > 0.5 ? 1 : 0; }
+  /// Four values of one slot, side by side at p.
+  static void store_quad(double* p, T a, T b, T c, T d) {
+    p[0] = a;
+    p[1] = b;
+    p[2] = c;
+    p[3] = d;
+  }
   static T load_flag(const std::uint8_t* p) { return static_cast<double>(*p); }
 };
 
@@ -49,6 +56,17 @@ template <class Arch> struct BatchLanes {
   }
   static T load(const double* p) { return T::load_unaligned(p); }
   static void store(double* p, const T& v) { v.store_unaligned(p); }
+  /// Four values per lane, interleaved: lane l's at p[4 l .. 4 l + 3].
+  static void store_quad(double* p, const T& a, const T& b, const T& c, const T& d) {
+    alignas(64) double t[4][width];
+    a.store_aligned(t[0]);
+    b.store_aligned(t[1]);
+    c.store_aligned(t[2]);
+    d.store_aligned(t[3]);
+    for (std::size_t l = 0; l < width; ++l)
+      for (std::size_t q = 0; q < 4; ++q)
+        p[4 * l + q] = t[q][l];
+  }
   static void store_flag(std::uint8_t* p, const T& v) {
     alignas(64) double t[width];
     v.store_aligned(t);
@@ -145,15 +163,19 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
     wi = L::template field<record::omega>(rec, i);
     wj = L::template field<record::omega>(rec, j);
   }
+  const T ri = L::template field<record::radius>(rec, i);
+  const T rj = L::template field<record::radius>(rec, j);
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
-      dx, dy, L::template field<record::radius>(rec, i), L::template field<record::radius>(rec, j),
-      dvx, dvy, wi, wj, T(k.shear_rate));
+      dx, dy, ri, rj, dvx, dvy, wi, wj, T(k.shear_rate));
   const T fn = normal_force(g.overlap, g.vn, T(k.k_n), T(k.eta_n), T(k.clamp));
   L::store(c.nx + s, g.nx);
   L::store(c.ny + s, g.ny);
   L::store(c.dist + s, g.dist);
   L::store(c.overlap + s, g.overlap);
   L::store(c.fn + s, fn);
+  if constexpr (M == TangentialMode::none)
+    if (c.pair_force)
+      L::store_quad(c.pair_force + pair_force_stride * s, fn * g.nx, fn * g.ny, T(0.0), T(0.0));
   if constexpr (Stress && M == TangentialMode::none)
     *terms = stress_terms(g.nx, g.ny, g.dist, fn, T(0.0), g.overlap, T(0.0));
   if constexpr (M != TangentialMode::none) {
@@ -169,6 +191,11 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
       L::store(c.ft + s, t.ft);
       L::store(c.xi_t + s, t.xi);
       L::store_flag(c.sliding + s, t.sliding);
+      if (c.pair_force) { // force_accumulate's operations, so the sums are the same bits
+        const T half = T(0.5) * g.overlap;
+        L::store_quad(c.pair_force + pair_force_stride * s, fn * g.nx - t.ft * g.ny,
+                      fn * g.ny + t.ft * g.nx, t.ft * (ri - half), t.ft * (rj - half));
+      }
       if constexpr (Stress)
         *terms = stress_terms(g.nx, g.ny, g.dist, fn, t.ft, g.overlap, t.sliding);
     }

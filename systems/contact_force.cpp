@@ -53,6 +53,16 @@ void contact_force(const ContactForceParams& prm, World& w) {
   cols.vt = c.vt.data();
   cols.ft = c.ft.data();
   cols.sliding = c.sliding.data();
+  if (prm.pair_forces &&
+      (prm.tangential == TangentialMode::none || prm.tangential == TangentialMode::capped)) {
+    const std::size_t m = kern::pair_force_stride * c.size();
+    if (c.pair_force.capacity() < m) // grow like the slot columns (ContactStore::resize)
+      c.pair_force.reserve(m + m / 32);
+    c.pair_force.resize(m);
+    cols.pair_force = c.pair_force.data();
+  } else {
+    release(c.pair_force);
+  }
 
   kern::ContactConstants k;
   k.offset = w.box.offset;

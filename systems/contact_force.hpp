@@ -27,6 +27,9 @@ struct ContactForceParams {
   /// Where to leave the stress sums of the slots (modes none and capped, whose forces are final
   /// here; the stress system then only adds them up). Null: no sums.
   StressPartials* stress = nullptr;
+  /// Modes none and capped: also leave each slot's force and torques in ContactStore::pair_force
+  /// for force_accumulate's `pair_forces` gather (the plan's pipeline); released otherwise.
+  bool pair_forces = false;
 };
 
 /// Reads positions, velocities, forces, static props, box, pairs; spins and torques unless

@@ -1,6 +1,7 @@
 #include "systems/force_accumulate.hpp"
 
 #include "engine/parallel.hpp"
+#include "kernels/contact_kernels.hpp"
 #include "systems/integrate.hpp"
 
 namespace av::sys {
@@ -48,15 +49,59 @@ void gather(const ContactStore& c, ParticleStore& p, double h, std::size_t b, st
   }
 }
 
-template <bool Frictional>
+// The same sums from the pass's records: f = (fn nx - ft ny, fn ny + ft nx) and l f_t formed
+// there with these operations, so each += and -= adds the same values in the same order.
+template <bool Frictional, bool Kick, bool Rotation>
+void gather_records(const ContactStore& c, ParticleStore& p, double h, std::size_t b,
+                    std::size_t e) {
+  namespace pf = kern::pair_force;
+  constexpr std::size_t W = kern::pair_force_stride;
+  const std::size_t n = p.size();
+  const std::uint32_t* own = c.first.data();
+  const std::uint32_t* jfirst = c.first.data() + n + 1;
+  const std::uint32_t* inc = c.incident.data();
+  const double* rec = c.pair_force.data();
+  for (std::size_t q = b; q < e; ++q) {
+    double fx = 0, fy = 0, tq = 0;
+    for (std::uint32_t s = jfirst[q]; s < jfirst[q + 1]; ++s) {
+      const double* f = rec + W * inc[s];
+      fx -= f[pf::fx];
+      fy -= f[pf::fy];
+      if constexpr (Frictional)
+        tq -= f[pf::torque_j];
+    }
+    for (std::uint32_t k = own[q]; k < own[q + 1]; ++k) {
+      const double* f = rec + W * k;
+      fx += f[pf::fx];
+      fy += f[pf::fy];
+      if constexpr (Frictional)
+        tq -= f[pf::torque_i];
+    }
+    p.fx[q] = fx;
+    p.fy[q] = fy;
+    p.torque[q] = tq;
+    if constexpr (Kick)
+      half_kick(p, q, h, Rotation);
+  }
+}
+
+template <bool Frictional, bool Records, bool Kick, bool Rotation>
+void gather_from(const ContactStore& c, ParticleStore& p, double h, std::size_t b, std::size_t e) {
+  if constexpr (Records)
+    gather_records<Frictional, Kick, Rotation>(c, p, h, b, e);
+  else
+    gather<Frictional, Kick, Rotation>(c, p, h, b, e);
+}
+
+template <bool Frictional, bool Records>
 void gather_kick(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
                  double h, std::size_t b, std::size_t e) {
   if (!prm.kick)
-    gather<Frictional, false, false>(c, p, h, b, e);
+    gather_from<Frictional, Records, false, false>(c, p, h, b, e);
   else if (prm.rotation)
-    gather<Frictional, true, true>(c, p, h, b, e);
+    gather_from<Frictional, Records, true, true>(c, p, h, b, e);
   else
-    gather<Frictional, true, false>(c, p, h, b, e);
+    gather_from<Frictional, Records, true, false>(c, p, h, b, e);
 }
 
 } // namespace
@@ -73,11 +118,14 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   const double h = 0.5 * w.dt;
   // fx -= a is fx += (-1) * a exactly, so these are the sums s (f_n n + f_t t), s = -1 for
   // the slots where the particle is j, in the same order as a single signed loop.
+  const bool records = prm.pair_forces && c.pair_force.size() == kern::pair_force_stride * c.size();
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
     if (prm.frictional)
-      gather_kick<true>(prm, c, p, h, b, e);
+      records ? gather_kick<true, true>(prm, c, p, h, b, e)
+              : gather_kick<true, false>(prm, c, p, h, b, e);
     else
-      gather_kick<false>(prm, c, p, h, b, e);
+      records ? gather_kick<false, true>(prm, c, p, h, b, e)
+              : gather_kick<false, false>(prm, c, p, h, b, e);
   });
 }
 

@@ -13,6 +13,11 @@ struct ForceAccumulateParams {
   /// integrate_second_half, so the same bits). `rotation` kicks the spins too.
   bool kick = false;
   bool rotation = true;
+  /// Read the contact pass's per-slot records (ContactStore::pair_force, written when its
+  /// `pair_forces` is set) instead of n, f_n, f_t and the overlap: one record a slot instead of
+  /// five columns, the same sums bit for bit. The plan sets both; without the records (a law
+  /// whose friction projection runs after the pass) the columns are read.
+  bool pair_forces = false;
 };
 
 /// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;

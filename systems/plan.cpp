@@ -54,8 +54,11 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   // (history_in_projection), and the stress system sums the stored slots.
   const kern::FrictionLaw law = friction_law(scene);
   const kern::TangentialMode mode = tangential_mode(e.friction, law);
-  const bool fused_stress = e.stress_every_step && (mode == kern::TangentialMode::none ||
-                                                    mode == kern::TangentialMode::capped);
+  // Forces final in the pass: it also leaves the stress sums (when stress runs every step) and
+  // each slot's force record, which the gather then reads instead of five slot columns.
+  const bool final_forces =
+      mode == kern::TangentialMode::none || mode == kern::TangentialMode::capped;
+  const bool fused_stress = e.stress_every_step && final_forces;
   const ContactForceParams cf{.k_n = d.k_n,
                               .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
@@ -64,7 +67,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                               .eta_t = d.eta_t,
                               .mu = scene.contact.mu,
                               .advance_history = !history_in_projection(law),
-                              .stress = fused_stress ? &st->stress_partials : nullptr};
+                              .stress = fused_stress ? &st->stress_partials : nullptr,
+                              .pair_forces = final_forces};
   const FrictionParams fp{.k_t = d.k_t,
                           .eta_t = d.eta_t,
                           .mu = scene.contact.mu,
@@ -72,7 +76,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                           .k_n = d.k_n,
                           .advance_history = true};
   // The force gather and the second half kick in one sweep over the particles.
-  const ForceAccumulateParams fa{.frictional = e.friction, .kick = true, .rotation = e.rotation};
+  const ForceAccumulateParams fa{
+      .frictional = e.friction, .kick = true, .rotation = e.rotation, .pair_forces = final_forces};
   const StressParams sp{.frictional = e.friction,
                         .partials = fused_stress ? &st->stress_partials : nullptr};
 
@@ -113,7 +118,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
                    spin_rw | (e.friction ? bits(D::history) : 0u),
                D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u) |
-                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u),
+                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u) |
+                   (final_forces ? bits(D::pair_forces) : 0u),
                [cf](World& w) { contact_force(cf, w); },
                {},
                std::string(mode == kern::TangentialMode::none ? "geometry + normal spring-dashpot"
@@ -122,7 +128,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                                  "Coulomb cap"
                                : "geometry + vt + normal spring-dashpot (history advanced by the "
                                  "friction projection)") +
-                   (fused_stress ? " + stress sums" : "") + ", one SIMD pass"});
+                   (fused_stress ? " + stress sums" : "") +
+                   (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"});
   if (mode != kern::TangentialMode::none && mode != kern::TangentialMode::capped)
     v.push_back({"friction_projection",
                  D::geometry | D::normal_force | D::history,
@@ -131,8 +138,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  {},
                  "tangential spring-dashpot + Coulomb cap, SIMD; law: " + describe_law(law)});
   v.push_back({"force_accumulate",
-               D::geometry | D::normal_force | D::pairs | D::static_props | D::velocities | spin_w |
-                   (e.friction ? bits(D::tangential_force) : 0u),
+               (final_forces ? bits(D::pair_forces)
+                             : D::geometry | D::normal_force |
+                                   (e.friction ? bits(D::tangential_force) : 0u)) |
+                   D::pairs | D::static_props | D::velocities | spin_w,
                D::forces | D::velocities | spin_w | (e.rotation ? bits(D::torques) : 0u),
                [fa](World& w) { force_accumulate(fa, w); },
                {},
