@@ -26,6 +26,10 @@ void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t e
   detail::stress_range<detail::ScalarLanes>(c, begin, end);
 }
 
+void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t end) {
+  detail::kinetic_spins<detail::ScalarLanes>(c, begin, end);
+}
+
 void friction_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                           std::size_t end) {
   detail::friction_range<detail::ScalarLanes>(c, k, begin, end);

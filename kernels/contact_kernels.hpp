@@ -112,6 +112,15 @@ struct StressColumns {
   StressLanes* sums = nullptr; ///< where the sums are added
 };
 
+/// The particle columns kinetic_pass reads (omega and inv_inertia null without spins) and the
+/// lanes it adds to: particle q adds to lane q % stress_lanes, in particle order, so the sum is the
+/// same bits on every instruction set (and, with fixed blocks, for any thread count).
+struct KineticColumns {
+  const double *vx = nullptr, *vy = nullptr, *inv_mass = nullptr;
+  const double *omega = nullptr, *inv_inertia = nullptr;
+  double* lanes = nullptr; ///< stress_lanes doubles, 64-byte aligned
+};
+
 /// Constants of a contact pass.
 struct ContactConstants {
   double offset = 0, length = 0; ///< Lees-Edwards offset and box side (d0)
@@ -157,10 +166,18 @@ struct stress_pass {
   void operator()(Arch, const StressColumns& c, std::size_t begin, std::size_t end) const;
 };
 
+/// Kinetic energy of particles [begin, end): 0.5 |v|^2 / (1/m), and 0.5 omega^2 / (1/I) with
+/// spins, added into c.lanes.
+struct kinetic_pass {
+  template <class Arch>
+  void operator()(Arch, const KineticColumns& c, std::size_t begin, std::size_t end) const;
+};
+
 /// The scalar references (T = double throughout), compiled for the baseline target.
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                          std::size_t end);
 void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t end);
+void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t end);
 void friction_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                           std::size_t end);
 
@@ -187,5 +204,12 @@ AV_KERN_EXTERN_STRESS(isa_avx512)
 AV_KERN_EXTERN_STRESS(isa_avx2)
 AV_KERN_EXTERN_STRESS(isa_sse4_2)
 #undef AV_KERN_EXTERN_STRESS
+#define AV_KERN_EXTERN_KINETIC(Arch)                                                               \
+  extern template void kinetic_pass::operator()<Arch>(Arch, const KineticColumns&, std::size_t,    \
+                                                      std::size_t) const;
+AV_KERN_EXTERN_KINETIC(isa_avx512)
+AV_KERN_EXTERN_KINETIC(isa_avx2)
+AV_KERN_EXTERN_KINETIC(isa_sse4_2)
+#undef AV_KERN_EXTERN_KINETIC
 
 } // namespace av::kern

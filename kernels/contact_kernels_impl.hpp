@@ -302,6 +302,47 @@ template <class L> void stress_range(const StressColumns& c, std::size_t b, std:
     });
 }
 
+/// Particles [b, e) into lane q % stress_lanes: scalar particles up to the first multiple of
+/// stress_lanes, then stress_lanes at a time (stress_lanes / width vector accumulators), then
+/// scalar again; each lane adds its particles in order, with the same operations.
+template <class L, bool Spins>
+void kinetic_range(const KineticColumns& c, std::size_t b, std::size_t e) {
+  constexpr std::size_t W = L::width;
+  auto term = [&](auto lanes, std::size_t q, auto& acc) {
+    using T = typename decltype(lanes)::T;
+    const T vx = decltype(lanes)::load(c.vx + q), vy = decltype(lanes)::load(c.vy + q);
+    acc += T(0.5) * (vx * vx + vy * vy) / decltype(lanes)::load(c.inv_mass + q);
+    if constexpr (Spins) {
+      const T w = decltype(lanes)::load(c.omega + q);
+      acc += T(0.5) * w * w / decltype(lanes)::load(c.inv_inertia + q);
+    }
+  };
+  std::size_t q = b;
+  for (; q < e && q % stress_lanes != 0; ++q)
+    term(ScalarLanes{}, q, c.lanes[q % stress_lanes]);
+  if constexpr (W > 1) {
+    constexpr std::size_t G = stress_lanes / W;
+    using T = typename L::T;
+    T a[G];
+    for (std::size_t g = 0; g < G; ++g)
+      a[g] = T::load_aligned(c.lanes + g * W);
+    for (; q + stress_lanes <= e; q += stress_lanes)
+      for (std::size_t g = 0; g < G; ++g)
+        term(L{}, q + g * W, a[g]);
+    for (std::size_t g = 0; g < G; ++g)
+      a[g].store_aligned(c.lanes + g * W);
+  }
+  for (; q < e; ++q)
+    term(ScalarLanes{}, q, c.lanes[q % stress_lanes]);
+}
+
+template <class L> void kinetic_spins(const KineticColumns& c, std::size_t b, std::size_t e) {
+  if (c.omega && c.inv_inertia)
+    kinetic_range<L, true>(c, b, e);
+  else
+    kinetic_range<L, false>(c, b, e);
+}
+
 } // namespace av::kern::detail
 
 namespace av::kern {
@@ -316,6 +357,12 @@ template <class Arch>
 void stress_pass::operator()(Arch, const StressColumns& c, std::size_t begin,
                              std::size_t end) const {
   detail::stress_range<detail::BatchLanes<Arch>>(c, begin, end);
+}
+
+template <class Arch>
+void kinetic_pass::operator()(Arch, const KineticColumns& c, std::size_t begin,
+                              std::size_t end) const {
+  detail::kinetic_spins<detail::BatchLanes<Arch>>(c, begin, end);
 }
 
 template <class Arch>

@@ -71,6 +71,13 @@ void run_friction_pass(const ContactColumns& c, const ContactConstants& k, std::
   pass(c, k, begin, end);
 }
 
+void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t end) {
+  if (simd() == Simd::scalar || !any_runnable())
+    return kinetic_pass_scalar(c, begin, end);
+  static auto pass = xsimd::dispatch<compiled_isas>(kinetic_pass{});
+  pass(c, begin, end);
+}
+
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end) {
   if (simd() == Simd::scalar || !any_runnable())
     return stress_pass_scalar(c, begin, end);

@@ -30,5 +30,6 @@ void run_contact_pass(const ContactColumns& c, const ContactConstants& k, std::s
 void run_friction_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                        std::size_t end);
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end);
+void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t end);
 
 } // namespace av::kern

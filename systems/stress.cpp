@@ -8,12 +8,9 @@
 namespace av::sys {
 namespace {
 
-struct Energy {
-  double v = 0;
-  Energy& operator+=(const Energy& o) {
-    v += o.v;
-    return *this;
-  }
+// Kinetic energy lanes of one block of particles (kern::kinetic_pass).
+struct alignas(64) EnergyLanes {
+  double lane[kern::stress_lanes] = {};
 };
 
 // The partials describe the current pair list: the same rebuild and slot count.
@@ -29,7 +26,10 @@ void stress(const StressParams& prm, World& w) {
   const ContactStore& c = w.contacts;
   const ParticleStore& p = w.particles;
   const std::vector<kern::StressLanes>* blocks = nullptr;
-  thread_local StressPartials own;
+  // The caller's scratch: a name bound here, since inside the parallel lambda a thread_local's
+  // name would denote each worker's own copy.
+  thread_local StressPartials own_scratch;
+  StressPartials& own = own_scratch;
   if (current(prm.partials, w)) {
     blocks = &prm.partials->blocks;
   } else {
@@ -70,15 +70,29 @@ void stress(const StressParams& prm, World& w) {
   o.pressure = -0.5 * (o.sxx + o.syy);
   o.contacts = static_cast<std::int64_t>(sum[S::contacts]);
   o.sliding = static_cast<std::int64_t>(sum[S::sliding]);
-  o.kinetic_energy = deterministic_reduce<Energy>(p.size(), [&](std::size_t b, std::size_t e) {
-                       Energy r;
-                       for (std::size_t k = b; k < e; ++k) {
-                         r.v += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
-                         if (prm.frictional)
-                           r.v += 0.5 * p.omega[k] * p.omega[k] / p.inv_inertia[k];
-                       }
-                       return r;
-                     }).v;
+  // Particle q in lane q % 8 of its block, lanes and blocks added in order: the same bits for
+  // any instruction set and thread count.
+  kern::KineticColumns kc;
+  kc.vx = p.vx.data();
+  kc.vy = p.vy.data();
+  kc.inv_mass = p.inv_mass.data();
+  if (prm.frictional) {
+    kc.omega = p.omega.data();
+    kc.inv_inertia = p.inv_inertia.data();
+  }
+  thread_local std::vector<EnergyLanes> energy_scratch;
+  std::vector<EnergyLanes>& energy = energy_scratch;
+  energy.assign((p.size() + block_size - 1) / block_size, EnergyLanes{});
+  parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
+    kern::KineticColumns block = kc;
+    block.lanes = energy[b / block_size].lane;
+    kern::run_kinetic_pass(block, b, e);
+  });
+  double kinetic = 0.0;
+  for (const EnergyLanes& b : energy)
+    for (double l : b.lane)
+      kinetic += l;
+  o.kinetic_energy = kinetic;
   o.at_step = w.box.step;
 }
 

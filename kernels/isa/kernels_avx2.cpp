@@ -12,5 +12,7 @@ template void friction_pass::operator()<isa_avx2>(isa_avx2, const ContactColumns
                                                   std::size_t) const;
 template void stress_pass::operator()<isa_avx2>(isa_avx2, const StressColumns&, std::size_t,
                                                 std::size_t) const;
+template void kinetic_pass::operator()<isa_avx2>(isa_avx2, const KineticColumns&, std::size_t,
+                                                 std::size_t) const;
 
 } // namespace av::kern

@@ -22,6 +22,7 @@ struct Lab {
   std::vector<std::uint32_t> i, j;
   std::vector<double> sx, sy, x, y, vx, vy, fx, fy, im, r, om, tq, ii;
   std::vector<double> rec; ///< the particles' records (fill_records)
+  std::vector<double> pf;  ///< per-slot force records (modes none and capped)
   std::vector<double> nx, ny, dist, ov, fn, vt, xi, ft;
   std::vector<std::uint8_t> sl;
 
@@ -56,6 +57,7 @@ struct Lab {
     }
     for (auto* v : {&nx, &ny, &dist, &ov, &fn, &vt, &ft})
       v->assign(m, -7.0);
+    pf.assign(pair_force_stride * m, -7.0);
     xi.resize(m);
     for (std::size_t k = 0; k < m; ++k) // sticking (small) and sliding (large) histories
       xi[k] = (k % 3 == 0 ? 0.5 : 1e-3) * u(rng);
@@ -76,6 +78,7 @@ struct Lab {
     c.nx = nx.data(), c.ny = ny.data(), c.dist = dist.data(), c.overlap = ov.data();
     c.fn = fn.data(), c.vt = vt.data(), c.xi_t = xi.data(), c.ft = ft.data();
     c.sliding = sl.data();
+    c.pair_force = pf.data();
     return c;
   }
 };
@@ -106,6 +109,8 @@ void check_same(const Lab& a, const Lab& b) {
                     std::pair{&a.xi, &b.xi}, std::pair{&a.ft, &b.ft}})
       REQUIRE((*pr.second)[k] == doctest::Approx((*pr.first)[k]).epsilon(1e-14).scale(1e-300));
     REQUIRE(a.sl[k] == b.sl[k]);
+    for (std::size_t q = 0; q < pair_force_stride; ++q) // written by none and capped only
+      REQUIRE(a.pf[pair_force_stride * k + q] == b.pf[pair_force_stride * k + q]);
     touching += a.ov[k] > 0;
     sliding += a.sl[k] == 1;
   }
@@ -154,6 +159,22 @@ template <class Arch> void compare_isa() {
       contact_pass_scalar(vec.cols(), k, 0, 1);
       contact_pass{}(Arch{}, vec.cols(), k, 1, vec.m);
       check_same(ref, vec);
+      // The force record holds what force_accumulate would form from the columns, bit for bit.
+      if (mode == TangentialMode::none || mode == TangentialMode::capped)
+        for (std::size_t s = 0; s < ref.m; ++s) {
+          CAPTURE(s);
+          const double* f = &vec.pf[pair_force_stride * s];
+          const double fn = vec.fn[s], nx = vec.nx[s], ny = vec.ny[s], ov = vec.ov[s];
+          const double ft = mode == TangentialMode::capped ? vec.ft[s] : 0.0;
+          CHECK(f[pair_force::fx] ==
+                (mode == TangentialMode::capped ? fn * nx - ft * ny : fn * nx));
+          CHECK(f[pair_force::fy] ==
+                (mode == TangentialMode::capped ? fn * ny + ft * nx : fn * ny));
+          CHECK(f[pair_force::torque_i] == ft * (vec.r[vec.i[s]] - 0.5 * ov));
+          CHECK(f[pair_force::torque_j] == ft * (vec.r[vec.j[s]] - 0.5 * ov));
+        }
+      else
+        CHECK(vec.pf[0] == -7.0); // the history modes leave it alone
       // Then the separate friction pass on the history lanes, standard and variant laws.
       if (mode == TangentialMode::history || mode == TangentialMode::history_peculiar)
         for (const FrictionLaw& law : test_laws()) {
@@ -167,18 +188,54 @@ template <class Arch> void compare_isa() {
     }
 }
 
+/// The kinetic energy lanes: the vector pass equals the scalar reference bit for bit (lane q % 8
+/// holds particle q whatever the width), and the lanes add up to the direct sum within round-off.
+template <class Arch> void compare_kinetic() {
+  Lab lab(500, 5); // 1000 particles
+  for (const bool spins : {false, true})
+    for (const std::size_t begin : {std::size_t{0}, std::size_t{3}}) {
+      CAPTURE(spins);
+      CAPTURE(begin);
+      KineticColumns c;
+      c.vx = lab.vx.data(), c.vy = lab.vy.data(), c.inv_mass = lab.im.data();
+      if (spins)
+        c.omega = lab.om.data(), c.inv_inertia = lab.ii.data();
+      alignas(64) double ref[stress_lanes] = {}, vec[stress_lanes] = {};
+      c.lanes = ref;
+      kinetic_pass_scalar(c, begin, lab.n);
+      c.lanes = vec;
+      kinetic_pass{}(Arch{}, c, begin, lab.n);
+      double direct = 0.0, total = 0.0;
+      for (std::size_t q = begin; q < lab.n; ++q) {
+        direct += 0.5 * (lab.vx[q] * lab.vx[q] + lab.vy[q] * lab.vy[q]) / lab.im[q];
+        if (spins)
+          direct += 0.5 * lab.om[q] * lab.om[q] / lab.ii[q];
+      }
+      for (std::size_t l = 0; l < stress_lanes; ++l) {
+        CHECK(vec[l] == ref[l]);
+        total += ref[l];
+      }
+      // 1000 positive terms: the two orders differ by a few ulp of the sum, 1e-13 relative.
+      CHECK(total == doctest::Approx(direct).epsilon(1e-13));
+      CHECK(total > 0.0);
+    }
+}
+
 } // namespace
 
 // One test case per instruction set, named after it (Arch::name()), so that ctest can run each
 // alone and say which were skipped.
 TEST_CASE("vector contact passes equal the scalar reference: avx512bw") {
   compare_isa<isa_avx512>();
+  compare_kinetic<isa_avx512>();
 }
 TEST_CASE("vector contact passes equal the scalar reference: fma3+avx2") {
   compare_isa<isa_avx2>();
+  compare_kinetic<isa_avx2>();
 }
 TEST_CASE("vector contact passes equal the scalar reference: sse4.2") {
   compare_isa<isa_sse4_2>();
+  compare_kinetic<isa_sse4_2>();
 }
 
 TEST_CASE("dispatch names the instruction set in use; scalar on request") {
