@@ -112,6 +112,17 @@ struct StressColumns {
   StressLanes* sums = nullptr; ///< where the sums are added
 };
 
+/// Lanes of a kinetic energy sum (kinetic_pass), added in lane order by total().
+struct KineticLanes {
+  alignas(64) double lane[stress_lanes] = {};
+  double total() const {
+    double s = 0.0;
+    for (double l : lane)
+      s += l;
+    return s;
+  }
+};
+
 /// The particle columns kinetic_pass reads (omega and inv_inertia null without spins) and the
 /// lanes it adds to: particle q adds to lane q % stress_lanes, in particle order, so the sum is the
 /// same bits on every instruction set (and, with fixed blocks, for any thread count).

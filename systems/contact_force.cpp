@@ -5,6 +5,24 @@
 
 namespace av::sys {
 
+kern::ParticleColumns particle_columns(const ParticleStore& p, bool spins) {
+  kern::ParticleColumns pc;
+  pc.x = p.x.data();
+  pc.y = p.y.data();
+  pc.vx = p.vx.data();
+  pc.vy = p.vy.data();
+  pc.fx = p.fx.data();
+  pc.fy = p.fy.data();
+  pc.inv_mass = p.inv_mass.data();
+  pc.radius = p.radius.data();
+  if (spins) {
+    pc.omega = p.omega.data();
+    pc.torque = p.torque.data();
+    pc.inv_inertia = p.inv_inertia.data();
+  }
+  return pc;
+}
+
 void contact_force(const ContactForceParams& prm, World& w) {
   ParticleStore& p = w.particles;
   ContactStore& c = w.contacts;
@@ -17,25 +35,15 @@ void contact_force(const ContactForceParams& prm, World& w) {
   else
     release(c.vt);
 
-  kern::ParticleColumns pc;
-  pc.x = p.x.data();
-  pc.y = p.y.data();
-  pc.vx = p.vx.data();
-  pc.vy = p.vy.data();
-  pc.fx = p.fx.data();
-  pc.fy = p.fy.data();
-  pc.inv_mass = p.inv_mass.data();
-  pc.radius = p.radius.data();
-  if (frictional) {
-    pc.omega = p.omega.data();
-    pc.torque = p.torque.data();
-    pc.inv_inertia = p.inv_inertia.data();
+  if (!prm.records_filled || c.records.size() != p.size() * kern::record::stride) {
+    const kern::ParticleColumns pc = particle_columns(p, frictional);
+    c.records.resize(p.size() * kern::record::stride);
+    double* fill = c.records.data();
+    const double h = 0.5 * w.dt;
+    parallel_blocks(p.size(),
+                    [&](std::size_t b, std::size_t e) { kern::fill_records(fill, pc, h, b, e); });
   }
-  c.records.resize(p.size() * kern::record::stride);
-  double* rec = c.records.data();
-  const double h = 0.5 * w.dt;
-  parallel_blocks(p.size(),
-                  [&](std::size_t b, std::size_t e) { kern::fill_records(rec, pc, h, b, e); });
+  const double* rec = c.records.data();
 
   kern::ContactColumns cols;
   cols.i = c.i.data();

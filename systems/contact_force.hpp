@@ -30,6 +30,10 @@ struct ContactForceParams {
   /// Modes none and capped: also leave each slot's force and torques in ContactStore::pair_force
   /// for force_accumulate's `pair_forces` gather (the plan's pipeline); released otherwise.
   bool pair_forces = false;
+  /// The particle records (ContactStore::records) are already this step's: the plan's
+  /// kick_drift_shear wrote them after the drift and no rebuild has moved the particles since.
+  /// False: the pass fills them itself.
+  bool records_filled = false;
 };
 
 /// Reads positions, velocities, forces, static props, box, pairs; spins and torques unless
@@ -37,5 +41,9 @@ struct ContactForceParams {
 /// history unless `none`; tangential_force with `capped`. Releases the columns it does not
 /// refresh (vn always, vt but in the history modes) so that nothing reads stale values.
 void contact_force(const ContactForceParams& prm, World& w);
+
+/// The particle columns the records are filled from (kern::fill_records); the spin columns only
+/// with `spins`.
+kern::ParticleColumns particle_columns(const ParticleStore& p, bool spins);
 
 } // namespace av::sys

@@ -104,6 +104,16 @@ void gather_kick(const ForceAccumulateParams& prm, const ContactStore& c, Partic
     gather_from<Frictional, Records, true, false>(c, p, h, b, e);
 }
 
+void gather_block(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
+                  double h, bool records, std::size_t b, std::size_t e) {
+  if (prm.frictional)
+    records ? gather_kick<true, true>(prm, c, p, h, b, e)
+            : gather_kick<true, false>(prm, c, p, h, b, e);
+  else
+    records ? gather_kick<false, true>(prm, c, p, h, b, e)
+            : gather_kick<false, false>(prm, c, p, h, b, e);
+}
+
 } // namespace
 
 void force_accumulate(const ForceAccumulateParams& prm, World& w) {
@@ -119,14 +129,16 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   // fx -= a is fx += (-1) * a exactly, so these are the sums s (f_n n + f_t t), s = -1 for
   // the slots where the particle is j, in the same order as a single signed loop.
   const bool records = prm.pair_forces && c.pair_force.size() == kern::pair_force_stride * c.size();
+  KineticPartials* ke = prm.kick ? prm.kinetic : nullptr;
+  if (ke)
+    ke->blocks.resize((p.size() + block_size - 1) / block_size);
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
-    if (prm.frictional)
-      records ? gather_kick<true, true>(prm, c, p, h, b, e)
-              : gather_kick<true, false>(prm, c, p, h, b, e);
-    else
-      records ? gather_kick<false, true>(prm, c, p, h, b, e)
-              : gather_kick<false, false>(prm, c, p, h, b, e);
+    gather_block(prm, c, p, h, records, b, e);
+    if (ke) // the block's final velocities, still in cache
+      kinetic_block(w, prm.kinetic_spins, ke->blocks, b, e);
   });
+  if (ke)
+    ke->fresh = true;
 }
 
 } // namespace av::sys

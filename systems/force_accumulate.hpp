@@ -3,6 +3,7 @@
 /// Force accumulation: per particle, the sum of its contact forces and torques, gathered over
 /// its incidence list in slot order (no atomics; identical for any thread count).
 #include "engine/world.hpp"
+#include "systems/stress.hpp"
 
 namespace av::sys {
 
@@ -18,6 +19,11 @@ struct ForceAccumulateParams {
   /// five columns, the same sums bit for bit. The plan sets both; without the records (a law
   /// whose friction projection runs after the pass) the columns are read.
   bool pair_forces = false;
+  /// With `kick`: also each block's kinetic energy lanes right after its kick, while the block
+  /// is in cache, for the stress system of the step (StressParams::kinetic). `kinetic_spins`
+  /// adds the spins' part, as StressParams::frictional does there.
+  KineticPartials* kinetic = nullptr;
+  bool kinetic_spins = false;
 };
 
 /// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "engine/parallel.hpp"
+#include "kernels/contact_kernels.hpp"
+#include "systems/contact_force.hpp"
 
 namespace av::sys {
 
@@ -26,6 +28,13 @@ double kick_drift_shear(const IntegrateParams& prm, World& w) {
   const double strain = w.strain_at(w.box.step + 1); // affine_shear's: the clock's next step
   const bool measure = ns.valid && ns.x_ref.size() == p.size();
   const double dgr = strain - ns.strain_ref; // neighbor_needs_rebuild's strain since the rebuild
+  kern::ParticleColumns pc;
+  double* rec = nullptr;
+  if (prm.records) {
+    pc = particle_columns(p, prm.record_spins);
+    w.contacts.records.resize(p.size() * kern::record::stride);
+    rec = w.contacts.records.data();
+  }
   const MaxValue m = deterministic_reduce<MaxValue>(p.size(), [&](std::size_t b, std::size_t e) {
     MaxValue r;
     for (std::size_t k = b; k < e; ++k) {
@@ -36,6 +45,8 @@ double kick_drift_shear(const IntegrateParams& prm, World& w) {
       if (measure)
         r.v = std::max(r.v, ns.displacement2(p.x[k], p.y[k], k, dgr));
     }
+    if (rec) // the block's drifted state, still in cache; the forces are still this step's
+      kern::fill_records(rec, pc, h, b, e);
     return r;
   });
   w.box.offset += dg * w.box.length;

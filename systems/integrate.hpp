@@ -12,6 +12,12 @@ namespace av::sys {
 
 struct IntegrateParams {
   bool rotation = true; ///< integrate spins (mu = 0 needs none)
+  /// kick_drift_shear: also write the contact pass's particle records (kern::fill_records, into
+  /// ContactStore::records) block by block after the drift, with the spins' part when
+  /// `record_spins`, so the contact pass of the step need not sweep the particles again unless a
+  /// rebuild moves them (ContactForceParams::records_filled).
+  bool records = false;
+  bool record_spins = false;
 };
 
 /// Velocity Verlet's half kick of the particle at index k, h = dt/2: v += h F/m, and with

@@ -46,7 +46,6 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   PlanState* st = plan.state.get();
   auto& v = plan.systems;
 
-  const IntegrateParams ip{.rotation = e.rotation};
   // Geometry, history, normal force and, under the standard law, the whole tangential law in one
   // vectorized pass (contact_force, equal to contact_update + normal_force + friction_projection,
   // operation for operation), which also leaves the stress sums when stress runs every step. A
@@ -59,6 +58,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   const bool final_forces =
       mode == kern::TangentialMode::none || mode == kern::TangentialMode::capped;
   const bool fused_stress = e.stress_every_step && final_forces;
+  // The sheared sweep also writes the contact pass's particle records (with the spins' part for
+  // the modes that read it), which the pass reuses unless a rebuild re-sorted the particles.
+  const IntegrateParams ip{
+      .rotation = e.rotation, .records = true, .record_spins = mode != kern::TangentialMode::none};
   const ContactForceParams cf{.k_n = d.k_n,
                               .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
@@ -76,10 +79,16 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                           .k_n = d.k_n,
                           .advance_history = true};
   // The force gather and the second half kick in one sweep over the particles.
-  const ForceAccumulateParams fa{
-      .frictional = e.friction, .kick = true, .rotation = e.rotation, .pair_forces = final_forces};
+  // With stress every step it also leaves each block's kinetic energy lanes for the stress system.
+  const ForceAccumulateParams fa{.frictional = e.friction,
+                                 .kick = true,
+                                 .rotation = e.rotation,
+                                 .pair_forces = final_forces,
+                                 .kinetic = e.stress_every_step ? &st->kinetic : nullptr,
+                                 .kinetic_spins = e.friction};
   const StressParams sp{.frictional = e.friction,
-                        .partials = fused_stress ? &st->stress_partials : nullptr};
+                        .partials = fused_stress ? &st->stress_partials : nullptr,
+                        .kinetic = e.stress_every_step ? &st->kinetic : nullptr};
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
   const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
@@ -87,7 +96,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
     v.push_back({"kick_drift_shear",
                  D::forces | D::static_props | spin_rw | D::positions | D::pairs,
                  D::velocities | D::positions | spin_w | D::box,
-                 [ip, st](World& w) { st->displacement2 = kick_drift_shear(ip, w); },
+                 [ip, st](World& w) {
+                   st->displacement2 = kick_drift_shear(ip, w);
+                   st->records_rebuilds = w.neighbor.rebuilds;
+                 },
                  {},
                  "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, "
                  "displacement since the rebuild: one sweep"});
@@ -120,7 +132,12 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u) |
                    (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u) |
                    (final_forces ? bits(D::pair_forces) : 0u),
-               [cf](World& w) { contact_force(cf, w); },
+               [cf, st](World& w) {
+                 ContactForceParams p = cf;
+                 p.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
+                 st->records_rebuilds = -1;
+                 contact_force(p, w);
+               },
                {},
                std::string(mode == kern::TangentialMode::none ? "geometry + normal spring-dashpot"
                            : mode == kern::TangentialMode::capped

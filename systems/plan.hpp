@@ -49,6 +49,11 @@ struct PlanState {
   StressPartials stress_partials;
   /// kick_drift_shear's displacement measure for this step's neighbor_rebuild (-1: none)
   double displacement2 = -1.0;
+  /// NeighborState::rebuilds when kick_drift_shear wrote the particle records (-1: not this
+  /// step): the contact pass reuses them unless a rebuild came in between
+  std::int64_t records_rebuilds = -1;
+  /// The force gather's kinetic energy lanes for the stress system (when stress runs every step)
+  KineticPartials kinetic;
 };
 
 struct Plan {

@@ -8,11 +8,6 @@
 namespace av::sys {
 namespace {
 
-// Kinetic energy lanes of one block of particles (kern::kinetic_pass).
-struct alignas(64) EnergyLanes {
-  double lane[kern::stress_lanes] = {};
-};
-
 // The partials describe the current pair list: the same rebuild and slot count.
 bool current(const StressPartials* s, const World& w) {
   const std::size_t n = w.contacts.size();
@@ -21,6 +16,23 @@ bool current(const StressPartials* s, const World& w) {
 }
 
 } // namespace
+
+void kinetic_block(const World& w, bool spins, std::vector<kern::KineticLanes>& blocks,
+                   std::size_t b, std::size_t e) {
+  const ParticleStore& p = w.particles;
+  kern::KineticColumns kc;
+  kc.vx = p.vx.data();
+  kc.vy = p.vy.data();
+  kc.inv_mass = p.inv_mass.data();
+  if (spins) {
+    kc.omega = p.omega.data();
+    kc.inv_inertia = p.inv_inertia.data();
+  }
+  kern::KineticLanes& lanes = blocks[b / block_size];
+  lanes = kern::KineticLanes{};
+  kc.lanes = lanes.lane;
+  kern::run_kinetic_pass(kc, b, e);
+}
 
 void stress(const StressParams& prm, World& w) {
   const ContactStore& c = w.contacts;
@@ -71,27 +83,25 @@ void stress(const StressParams& prm, World& w) {
   o.contacts = static_cast<std::int64_t>(sum[S::contacts]);
   o.sliding = static_cast<std::int64_t>(sum[S::sliding]);
   // Particle q in lane q % 8 of its block, lanes and blocks added in order: the same bits for
-  // any instruction set and thread count.
-  kern::KineticColumns kc;
-  kc.vx = p.vx.data();
-  kc.vy = p.vy.data();
-  kc.inv_mass = p.inv_mass.data();
-  if (prm.frictional) {
-    kc.omega = p.omega.data();
-    kc.inv_inertia = p.inv_inertia.data();
+  // any instruction set and thread count, and whether the gather left them or not.
+  const std::size_t nblocks = (p.size() + block_size - 1) / block_size;
+  const std::vector<kern::KineticLanes>* energy = nullptr;
+  thread_local std::vector<kern::KineticLanes> energy_scratch;
+  if (prm.kinetic && prm.kinetic->fresh && prm.kinetic->blocks.size() == nblocks) {
+    energy = &prm.kinetic->blocks;
+  } else {
+    std::vector<kern::KineticLanes>& own_energy = energy_scratch;
+    own_energy.resize(nblocks);
+    parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
+      kinetic_block(w, prm.frictional, own_energy, b, e);
+    });
+    energy = &own_energy;
   }
-  thread_local std::vector<EnergyLanes> energy_scratch;
-  std::vector<EnergyLanes>& energy = energy_scratch;
-  energy.assign((p.size() + block_size - 1) / block_size, EnergyLanes{});
-  parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
-    kern::KineticColumns block = kc;
-    block.lanes = energy[b / block_size].lane;
-    kern::run_kinetic_pass(block, b, e);
-  });
+  if (prm.kinetic)
+    prm.kinetic->fresh = false;
   double kinetic = 0.0;
-  for (const EnergyLanes& b : energy)
-    for (double l : b.lane)
-      kinetic += l;
+  for (const kern::KineticLanes& b : *energy)
+    kinetic += b.total();
   o.kinetic_energy = kinetic;
   o.at_step = w.box.step;
 }

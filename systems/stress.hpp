@@ -19,11 +19,26 @@ struct StressPartials {
   std::size_t slots = 0;      ///< slots summed
 };
 
+/// The kinetic energy lanes of each particle block, as the plan's force gather leaves them right
+/// after its second half kick (ForceAccumulateParams::kinetic), for the stress system of the same
+/// step, which uses them once (`fresh` cleared).
+struct KineticPartials {
+  std::vector<kern::KineticLanes> blocks;
+  bool fresh = false;
+};
+
+/// Fills kinetic energy lanes for particles [b, e) of block b / block_size (its lanes zeroed).
+void kinetic_block(const World& w, bool spins, std::vector<kern::KineticLanes>& blocks,
+                   std::size_t b, std::size_t e);
+
 struct StressParams {
   bool frictional = true; ///< include tangential forces and rotational kinetic energy
   /// Sums left by this step's contact pass. Null, or left over another pair list: the stress
   /// system sums the stored slots itself (kern::stress_pass), with the same bits.
   const StressPartials* partials = nullptr;
+  /// Kinetic energy lanes left by this step's force gather; null or not fresh: computed here,
+  /// with the same bits.
+  KineticPartials* kinetic = nullptr;
 };
 
 /// sigma_ab = -(1/L^2) sum f_ij,a r_ij,b with f_ij the force on i and r_ij = r_i - r_j (the
