@@ -29,7 +29,7 @@ from common import REPO, fmt  # noqa: E402
 
 CONFIGS = ("campaigns/paper-full/config.yaml", "campaigns/paper-full/literal.yaml")
 MEASURED = "campaigns/paper-8192/results/grid.json"
-BENCH = "campaigns/paper/bench-1629e61.jsonl"
+BENCH = "campaigns/paper/bench-0bcac73.jsonl"
 MIN_STRAIN = 1.0      # steady strain per run: the paper's strain 1 to 2
 MARGIN = 1.1          # on a measured rate: the event rate may drift with strain and packing
 
@@ -168,8 +168,9 @@ def readme():
     w("")
     w(f"## Cost (`campaigns/cost.py CONFIG {BENCH}`)")
     w("")
-    w("On the single-thread throughput of that bench file (commit 1629e61's engine); the "
-      "campaign waits for the throughput work, whose bench file replaces it.")
+    w("On the single-thread throughput of that bench file (commit 0bcac73's engine, the one the "
+      "campaign was started with: one avalanche-bench run of 5000 steps per (N, mu) on an idle "
+      "machine).")
     w("")
     longest = max((run_seconds(path, p) for path in CONFIGS for p in points(path)))
     w(f"The longest single run takes {fmt(longest[0] / 3600)} h (mu = {longest[1]}, "
