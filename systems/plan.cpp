@@ -102,7 +102,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  },
                  {},
                  "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, "
-                 "displacement since the rebuild: one sweep"});
+                 "displacement since the rebuild, the contact pass's particle records: one "
+                 "sweep"});
   else
     v.push_back({"integrate_first_half",
                  D::forces | D::static_props | spin_rw,
@@ -162,7 +163,9 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                D::forces | D::velocities | spin_w | (e.rotation ? bits(D::torques) : 0u),
                [fa](World& w) { force_accumulate(fa, w); },
                {},
-               "per-particle gather + velocity Verlet second half kick, one sweep"});
+               std::string("per-particle gather") + (final_forces ? " of the force records" : "") +
+                   " + velocity Verlet second half kick" +
+                   (e.stress_every_step ? " + kinetic energy lanes" : "") + ", one sweep"});
   v.push_back({"advance_clock",
                bits(D::box),
                bits(D::box),
