@@ -209,7 +209,7 @@ def run_seconds(path, point):
 
 
 def status(run_dir, config):
-    """Per point of a config: done / stopped at strain X / not started."""
+    """Per point of a config: done / stopped at strain X / running / not started."""
     import h5py
 
     cfg = yaml.safe_load(open(common.repo_path(config)))
@@ -219,7 +219,12 @@ def status(run_dir, config):
         state = "not started"
         for path, what in ((base + ".h5", "done"), (base + ".part.h5", "stopped")):
             if os.path.exists(path):
-                with h5py.File(path, "r") as f:
+                try:
+                    f = h5py.File(path, "r")
+                except BlockingIOError:  # HDF5's lock: its `avalanche run` has it open
+                    state = f"running (its writer holds {os.path.basename(path)})"
+                    break
+                with f:
                     s = f["series/strain"]
                     reached = float(s[-1]) if s.shape[0] else 0.0
                     events = int(f["avalanches/total/size"].shape[0]) if (
