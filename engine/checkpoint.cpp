@@ -271,6 +271,7 @@ void read(hid_t parent, const std::string& name, World& w, CheckpointExtras& x, 
   for (int k = 0; k < 3; ++k)
     get_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
   get_attr(c, "file.snapshots", x.counts.snapshots);
+  x.counts.events = h5::attr_int(c, "file.events").value_or(0); // absent before event capture
 
   {
     h5::Handle pg = h5::open_group(c, "particles");
@@ -337,6 +338,7 @@ void write_checkpoint(hid_t parent, const std::string& name, const World& w,
   for (int k = 0; k < 3; ++k)
     h5::write_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
   h5::write_attr(c, "file.snapshots", x.counts.snapshots);
+  h5::write_attr(c, "file.events", x.counts.events);
 
   {
     h5::Handle pg = h5::create_group(c, "particles");

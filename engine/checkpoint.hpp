@@ -70,6 +70,7 @@ struct FileCounts {
   std::int64_t series_rows = 0;
   std::array<std::int64_t, 3> avalanches{}; ///< total, normal, tangential
   std::int64_t snapshots = 0;
+  std::int64_t events = 0; ///< captured events (/events); 0 in checkpoints written before them
 };
 
 /// What the systems own, as plain data.

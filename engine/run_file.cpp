@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <tuple>
 
 #include "avalanche/version.hpp"
 #include "engine/checkpoint.hpp"
@@ -319,6 +320,62 @@ void RunFile::write_snapshot(const World& w) {
   ++snapshot_count_;
 }
 
+std::uint64_t event_bytes(const CapturedEvent& e) {
+  const auto frame = [](const EventFrame& f) {
+    return f.x.size() * 5 * sizeof(double) + f.ci.size() * 3 * sizeof(std::int64_t);
+  };
+  return frame(e.start) + frame(e.end) + e.slid_i.size() * 2 * sizeof(std::int64_t);
+}
+
+void RunFile::write_event(const CapturedEvent& e, const World& w) {
+  const std::size_t n = w.particles.size();
+  const std::uint64_t bytes = event_bytes(e) + n * sizeof(double) + 24 * per_object;
+  burst(bytes, "event " + std::to_string(event_count_), true, [&] {
+    const hid_t f = impl_->file.get();
+    h5::Handle top;
+    if (h5::exists(f, "events")) {
+      top = h5::open_group(f, "events");
+    } else {
+      top = h5::create_group(f, "events");
+      std::vector<double> radius(n);
+      for (std::size_t k = 0; k < n; ++k)
+        radius[w.particles.tag[k]] = w.particles.radius[k];
+      h5::write_dataset<double>(top.get(), "radius", radius, "d0", h5::compressed);
+    }
+    // Every column compressed: positions and velocities shrink little, but indices, flags and
+    // the end frame's small spread of values do (docs/HDF5_LAYOUT.md has the measured ratios).
+    h5::Handle g = h5::create_group(top.get(), std::to_string(event_count_));
+    h5::write_attr(g.get(), "start_strain", e.start_strain);
+    h5::write_attr(g.get(), "size", e.size);
+    h5::write_attr(g.get(), "duration", e.duration);
+    h5::write_attr(g.get(), "box_length", e.box_length);
+    const auto frame = [&](const char* name, const EventFrame& fr) {
+      h5::Handle fg = h5::create_group(g.get(), name);
+      h5::write_attr(fg.get(), "step", fr.step);
+      h5::write_attr(fg.get(), "strain", fr.strain);
+      h5::write_attr(fg.get(), "time", fr.time);
+      h5::write_attr(fg.get(), "box_offset", fr.box_offset);
+      for (auto [col, v, units] : {std::tuple{"x", &fr.x, "d0"},
+                                   {"y", &fr.y, "d0"},
+                                   {"vx", &fr.vx, "d0/t0"},
+                                   {"vy", &fr.vy, "d0/t0"},
+                                   {"omega", &fr.omega, "1/t0"}})
+        h5::write_dataset<double>(fg.get(), col, *v, units, h5::compressed);
+      h5::Handle cg = h5::create_group(fg.get(), "contacts");
+      h5::write_dataset<std::int64_t>(cg.get(), "i", fr.ci, "1", h5::compressed);
+      h5::write_dataset<std::int64_t>(cg.get(), "j", fr.cj, "1", h5::compressed);
+      h5::write_dataset<std::int64_t>(cg.get(), "sliding", fr.sliding, "1", h5::compressed);
+    };
+    frame("start", e.start);
+    frame("end", e.end);
+    h5::Handle sg = h5::create_group(g.get(), "slid");
+    h5::write_dataset<std::int64_t>(sg.get(), "i", e.slid_i, "1", h5::compressed);
+    h5::write_dataset<std::int64_t>(sg.get(), "j", e.slid_j, "1", h5::compressed);
+    h5::write_attr(top.get(), "count", event_count_ + 1);
+  });
+  ++event_count_;
+}
+
 void RunFile::write_spectrum(std::span<const double> omega, std::span<const double> power,
                              std::int64_t segments, std::int64_t segment_length, double sample_dt) {
   const std::uint64_t bytes = (omega.size() + power.size()) * sizeof(double) + 4 * per_object;
@@ -480,6 +537,7 @@ void RunFile::write_checkpoint(const World& w, CheckpointExtras& x) {
     for (int k = 0; k < 3; ++k)
       x.counts.avalanches[k] = m.events[k].count;
     x.counts.snapshots = snapshot_count_;
+    x.counts.events = event_count_;
     const hid_t f = m.file.get();
     // New copy first, complete on disk, then the swap: a kill at any point leaves one usable.
     if (h5::exists(f, checkpoint_next_group))
@@ -568,6 +626,15 @@ void RunFile::restore_checkpoint(World& w, CheckpointExtras& x) {
         h5::remove(top.get(), std::to_string(k));
     }
     snapshot_count_ = c.snapshots;
+    // Captured events after the checkpoint are captured again (one in progress at the
+    // checkpoint is not: its start frame is not part of the checkpoint).
+    if (h5::exists(f, "events")) {
+      h5::Handle top = h5::open_group(f, "events");
+      for (std::int64_t k = c.events; h5::exists(top.get(), std::to_string(k)); ++k)
+        h5::remove(top.get(), std::to_string(k));
+      h5::write_attr(top.get(), "count", c.events);
+    }
+    event_count_ = c.events;
 
     h5::write_attr(f, "complete", std::int64_t{0});
     if (h5::has_attr(f, "failure"))

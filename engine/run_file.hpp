@@ -62,6 +62,9 @@ public:
   void set_avalanche_info(double steady_from, double strain_step, double dt, double box_length);
   /// Writes /snapshots/<index> now and flushes.
   void write_snapshot(const World& w);
+  /// Writes /events/<index> (a captured avalanche: docs/HDF5_LAYOUT.md) now and flushes;
+  /// the first one creates /events with the disks' radii (tag order) from `w`.
+  void write_event(const CapturedEvent& e, const World& w);
   /// Writes /spectrum (replacing an earlier one).
   void write_spectrum(std::span<const double> omega, std::span<const double> power,
                       std::int64_t segments, std::int64_t segment_length, double sample_dt);
@@ -75,6 +78,7 @@ public:
   void label_last_snapshot(const std::string& label);
 
   std::int64_t snapshots_written() const { return snapshot_count_; }
+  std::int64_t events_written() const { return event_count_; }
 
   // ---- failures ----
   /// True once a burst after the header has reached the disk (before that, a failed start
@@ -123,6 +127,11 @@ private:
   std::unique_ptr<Impl> impl_;
   std::string path_;
   std::int64_t snapshot_count_ = 0;
+  std::int64_t event_count_ = 0;
 };
+
+/// Raw bytes of a captured event's data (before compression): what the capture caps count
+/// and `avalanche plan` estimates.
+std::uint64_t event_bytes(const CapturedEvent& e);
 
 } // namespace av

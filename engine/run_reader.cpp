@@ -45,10 +45,11 @@ Catalog read_catalog(hid_t file, const std::string& path) {
 }
 
 // Snapshot groups are named by their index; anything else under /snapshots is not one.
-std::vector<std::string> snapshot_names(hid_t file) {
-  if (!h5::exists(file, "/snapshots"))
+// The numbered children of `group` (/snapshots, /events) in numeric order.
+std::vector<std::string> numbered_children(hid_t file, const std::string& group) {
+  if (!h5::exists(file, group))
     return {};
-  h5::Handle g = h5::open_group(file, "/snapshots");
+  h5::Handle g = h5::open_group(file, group);
   std::vector<std::pair<long, std::string>> named;
   for (std::string& name : h5::children(g.get())) {
     long idx = 0;
@@ -143,7 +144,10 @@ Run read_run(const std::string& path) {
     if (r.spectrum.segments <= 0 || r.spectrum.omega.size() != r.spectrum.power.size())
       r.spectrum.present = false; // nothing averaged yet
   }
-  r.snapshots = snapshot_names(f.get());
+  r.snapshots = numbered_children(f.get(), "/snapshots");
+  r.events = numbered_children(f.get(), "/events");
+  if (h5::exists(f.get(), "/events/radius"))
+    r.radius = doubles_or_empty(f.get(), "/events/radius");
   return r;
 }
 
@@ -183,6 +187,47 @@ Snapshot read_snapshot(hid_t file, const std::string& name) {
     s.sliding.resize(m, 0);
   }
   return s;
+}
+
+namespace {
+EventFrame read_frame(hid_t event, const std::string& name, const std::string& what) {
+  EventFrame fr;
+  h5::Handle g = h5::open_group(event, name);
+  fr.step = h5::read_attr_int(g.get(), "step");
+  fr.strain = h5::read_attr_double(g.get(), "strain");
+  fr.time = h5::read_attr_double(g.get(), "time");
+  fr.box_offset = h5::read_attr_double(g.get(), "box_offset");
+  for (auto [col, v] :
+       {std::pair{"x", &fr.x}, {"y", &fr.y}, {"vx", &fr.vx}, {"vy", &fr.vy}, {"omega", &fr.omega}})
+    *v = h5::read_dataset<double>(g.get(), col);
+  fr.ci = h5::read_dataset<std::int64_t>(g.get(), "contacts/i");
+  fr.cj = h5::read_dataset<std::int64_t>(g.get(), "contacts/j");
+  fr.sliding = h5::read_dataset<std::int64_t>(g.get(), "contacts/sliding");
+  const std::size_t n = fr.x.size(), m = fr.ci.size();
+  for (const auto* v : {&fr.y, &fr.vx, &fr.vy, &fr.omega})
+    if (v->size() != n)
+      throw std::runtime_error(what + "/" + name + ": its particle columns differ in length");
+  if (fr.cj.size() != m || fr.sliding.size() != m)
+    throw std::runtime_error(what + "/" + name + ": its contact columns differ in length");
+  return fr;
+}
+} // namespace
+
+CapturedEvent read_event(hid_t file, const std::string& name) {
+  const std::string what = "/events/" + name + " of " + h5::file_name(file);
+  h5::Handle g = h5::open_group(file, "/events/" + name);
+  CapturedEvent e;
+  e.start_strain = h5::read_attr_double(g.get(), "start_strain");
+  e.size = h5::read_attr_double(g.get(), "size");
+  e.duration = h5::read_attr_double(g.get(), "duration");
+  e.box_length = h5::read_attr_double(g.get(), "box_length");
+  e.start = read_frame(g.get(), "start", what);
+  e.end = read_frame(g.get(), "end", what);
+  e.slid_i = h5::read_dataset<std::int64_t>(g.get(), "slid/i");
+  e.slid_j = h5::read_dataset<std::int64_t>(g.get(), "slid/j");
+  if (e.end.x.size() != e.start.x.size() || e.slid_j.size() != e.slid_i.size())
+    throw std::runtime_error(what + ": its frames or slid pairs differ in length");
+  return e;
 }
 
 } // namespace av

@@ -55,6 +55,31 @@ struct Snapshot {
   std::vector<double> fn, ft;
 };
 
+/// One frame of a captured event (/events/<k>/{start,end}), disks in tag order.
+struct EventFrame {
+  std::int64_t step = 0;
+  double strain = 0, time = 0;
+  double box_offset = 0; ///< Lees-Edwards offset reduced into [0, L) (d0)
+  /// Positions (d0): the start frame's wrapped into [-L/2, L/2)^2 as in snapshots; the end
+  /// frame's the image of each disk nearest its start position (Lees-Edwards images at the end
+  /// frame's offset), so end - start is the displacement. Velocities peculiar (d0/t0), spins
+  /// (1/t0).
+  std::vector<double> x, y, vx, vy, omega;
+  /// The pairs in contact (overlap > 0) by tag, ci < cj, and their sliding flags (0/1).
+  std::vector<std::int64_t> ci, cj, sliding;
+};
+
+/// One captured avalanche (the event capture of analysis.capture_min_size).
+struct CapturedEvent {
+  double start_strain = 0; ///< as in /avalanches/total
+  double size = 0;         ///< S = L^2 Delta sigma (m d0^2/t0^2)
+  double duration = 0;     ///< T in strain
+  double box_length = 0;   ///< L (d0)
+  EventFrame start, end;   ///< the state before the first drop step and after the last one
+  /// The pairs (by tag, i < j) whose Coulomb cap was active at one step of the drop at least.
+  std::vector<std::int64_t> slid_i, slid_j;
+};
+
 /// A run file: root attributes and the data the analysis uses.
 struct Run {
   std::string path;
@@ -67,6 +92,8 @@ struct Run {
   Catalog total, normal, tangential;
   RunSpectrum spectrum;
   std::vector<std::string> snapshots; ///< snapshot group names in strain order
+  std::vector<std::string> events;    ///< /events group names in order of capture
+  std::vector<double> radius;         ///< /events/radius (tag order), empty without events
 };
 
 /// The root attributes of an open file; throws std::runtime_error naming the file when its
@@ -79,6 +106,9 @@ Run read_run(const std::string& path);
 
 /// Reads /snapshots/<name> of an open run file.
 Snapshot read_snapshot(hid_t file, const std::string& name);
+
+/// Reads /events/<name> of an open run file (throws std::runtime_error on a malformed event).
+CapturedEvent read_event(hid_t file, const std::string& name);
 
 /// Numeric value of a root attribute (ints converted), or `fallback`.
 double attr_number(const Run& run, const std::string& key, double fallback);

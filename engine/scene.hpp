@@ -74,6 +74,15 @@ struct SceneConfig {
     /// Unit of avalanche sizes and drop rates in `avalanche analyze`: "stress" (S = L^2 Delta
     /// sigma in m/t0^2, SPEC), "k_n" (Delta sigma / k_n) or "pressure" (Delta sigma / <p>).
     std::string size_unit = "stress";
+    /// Event capture (docs/HDF5_LAYOUT.md "/events"): the frames at the start and the end of
+    /// every steady-state avalanche of sigma with S >= capture_min_size (S = L^2 Delta sigma,
+    /// m d0^2/t0^2, the unit of /avalanches/total/size); 0 = no capture (nothing scheduled).
+    double capture_min_size = 0.0;
+    /// At most this many captured events per unit of strain (by start strain); 0 = no cap.
+    std::int64_t capture_events_per_strain = 1000;
+    /// At most this many MiB (raw, before compression) of captured events per unit of strain;
+    /// 0 = no cap.
+    double capture_mib_per_strain = 1024.0;
   } analysis;
   struct Effects {
     bool force_all = false; ///< schedule every system even where the scene does not need it

@@ -8,7 +8,7 @@ std::string describe(std::uint32_t mask) {
   static const char* names[] = {
       "positions",  "velocities", "spins",    "forces",       "torques",          "box",
       "pairs",      "geometry",   "history",  "normal_force", "tangential_force", "observables",
-      "avalanches", "spectrum",   "run_file", "static_props", "last_good"};
+      "avalanches", "spectrum",   "run_file", "static_props", "last_good",        "events"};
   std::string out;
   for (std::uint32_t b = 0; b < std::size(names); ++b)
     if (mask & (1u << b)) {

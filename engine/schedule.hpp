@@ -33,6 +33,7 @@ enum class Data : std::uint32_t {
   run_file = 1u << 14,
   static_props = 1u << 15, ///< radius, inverse mass and inertia
   last_good = 1u << 16,    ///< the health check's copy of the last good state
+  events = 1u << 17,       ///< the event capture's frames
 };
 inline constexpr std::uint32_t operator|(Data a, Data b) {
   return static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b);

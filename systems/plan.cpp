@@ -26,6 +26,7 @@ Effects effects_of(const SceneConfig& s) {
   e.series = s.output.series_every > 0;
   e.snapshots = true; // at least the final one
   e.stress_every_step = all || e.avalanches || e.spectrum;
+  e.capture = e.avalanches && s.analysis.capture_min_size > 0;
   return e;
 }
 
@@ -181,6 +182,32 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  {},
                  "sigma, sigma_n, sigma_t every step"});
   }
+  if (e.capture) {
+    const auto& a = scene.analysis;
+    st->capture = std::make_unique<CaptureState>(
+        CaptureParams{.min_size = a.capture_min_size,
+                      .events_per_strain = a.capture_events_per_strain,
+                      .bytes_per_strain = a.capture_mib_per_strain * 1024.0 * 1024.0,
+                      .steady_from = scene.shear.steady_from});
+    // Contacts per frame for the estimate: at most the number of pair slots, about 3 per disk
+    // at phi = 0.9 with the default skin; z ~ 4 makes 2 per disk in contact.
+    const double per_event = event_bytes_estimate(scene.particles.n, 2.0 * scene.particles.n);
+    std::ostringstream note;
+    note.precision(3);
+    note << "S >= " << a.capture_min_size << ": start and end frames, ~"
+         << per_event / (1024.0 * 1024.0) << " MiB raw per event (80 N bytes of disks + 48 "
+         << "bytes per contact, taking 2 N contacts); a copy of the previous step every step "
+         << "in the steady state (" << 40 * scene.particles.n << " bytes of disks + 9 bytes per "
+         << "pair slot); caps " << a.capture_events_per_strain << " events and "
+         << a.capture_mib_per_strain << " MiB per strain (0 = none)";
+    v.push_back(
+        {"event_capture",
+         D::positions | D::velocities | D::spins | D::pairs | D::geometry | D::box | D::avalanches,
+         bits(D::events),
+         [st](World& w) { capture_events(*st->capture, st->trackers->total, w); },
+         {},
+         note.str()});
+  }
   if (e.spectrum) {
     const auto seg = static_cast<std::size_t>(scene.analysis.spectrum_segment);
     st->spectrum = std::make_unique<SpectrumState>(seg + seg % 2, scene.shear.dt);
@@ -209,6 +236,15 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                    },
                    "when events complete"});
     }
+    if (e.capture)
+      v.push_back({"event_output", bits(D::events) | D::static_props, bits(D::run_file),
+                   [st, out](World& w) {
+                     for (const CapturedEvent& ev : st->capture->ready)
+                       out->write_event(ev, w);
+                     st->capture->ready.clear();
+                   },
+                   [st](const World&) { return !st->capture->ready.empty(); },
+                   "when a captured event ends: /events/<k>, one burst"});
     if (snap_every > 0)
       v.push_back({"snapshot_output",
                    D::positions | D::velocities | D::spins | D::static_props | D::box | D::pairs |
@@ -229,7 +265,7 @@ std::string describe_plan(const Plan& plan) {
   const Effects& e = plan.effects;
   os << "effects: friction=" << e.friction << " rotation=" << e.rotation << " shear=" << e.shear
      << " avalanches=" << e.avalanches << " spectrum=" << e.spectrum << " series=" << e.series
-     << "\n";
+     << (e.capture ? " capture=1" : "") << "\n";
   os << "law: " << (e.friction ? plan.law : "frictionless (mu = 0)") << "; masses: " << plan.masses
      << "\n";
   int k = 1;

@@ -12,6 +12,7 @@
 #include "engine/schedule.hpp"
 #include "kernels/contact_kernels.hpp"
 #include "systems/avalanche_tracker.hpp"
+#include "systems/event_capture.hpp"
 #include "systems/health_check.hpp"
 #include "systems/spectrum_accumulator.hpp"
 #include "systems/stress.hpp"
@@ -28,6 +29,7 @@ struct Effects {
   bool series = false;
   bool snapshots = false;
   bool stress_every_step = false; ///< needed by trackers or the spectrum
+  bool capture = false;           ///< event capture (analysis.capture_min_size > 0, trackers)
 };
 Effects effects_of(const SceneConfig& scene);
 
@@ -43,6 +45,7 @@ struct SpectrumState {
 struct PlanState {
   std::unique_ptr<SpectrumState> spectrum;
   std::unique_ptr<AvalancheTrackers> trackers;
+  std::unique_ptr<CaptureState> capture; ///< only when the scene captures events
   double next_snapshot_strain = 0;
   LastGood last_good; ///< written by the health check
   /// The contact pass's stress sums for the stress system (the fused pipeline)
