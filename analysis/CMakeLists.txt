@@ -10,6 +10,7 @@ add_library(avalanche_analysis STATIC
   analyze.cpp
   block_average.cpp
   commands.cpp
+  events.cpp
   export_xyz.cpp
   power_law.cpp
   regression.cpp

@@ -1,6 +1,7 @@
 #include "analysis/commands.hpp"
 
 #include "analysis/analyze.hpp"
+#include "analysis/events.hpp"
 #include "analysis/export_xyz.hpp"
 #include "engine/h5.hpp"
 
@@ -215,6 +216,43 @@ void register_commands(CLI::App& app) {
       throw; // the CLI's I/O status (4)
     } catch (const std::exception& e) {
       fail("export", e);
+    }
+  });
+  auto eo = std::make_shared<EventOptions>();
+  auto ev_run = std::make_shared<std::string>();
+  auto ev_json = std::make_shared<std::string>();
+  CLI::App* evc = app.add_subcommand(
+      "events", "per-event analysis of captured avalanches: D2_min, participating disks, extent, "
+                "contacts opened, closed and slid");
+  evc->add_option("run", *ev_run, "run file with /events")->required()->check(CLI::ExistingFile);
+  evc->add_option("--radius", eo->radius, "D2_min neighbourhood radius in d0 (default 2.5)")
+      ->check(CLI::PositiveNumber);
+  evc->add_option("--threshold", eo->threshold,
+                  "participating when D2_min exceeds this (d0^2; default: the noise floor)")
+      ->check(CLI::NonNegativeNumber);
+  evc->add_option("--floor-fraction", eo->smallest_fraction,
+                  "the smallest events (fraction by S) that set the noise floor (default 0.1)")
+      ->check(CLI::Range(0.0, 1.0));
+  evc->add_option("--floor-quantile", eo->noise_quantile,
+                  "the quantile of their D2_min taken as the floor (default 0.99)")
+      ->check(CLI::Range(0.0, 1.0));
+  evc->add_option("--json", *ev_json, "also write the report as JSON to this file");
+  evc->callback([eo, ev_run, ev_json] {
+    try {
+      const EventsReport r = analyze_events(*ev_run, *eo, false);
+      std::cout << events_table(r);
+      if (!ev_json->empty()) {
+        std::ofstream os(*ev_json);
+        os << events_json(r) << "\n";
+        if (!os)
+          throw std::runtime_error("cannot write " + *ev_json);
+      }
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const h5::IoError&) {
+      throw; // the CLI's I/O status (4)
+    } catch (const std::exception& e) {
+      fail("events", e);
     }
   });
 }
