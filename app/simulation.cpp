@@ -405,6 +405,8 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
     out.write_header(scene, d);
     st.plan = sys::make_plan(scene, d, &out);
     restore(*st.plan.state, x, out);
+    if (st.plan.state->capture) // the restored state may start the next drop
+      sys::prime_capture(*st.plan.state->capture, st.plan.state->trackers->total, w);
     sys::set_shear_rate(scene, w);
     if (!opt.quiet)
       std::fprintf(stderr, "restart: %s from step %lld (strain %.6g) to step %lld\n", path.c_str(),

@@ -109,6 +109,15 @@ double event_bytes_estimate(std::int64_t n, double contacts) {
   return 2.0 * (static_cast<double>(n) * 5 * 8 + contacts * 3 * 8) + contacts * 2 * 8;
 }
 
+void prime_capture(CaptureState& c, const AvalancheTracker& total, const World& w) {
+  c.was_in_drop = total.state().in_drop;
+  c.start.valid = false;
+  if (!c.was_in_drop && w.box.strain > c.params.steady_from)
+    copy_frame(c.prev, w);
+  else
+    c.prev.valid = false;
+}
+
 void capture_events(CaptureState& c, const AvalancheTracker& total, const World& w) {
   const CaptureParams& p = c.params;
   const AvalancheTracker::State& t = total.state();
@@ -172,8 +181,8 @@ void capture_events(CaptureState& c, const AvalancheTracker& total, const World&
   // start in the steady state, in a unit of strain whose caps are not reached), or the end of
   // the current one.
   const auto here = static_cast<std::int64_t>(std::floor(w.box.strain));
-  const bool capped = here == c.window && p.events_per_strain > 0 &&
-                      c.window_events >= p.events_per_strain;
+  const bool capped =
+      here == c.window && p.events_per_strain > 0 && c.window_events >= p.events_per_strain;
   const bool wanted = t.in_drop ? c.start.valid : (w.box.strain > p.steady_from && !capped);
   if (wanted)
     copy_frame(c.prev, w);

@@ -45,14 +45,19 @@ struct CaptureState {
   std::int64_t window = -1;        ///< the unit of strain the caps count in
   std::int64_t window_events = 0;
   double window_bytes = 0;
-  std::int64_t skipped = 0;           ///< events at or above the threshold the caps left out
-  std::vector<CapturedEvent> ready;   ///< kept events not yet written
+  std::int64_t skipped = 0;         ///< events at or above the threshold the caps left out
+  std::vector<CapturedEvent> ready; ///< kept events not yet written
   explicit CaptureState(const CaptureParams& p) : params(p) {}
 };
 
 /// Reads positions, velocities, spins, pairs, geometry, box and the total tracker (run right
 /// after track_avalanches). Writes the capture state.
 void capture_events(CaptureState& c, const AvalancheTracker& total, const World& w);
+
+/// Readies the capture for a world restored from a checkpoint (the tracker's state restored
+/// too): the current state is the candidate start of a drop beginning at the next step. A drop
+/// in progress at the checkpoint is not captured (its start frame is not in the checkpoint).
+void prime_capture(CaptureState& c, const AvalancheTracker& total, const World& w);
 
 /// The tag-ordered frame of a raw copy: the start frame's positions wrapped into
 /// [-L/2, L/2)^2 (as snapshots are), an end frame's (when `near` is given) the image of each

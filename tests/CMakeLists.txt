@@ -58,7 +58,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 # Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
 # Checksums, `avalanche verify` and old files (issue 21) too.
 add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
-                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp)
+                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp
+                        app/test_events.cpp)
 target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>"
