@@ -336,9 +336,9 @@ EventsReport analyze_events(const std::string& path, const EventOptions& o, bool
     r.threshold_rule = "given";
   } else {
     r.threshold = noise_floor(sizes, d2, o.smallest_fraction, o.noise_quantile);
-    r.floor_events = std::max<std::int64_t>(
-        1, static_cast<std::int64_t>(
-               std::ceil(o.smallest_fraction * static_cast<double>(sizes.size()))));
+    r.floor_events =
+        std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(
+                                      o.smallest_fraction * static_cast<double>(sizes.size()))));
     std::ostringstream rule;
     rule << "quantile " << o.noise_quantile << " of D2_min over the " << r.floor_events
          << " smallest captured event(s) (fraction " << o.smallest_fraction << " by S)";

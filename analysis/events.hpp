@@ -46,11 +46,11 @@ DiskField event_field(const CapturedEvent& e, double radius);
 /// The participating disks' extent.
 struct Extent {
   std::int64_t count = 0;
-  double rg = 0;           ///< radius of gyration sqrt(l1 + l2) (d0)
-  double major = 0;        ///< sqrt(l1), the larger eigenvalue of the gyration tensor (d0)
-  double minor = 0;        ///< sqrt(l2) (d0)
-  double angle = 0;        ///< of the major axis from the shear (x) direction, [0, 180) degrees
-  double cx = 0, cy = 0;   ///< centre (d0, in [-L/2, L/2))
+  double rg = 0;         ///< radius of gyration sqrt(l1 + l2) (d0)
+  double major = 0;      ///< sqrt(l1), the larger eigenvalue of the gyration tensor (d0)
+  double minor = 0;      ///< sqrt(l2) (d0)
+  double angle = 0;      ///< of the major axis from the shear (x) direction, [0, 180) degrees
+  double cx = 0, cy = 0; ///< centre (d0, in [-L/2, L/2))
 };
 /// The extent of the disks with d2min > threshold at the event's start positions.
 Extent participating_extent(const CapturedEvent& e, const std::vector<double>& d2min,
@@ -77,7 +77,7 @@ struct EventSummary {
 struct EventsReport {
   std::string path;
   double radius = 0, threshold = 0;
-  std::string threshold_rule; ///< how the threshold was set, in words
+  std::string threshold_rule;    ///< how the threshold was set, in words
   std::int64_t floor_events = 0; ///< events that set the noise floor (0: given threshold)
   std::int64_t n = 0;            ///< disks
   double box_length = 0;
