@@ -161,9 +161,16 @@ void check_checkpoint(hid_t file, const RunHeader& h, FileReport& r) {
   }
   try {
     const SceneConfig scene = parse_scene(h.scene_toml, {}, r.path + " (scene_toml)");
-    for (const auto& [key, value] : scene_values(scene)) {
+    const auto defaults = scene_values(SceneConfig{});
+    const auto values = scene_values(scene);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      const auto& [key, value] = values[k];
       const std::string name = std::string(key.section) + "." + key.key;
       const auto it = h.attrs.find(name);
+      // A key added after the file was written is absent from its header; its scene_toml (read
+      // with today's table) then holds the default, which is what the run ran with.
+      if (it == h.attrs.end() && value == defaults[k].second)
+        continue;
       if (it == h.attrs.end() || !same(value, it->second)) {
         c.problem = "scene key " + name + " of the header differs from its scene_toml";
         return;
