@@ -342,8 +342,9 @@ void RunFile::write_event(const CapturedEvent& e, const World& w) {
         radius[w.particles.tag[k]] = w.particles.radius[k];
       h5::write_dataset<double>(top.get(), "radius", radius, "d0", h5::compressed);
     }
-    // Every column compressed: positions and velocities shrink little, but indices, flags and
-    // the end frame's small spread of values do (docs/HDF5_LAYOUT.md has the measured ratios).
+    // The rule of the other datasets (compress what shrinks by 15% or more), measured on N = 512
+    // events (quick.toml): positions, velocities and spins keep 0.95 of their bytes compressed
+    // and stay uncompressed; the contact pairs shrink to 0.09-0.18, the sliding flags to 0.04.
     h5::Handle g = h5::create_group(top.get(), std::to_string(event_count_));
     h5::write_attr(g.get(), "start_strain", e.start_strain);
     h5::write_attr(g.get(), "size", e.size);
@@ -360,7 +361,7 @@ void RunFile::write_event(const CapturedEvent& e, const World& w) {
                                    {"vx", &fr.vx, "d0/t0"},
                                    {"vy", &fr.vy, "d0/t0"},
                                    {"omega", &fr.omega, "1/t0"}})
-        h5::write_dataset<double>(fg.get(), col, *v, units, h5::compressed);
+        h5::write_dataset<double>(fg.get(), col, *v, units, h5::checksummed);
       h5::Handle cg = h5::create_group(fg.get(), "contacts");
       h5::write_dataset<std::int64_t>(cg.get(), "i", fr.ci, "1", h5::compressed);
       h5::write_dataset<std::int64_t>(cg.get(), "j", fr.cj, "1", h5::compressed);
