@@ -8,6 +8,7 @@
 
 #include "analysis/analyze.hpp"
 #include "analysis/commands.hpp"
+#include "analysis/events.hpp"
 #include "engine/h5.hpp"
 #include "engine/run_reader.hpp"
 #include "python/bindings.hpp"
@@ -94,7 +95,8 @@ struct PyRunFile {
   std::string path;
   py::dict attrs, series, catalogs;
   py::object spectrum = py::none();
-  std::vector<std::string> snapshots;
+  std::vector<std::string> snapshots, event_names;
+  std::vector<double> radius; ///< /events/radius
   bool complete = false;
   double mu = 0, box_length = 0;
   std::int64_t n = 0;
@@ -117,6 +119,56 @@ struct PyRunFile {
       spectrum = sp;
     }
     snapshots = std::move(r.snapshots);
+    event_names = std::move(r.events);
+    radius = std::move(r.radius);
+  }
+
+  py::dict event(const py::object& which) const {
+    std::string name;
+    if (py::isinstance<py::str>(which)) {
+      name = which.cast<std::string>();
+    } else {
+      const long long k = as_integer(which, "event");
+      const long long count = static_cast<long long>(event_names.size());
+      if (k >= count || k < -count)
+        throw py::index_error(path + ": no captured event " + std::to_string(k) + " (it holds " +
+                              std::to_string(count) + ")");
+      name = event_names[static_cast<std::size_t>(k < 0 ? count + k : k)];
+    }
+    av::CapturedEvent e;
+    {
+      py::gil_scoped_release release;
+      const h5::Handle f = h5::open_file(path);
+      e = av::read_event(f.get(), name);
+    }
+    const auto frame = [](av::EventFrame&& fr) {
+      py::dict d;
+      d["step"] = fr.step, d["strain"] = fr.strain, d["time"] = fr.time;
+      d["box_offset"] = fr.box_offset;
+      d["x"] = to_numpy(std::move(fr.x));
+      d["y"] = to_numpy(std::move(fr.y));
+      d["vx"] = to_numpy(std::move(fr.vx));
+      d["vy"] = to_numpy(std::move(fr.vy));
+      d["omega"] = to_numpy(std::move(fr.omega));
+      py::dict c;
+      c["i"] = to_numpy(std::move(fr.ci));
+      c["j"] = to_numpy(std::move(fr.cj));
+      c["sliding"] = to_numpy(std::move(fr.sliding));
+      d["contacts"] = c;
+      return d;
+    };
+    py::dict out;
+    out["name"] = name;
+    out["start_strain"] = e.start_strain, out["size"] = e.size, out["duration"] = e.duration;
+    out["box_length"] = e.box_length;
+    out["radius"] = to_numpy(std::vector<double>(radius));
+    out["start"] = frame(std::move(e.start));
+    out["end"] = frame(std::move(e.end));
+    py::dict slid;
+    slid["i"] = to_numpy(std::move(e.slid_i));
+    slid["j"] = to_numpy(std::move(e.slid_j));
+    out["slid"] = slid;
+    return out;
   }
 
   py::dict snapshot(const py::object& which) const {
@@ -256,6 +308,59 @@ py::dict avalanches_of(const std::string& path, const std::string& part) {
   return catalog_dict(std::move(part_of(r, part)));
 }
 
+py::dict analyze_events(const py::object& run, double radius, const py::object& threshold,
+                        double floor_fraction, double floor_quantile) {
+  av::analysis::EventOptions o;
+  o.radius = radius;
+  o.threshold = threshold.is_none() ? -1.0 : threshold.cast<double>();
+  if (!threshold.is_none() && !(o.threshold >= 0))
+    throw py::value_error("threshold must be >= 0 (d0^2) or None (the noise floor)");
+  if (!(radius > 0))
+    throw py::value_error("radius must be > 0 (d0)");
+  if (!(floor_fraction > 0 && floor_fraction <= 1) || !(floor_quantile >= 0 && floor_quantile <= 1))
+    throw py::value_error("floor_fraction must lie in (0, 1] and floor_quantile in [0, 1]");
+  o.smallest_fraction = floor_fraction;
+  o.noise_quantile = floor_quantile;
+  const std::string file = fspath(run);
+  require_file(file, "run file");
+  av::analysis::EventsReport r;
+  {
+    py::gil_scoped_release release;
+    r = av::analysis::analyze_events(file, o, true);
+  }
+  py::dict out;
+  out["path"] = r.path, out["n"] = r.n, out["box_length"] = r.box_length;
+  out["radius"] = r.radius, out["threshold"] = r.threshold;
+  out["threshold_rule"] = r.threshold_rule, out["floor_events"] = r.floor_events;
+  py::list events;
+  for (std::size_t k = 0; k < r.events.size(); ++k) {
+    const av::analysis::EventSummary& s = r.events[k];
+    av::analysis::DiskField& f = r.fields[k];
+    py::dict e;
+    e["name"] = s.name, e["start_strain"] = s.start_strain, e["size"] = s.size;
+    e["duration"] = s.duration;
+    e["participating"] = s.extent.count, e["rg"] = s.extent.rg, e["major"] = s.extent.major;
+    e["minor"] = s.extent.minor, e["angle"] = s.extent.angle;
+    e["centre"] = py::make_tuple(s.extent.cx, s.extent.cy);
+    e["contacts_start"] = s.contacts.at_start, e["contacts_end"] = s.contacts.at_end;
+    e["opened"] = s.contacts.opened, e["closed"] = s.contacts.closed;
+    e["slid"] = s.contacts.slid;
+    e["d2min_median"] = s.d2min_median, e["d2min_max"] = s.d2min_max;
+    std::vector<std::int64_t> in(f.d2min.size());
+    for (std::size_t q = 0; q < in.size(); ++q)
+      in[q] = f.d2min[q] > r.threshold ? 1 : 0;
+    e["is_participating"] = to_numpy(std::move(in));
+    e["ux"] = to_numpy(std::move(f.ux));
+    e["uy"] = to_numpy(std::move(f.uy));
+    e["d2min"] = to_numpy(std::move(f.d2min));
+    std::vector<std::int64_t> nb(f.neighbours.begin(), f.neighbours.end());
+    e["neighbours"] = to_numpy(std::move(nb));
+    events.append(e);
+  }
+  out["events"] = events;
+  return out;
+}
+
 void bind_results(py::module_& m) {
   py::class_<PyRunFile> run(m, "RunFile", R"(A run file read back (docs/HDF5_LAYOUT.md).
 
@@ -314,6 +419,26 @@ arrays this object owns.)");
       "order), and contacts {i, j, fn, ft, sliding} (touching pairs, by tag) or None.",
       py::arg("which") = -1);
   property(
+      run, "event_names: list[str]", [](const PyRunFile& r) { return r.event_names; },
+      "Names of the captured events (/events, analysis.capture_min_size) in order.");
+  def(run, "event(self, which: int | str = 0) -> dict[str, Any]", &PyRunFile::event,
+      "A captured event by position in `event_names` (negative from the end) or by name: "
+      "start_strain, size (m d0^2/t0^2), duration (strain), box_length, radius (tag order), "
+      "start and end frames {step, strain, time, box_offset, x, y, vx, vy, omega (tag order; "
+      "the end frame's positions the images nearest the start), contacts {i, j, sliding} "
+      "(touching pairs by tag, i < j)}, and slid {i, j}: the pairs that slid at one step of "
+      "the drop at least.",
+      py::arg("which") = 0);
+  property(
+      run, "events: list[dict[str, Any]]",
+      [](const PyRunFile& r) {
+        py::list out;
+        for (const std::string& name : r.event_names)
+          out.append(r.event(py::str(name)));
+        return out;
+      },
+      "Every captured event as event() returns it (read from the file at each access).");
+  property(
       run, "scene: Scene",
       [](const PyRunFile& r) {
         if (!r.attrs.contains("scene_toml"))
@@ -348,6 +473,24 @@ stats= and json= also write STATS.h5 and the JSON file.)",
       py::arg("seed") = py::none(), py::arg("xlo_scan") = true, py::arg("pdf_bins") = py::none(),
       py::arg("avg_bins") = py::none(), py::arg("steady_from") = py::none(),
       py::arg("stats") = py::none(), py::arg("json") = py::none());
+
+  def(m,
+      "analyze_events(run: str | os.PathLike[str], *, radius: float = 2.5, threshold: float | "
+      "None = None, floor_fraction: float = 0.1, floor_quantile: float = 0.99) -> dict[str, "
+      "Any]",
+      &analyze_events,
+      R"(The per-event analysis of `avalanche events RUN.h5`, as dicts (analysis/events.hpp).
+
+D2_min (Falk and Langer 1998, not divided by the neighbour count) within `radius` d0 of each
+disk at the start, the non-affine displacement (ux, uy: the box's affine shear dgamma y removed),
+the participating set (D2_min > threshold; None: the quantile floor_quantile of D2_min over the
+smallest floor_fraction of the captured events by S), its count, radius of gyration, principal
+axes (major, minor in d0, angle of the major axis from x in degrees) and centre, and the contacts
+opened, closed and slid. Returns path, n, box_length, radius, threshold, threshold_rule,
+floor_events and events: one dict per event with those numbers and the per-disk numpy arrays
+d2min, ux, uy, is_participating (0/1), neighbours (tag order).)",
+      py::arg("run"), py::kw_only(), py::arg("radius") = 2.5, py::arg("threshold") = py::none(),
+      py::arg("floor_fraction") = 0.1, py::arg("floor_quantile") = 0.99);
 }
 
 } // namespace av::python
