@@ -95,9 +95,12 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
                           static_cast<std::size_t>(c.threads));
   av::World w = start;
   av::Schedule sched(plan.systems);
+  av::sys::CaptureState* capture = plan.state->capture.get();
   for (std::int64_t k = 0; k < warmup; ++k)
     sched.run_step(w);
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
+  if (capture)
+    capture->ready.clear();
   const std::vector<std::string> before = competing_processes();
   const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
@@ -128,6 +131,15 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
+  if (capture) { // the timed steps' captures (the profile's pass adds more; not counted)
+    double bytes = 0;
+    for (const av::CapturedEvent& e : capture->ready)
+      bytes += static_cast<double>(av::event_bytes(e));
+    j["capture_min_size"] = capture->params.min_size;
+    j["captured_events"] = capture->ready.size();
+    j["captured_raw_bytes_per_event"] =
+        capture->ready.empty() ? 0.0 : bytes / static_cast<double>(capture->ready.size());
+  }
   std::vector<std::string> systems;
   for (const av::SystemEntry& e : plan.systems)
     systems.push_back(e.name);
@@ -184,6 +196,11 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
+  double capture = 0;
+  app.add_option("--capture-min-size", capture,
+                 "capture events with S >= this (analysis.capture_min_size; 0 = off): the "
+                 "event_capture system's time shows in --profile, its events and bytes in the line")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   av::SceneConfig s;
@@ -193,6 +210,9 @@ int main(int argc, char** argv) {
   s.shear.steps = warmup + steps;
   s.shear.steady_from = 0.0;
   s.output.series_every = 0;
+  s.analysis.capture_min_size = capture;
+  s.analysis.capture_events_per_strain = 0; // no caps: every event of the size is captured
+  s.analysis.capture_mib_per_strain = 0;
   s.packing.grow_steps = grow;
   s.packing.relax_steps = relax;
   av::validate(s);
