@@ -27,7 +27,8 @@ namespace {
 const std::string capture_all = "analysis.capture_min_size=1e-30";
 
 app::RunSummary run_scene_file(const std::string& scene, const std::string& out,
-                               std::vector<std::string> overrides, const std::string& restart = "") {
+                               std::vector<std::string> overrides,
+                               const std::string& restart = "") {
   app::RunOptions o;
   o.scene_path = restart.empty() ? scene : "";
   o.restart = restart;
