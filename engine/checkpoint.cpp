@@ -338,7 +338,8 @@ void write_checkpoint(hid_t parent, const std::string& name, const World& w,
   for (int k = 0; k < 3; ++k)
     h5::write_attr(c, std::string("file.avalanches_") + tracker_groups[k], x.counts.avalanches[k]);
   h5::write_attr(c, "file.snapshots", x.counts.snapshots);
-  h5::write_attr(c, "file.events", x.counts.events);
+  if (x.counts.events > 0) // absent = 0: a run without captures writes what it did before them
+    h5::write_attr(c, "file.events", x.counts.events);
 
   {
     h5::Handle pg = h5::create_group(c, "particles");

@@ -192,7 +192,7 @@ TEST_CASE("capture off: nothing scheduled, and the run file is the one capture l
     if (!ignored(k))
       CHECK_MESSAGE(cb.count(k) == 1, k);
   CHECK(compared > 100); // series, catalogues, snapshots, checkpoint
-  CHECK(int_attr(a, "checkpoint", "file.events") == 0);
+  CHECK(ca.count("checkpoint@file.events") == 0); // what a checkpoint held before captures
 }
 
 TEST_CASE("a restart cuts /events back to its checkpoint and captures the rest again") {
