@@ -189,14 +189,15 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                       .events_per_strain = a.capture_events_per_strain,
                       .bytes_per_strain = a.capture_mib_per_strain * 1024.0 * 1024.0,
                       .steady_from = scene.shear.steady_from});
-    // Contacts per frame for the estimate: at most the number of pair slots, about 3 per disk
-    // at phi = 0.9 with the default skin; z ~ 4 makes 2 per disk in contact.
-    const double per_event = event_bytes_estimate(scene.particles.n, 2.0 * scene.particles.n);
+    // Contacts per frame for the estimate: z / 2 per disk, z = 4.87 (mu = 0) and 4.62 (mu =
+    // 0.1) measured in the steady state at N = 8192 (campaigns/paper-8192/results), so 2.5 N;
+    // the slid pairs counted as if every contact slid (an upper bound).
+    const double per_event = event_bytes_estimate(scene.particles.n, 2.5 * scene.particles.n);
     std::ostringstream note;
     note.precision(3);
     note << "S >= " << a.capture_min_size << ": start and end frames, ~"
          << per_event / (1024.0 * 1024.0) << " MiB raw per event (80 N bytes of disks + 48 "
-         << "bytes per contact, taking 2 N contacts); a copy of the previous step every step "
+         << "bytes per contact, taking 2.5 N contacts); a copy of the previous step every step "
          << "in the steady state (" << 40 * scene.particles.n << " bytes of disks + 9 bytes per "
          << "pair slot); caps " << a.capture_events_per_strain << " events and "
          << a.capture_mib_per_strain << " MiB per strain (0 = none)";
