@@ -196,8 +196,9 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
     std::ostringstream note;
     note.precision(3);
     note << "S >= " << a.capture_min_size << ": start and end frames, ~"
-         << per_event / (1024.0 * 1024.0) << " MiB raw per event (80 N bytes of disks + 48 "
-         << "bytes per contact, taking 2.5 N contacts); a copy of the previous step every step "
+         << per_event / (1024.0 * 1024.0) << " MiB raw per event (80 N bytes of disks + 64 "
+         << "bytes per contact: both frames and the slid pairs, taking 2.5 N contacts); a copy of "
+            "the previous step every step "
          << "in the steady state (" << 40 * scene.particles.n << " bytes of disks + 9 bytes per "
          << "pair slot); caps " << a.capture_events_per_strain << " events and "
          << a.capture_mib_per_strain << " MiB per strain (0 = none)";

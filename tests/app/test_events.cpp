@@ -191,7 +191,7 @@ TEST_CASE("capture off: nothing scheduled, and the run file is the one capture l
   for (const auto& [k, v] : ca)
     if (!ignored(k))
       CHECK_MESSAGE(cb.count(k) == 1, k);
-  CHECK(compared > 100); // series, catalogues, snapshots, checkpoint
+  CHECK(compared > 100);                          // series, catalogues, snapshots, checkpoint
   CHECK(ca.count("checkpoint@file.events") == 0); // what a checkpoint held before captures
 }
 
