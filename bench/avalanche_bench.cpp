@@ -151,6 +151,8 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["competing_processes"] = competing;
   j["loaded"] = others > 0.05 || !competing.empty();
   if (profile) {
+    if (capture)
+      capture->ready.clear();
     std::vector<double> t(plan.systems.size(), 0.0);
     for (std::int64_t k = 0; k < steps; ++k)
       for (std::size_t q = 0; q < plan.systems.size(); ++q) {
@@ -165,6 +167,8 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
     for (std::size_t q = 0; q < plan.systems.size(); ++q)
       prof[plan.systems[q].name] = 1e9 * t[q] / static_cast<double>(steps * n);
     j["profile_ns_per_particle_step"] = prof;
+    if (capture) // the events the profiled steps kept: event_capture's time covers them
+      j["profile_captured_events"] = capture->ready.size();
   }
   std::printf("%s\n", j.dump().c_str());
   std::fflush(stdout);
