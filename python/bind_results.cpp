@@ -123,18 +123,22 @@ struct PyRunFile {
     radius = std::move(r.radius);
   }
 
+  /// A group name: `which` itself if a string, else its position in `names` (negative from
+  /// the end); IndexError naming `what` past the end.
+  std::string pick(const std::vector<std::string>& names, const py::object& which, const char* arg,
+                   const char* what) const {
+    if (py::isinstance<py::str>(which))
+      return which.cast<std::string>();
+    const long long k = as_integer(which, arg);
+    const long long count = static_cast<long long>(names.size());
+    if (k >= count || k < -count)
+      throw py::index_error(path + ": no " + what + " " + std::to_string(k) + " (it holds " +
+                            std::to_string(count) + ")");
+    return names[static_cast<std::size_t>(k < 0 ? count + k : k)];
+  }
+
   py::dict event(const py::object& which) const {
-    std::string name;
-    if (py::isinstance<py::str>(which)) {
-      name = which.cast<std::string>();
-    } else {
-      const long long k = as_integer(which, "event");
-      const long long count = static_cast<long long>(event_names.size());
-      if (k >= count || k < -count)
-        throw py::index_error(path + ": no captured event " + std::to_string(k) + " (it holds " +
-                              std::to_string(count) + ")");
-      name = event_names[static_cast<std::size_t>(k < 0 ? count + k : k)];
-    }
+    const std::string name = pick(event_names, which, "event", "captured event");
     av::CapturedEvent e;
     {
       py::gil_scoped_release release;
@@ -172,17 +176,7 @@ struct PyRunFile {
   }
 
   py::dict snapshot(const py::object& which) const {
-    std::string name;
-    if (py::isinstance<py::str>(which)) {
-      name = which.cast<std::string>();
-    } else {
-      const long long k = as_integer(which, "snapshot");
-      const long long count = static_cast<long long>(snapshots.size());
-      if (k >= count || k < -count)
-        throw py::index_error(path + ": no snapshot " + std::to_string(k) + " (it holds " +
-                              std::to_string(count) + ")");
-      name = snapshots[static_cast<std::size_t>(k < 0 ? count + k : k)];
-    }
+    const std::string name = pick(snapshots, which, "snapshot", "snapshot");
     av::Snapshot s;
     {
       py::gil_scoped_release release;
