@@ -88,6 +88,11 @@ add_test(NAME reproduction_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/rep
                                        ${PROJECT_SOURCE_DIR})
 set_tests_properties(reproduction_page PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
+# docs/EVENTS.md is what campaigns/events/report.py makes of campaigns/events/results.
+add_test(NAME events_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/events_page.sh
+                                  ${PROJECT_SOURCE_DIR})
+set_tests_properties(events_page PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
 # docs/FIDELITY.md is what campaigns/conventions/report.py makes of campaigns/conventions/results.
 add_test(NAME fidelity_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fidelity_page.sh
                                     ${PROJECT_SOURCE_DIR})
