@@ -132,6 +132,21 @@ ResourceEstimate estimate_resources(const SceneConfig& s, const Derived& d,
   // neighbor state and every pair column; the new copy is complete before the old one goes.
   const double checkpoint = n * (2 * particle_row + neighbor_row) + pairs * pair_row;
   e.checkpoint_bytes = (from_step > 0 ? 1 : 2) * checkpoint;
+  // Event capture: the previous step's copy and the current drop's start (positions,
+  // velocities, spins, tags; overlap, sliding and indices per slot), and the slid flags.
+  const bool capture =
+      s.analysis.capture_min_size > 0 && s.analysis.avalanches && s.shear.strain_step > 0;
+  if (capture) {
+    e.memory_bytes += 2 * (n * (5 * sizeof(double) + sizeof(std::uint32_t)) +
+                           pairs * (sizeof(double) + 1 + 2 * sizeof(std::uint32_t))) +
+                      pairs;
+    const double end = strain_at_step(s, total_steps(s));
+    const double from = std::max(strain_at_step(s, from_step), s.shear.steady_from);
+    e.events_capped = s.analysis.capture_mib_per_strain > 0;
+    e.event_bytes = e.events_capped ? std::max(0.0, end - from) *
+                                          s.analysis.capture_mib_per_strain * 1024.0 * 1024.0
+                                    : 0.0;
+  }
   e.other_bytes =
       (from_step > 0 ? 0 : header_bytes) +
       (s.analysis.spectrum ? 2.0 * static_cast<double>(s.analysis.spectrum_segment) * sizeof(double)
@@ -150,6 +165,11 @@ std::string resources_text(const SceneConfig& s, const Derived& d) {
          b(e.series_compressed_bytes) + " as compressed\n";
   t += "    snapshots: " + std::to_string(e.snapshots) + ", " + b(e.snapshot_bytes) + "\n";
   t += "    checkpoints: " + b(e.checkpoint_bytes) + " (two copies while one replaces the other)\n";
+  if (e.event_bytes > 0)
+    t += "    captured events: at most " + b(e.event_bytes) +
+         " (analysis.capture_mib_per_strain over the steady strain to run)\n";
+  else if (!e.events_capped)
+    t += "    captured events: not bounded (analysis.capture_mib_per_strain = 0), not counted\n";
   t += "    avalanche catalogues: 40 bytes an event per observable, not counted above\n";
   return t;
 }
@@ -219,6 +239,8 @@ void check_resources(const SceneConfig& s, const Derived& d, const MachineResour
     parts.push_back("checkpoints " + h5::human_bytes(e.checkpoint_bytes));
     if (e.series_bytes > 0)
       parts.push_back("series " + h5::human_bytes(e.series_bytes));
+    if (e.event_bytes > 0)
+      parts.push_back("captured events " + h5::human_bytes(e.event_bytes));
     throw SceneError("output.path", "the run file needs about " + h5::human_bytes(e.disk_bytes()) +
                                         " (" + join_parts(parts) + "), " + m.disk_where + " has " +
                                         h5::human_bytes(m.disk_free_bytes) + " free");

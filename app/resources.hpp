@@ -22,8 +22,12 @@ struct ResourceEstimate {
   double snapshot_bytes = 0;          ///< all of them
   double checkpoint_bytes = 0;        ///< the checkpoints' room (two copies during the swap)
   double other_bytes = 0;             ///< header, spectrum
+  /// Captured events (/events), at most: analysis.capture_mib_per_strain over the steady strain
+  /// still to run; 0 without capture, and without that cap (then unbounded, see events_capped).
+  double event_bytes = 0;
+  bool events_capped = true;
   double disk_bytes() const {
-    return series_bytes + snapshot_bytes + checkpoint_bytes + other_bytes;
+    return series_bytes + snapshot_bytes + checkpoint_bytes + other_bytes + event_bytes;
   }
 };
 

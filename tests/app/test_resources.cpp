@@ -72,6 +72,28 @@ TEST_CASE("the disk estimate counts the cadences; a restart needs only what is l
   CHECK(late.disk_bytes() < fresh.disk_bytes() / 2);
 }
 
+TEST_CASE("captured events count as their MiB cap over the steady strain left") {
+  SceneConfig s = test::small_scene(4096, 0.1);
+  s.shear.strain_end = 1.0;
+  s.shear.steady_from = 0.25;
+  const Derived d = derive(s);
+  const app::ResourceEstimate off = app::estimate_resources(s, d);
+  CHECK(off.event_bytes == 0);
+  s.analysis.capture_min_size = 1e-4;
+  s.analysis.capture_mib_per_strain = 8;
+  const app::ResourceEstimate on = app::estimate_resources(s, d);
+  // 0.75 of steady strain at 8 MiB a unit.
+  CHECK(on.event_bytes == doctest::Approx(0.75 * 8 * 1024 * 1024));
+  CHECK(on.disk_bytes() == doctest::Approx(off.disk_bytes() + on.event_bytes));
+  CHECK(on.memory_bytes > off.memory_bytes + 2 * 4096 * 44.0); // the two frames of the capture
+  // From step 5000 (strain 0.5 at strain step 1e-4) half of it is left.
+  CHECK(app::estimate_resources(s, d, 5000).event_bytes == doctest::Approx(0.5 * 8 * 1024 * 1024));
+  s.analysis.capture_mib_per_strain = 0; // no cap: not bounded, not counted
+  const app::ResourceEstimate open = app::estimate_resources(s, d);
+  CHECK(open.event_bytes == 0);
+  CHECK(!open.events_capped);
+}
+
 TEST_CASE("runs that cannot fit are refused naming the key") {
   std::string key;
   SceneConfig s = test::small_scene(1024, 0.1);
