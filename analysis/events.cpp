@@ -201,22 +201,12 @@ DiskField event_field(const CapturedEvent& e, double radius) {
   return f;
 }
 
-Extent participating_extent(const CapturedEvent& e, const std::vector<double>& d2min,
-                            double threshold) {
+namespace {
+// The extent of the disks `in` (start positions), centred from `seed`.
+Extent extent_of(const CapturedEvent& e, const std::vector<std::size_t>& in, std::size_t seed) {
   Extent x;
   const double L = e.box_length;
   const double off = reduced(e.start.box_offset, L);
-  std::vector<std::size_t> in;
-  std::size_t seed = 0;
-  double most = -1;
-  for (std::size_t k = 0; k < d2min.size(); ++k)
-    if (d2min[k] > threshold) {
-      in.push_back(k);
-      if (d2min[k] > most) {
-        most = d2min[k];
-        seed = k;
-      }
-    }
   x.count = static_cast<std::int64_t>(in.size());
   if (in.empty())
     return x;
@@ -258,6 +248,62 @@ Extent participating_extent(const CapturedEvent& e, const std::vector<double>& d
   x.cx = cx;
   x.cy = cy;
   return x;
+}
+
+std::size_t most_strained(const std::vector<double>& d2min, const std::vector<std::size_t>& in) {
+  std::size_t seed = in.empty() ? 0 : in.front();
+  for (const std::size_t k : in)
+    if (d2min[k] > d2min[seed])
+      seed = k;
+  return seed;
+}
+
+std::vector<std::size_t> above(const std::vector<double>& d2min, double threshold) {
+  std::vector<std::size_t> in;
+  for (std::size_t k = 0; k < d2min.size(); ++k)
+    if (d2min[k] > threshold)
+      in.push_back(k);
+  return in;
+}
+} // namespace
+
+Extent participating_extent(const CapturedEvent& e, const std::vector<double>& d2min,
+                            double threshold) {
+  const std::vector<std::size_t> in = above(d2min, threshold);
+  return extent_of(e, in, most_strained(d2min, in));
+}
+
+Extent cluster_extent(const CapturedEvent& e, const std::vector<double>& d2min, double threshold) {
+  const std::size_t n = d2min.size();
+  std::vector<std::size_t> root(n);
+  for (std::size_t k = 0; k < n; ++k)
+    root[k] = k;
+  const auto find = [&](std::size_t k) {
+    while (root[k] != k)
+      k = root[k] = root[root[k]];
+    return k;
+  };
+  for (std::size_t c = 0; c < e.start.ci.size(); ++c) {
+    const auto a = static_cast<std::size_t>(e.start.ci[c]);
+    const auto b = static_cast<std::size_t>(e.start.cj[c]);
+    if (a < n && b < n && d2min[a] > threshold && d2min[b] > threshold)
+      root[find(a)] = find(b);
+  }
+  const std::vector<std::size_t> in = above(d2min, threshold);
+  std::vector<std::size_t> size(n, 0);
+  for (const std::size_t k : in)
+    ++size[find(k)];
+  std::vector<std::size_t> members;
+  if (in.empty())
+    return extent_of(e, members, 0);
+  std::size_t best = find(most_strained(d2min, in)); // wins ties
+  for (const std::size_t k : in)
+    if (size[find(k)] > size[best])
+      best = find(k);
+  for (const std::size_t k : in)
+    if (find(k) == best)
+      members.push_back(k);
+  return extent_of(e, members, most_strained(d2min, members));
 }
 
 ContactChanges contact_changes(const CapturedEvent& e) {
@@ -344,8 +390,10 @@ EventsReport analyze_events(const std::string& path, const EventOptions& o, bool
          << " smallest captured event(s) (fraction " << o.smallest_fraction << " by S)";
     r.threshold_rule = rule.str();
   }
-  for (std::size_t k = 0; k < events.size(); ++k)
+  for (std::size_t k = 0; k < events.size(); ++k) {
     r.events[k].extent = participating_extent(events[k], d2[k], r.threshold);
+    r.events[k].cluster = cluster_extent(events[k], d2[k], r.threshold);
+  }
   return r;
 }
 
@@ -371,6 +419,11 @@ std::string events_json(const EventsReport& r) {
     e["minor"] = s.extent.minor;
     e["angle"] = s.extent.angle;
     e["centre"] = {s.extent.cx, s.extent.cy};
+    e["cluster"] = {{"count", s.cluster.count},
+                    {"rg", s.cluster.rg},
+                    {"major", s.cluster.major},
+                    {"minor", s.cluster.minor},
+                    {"angle", s.cluster.angle}};
     e["contacts_start"] = s.contacts.at_start;
     e["contacts_end"] = s.contacts.at_end;
     e["opened"] = s.contacts.opened;
@@ -388,17 +441,21 @@ std::string events_table(const EventsReport& r) {
   char line[256];
   os << r.path << ": " << r.events.size() << " captured events, N = " << r.n << "\n"
      << "D2_min within " << r.radius << " d0 (Falk & Langer, unnormalized); participating: "
-     << "D2_min > " << r.threshold << " d0^2 (" << r.threshold_rule << ")\n";
-  std::snprintf(line, sizeof line, "%-5s %-10s %-10s %-9s %6s %7s %7s %7s %6s %6s %6s %6s\n",
-                "event", "strain", "S", "T", "n_part", "Rg", "major", "minor", "angle", "opened",
-                "closed", "slid");
+     << "D2_min > " << r.threshold << " d0^2 (" << r.threshold_rule << "); n_clus, Rg_clus: "
+     << "the largest set of them linked by contacts at the start\n";
+  std::snprintf(line, sizeof line,
+                "%-5s %-10s %-10s %-9s %6s %7s %7s %7s %6s %6s %7s %6s %6s %6s\n", "event",
+                "strain", "S", "T", "n_part", "Rg", "major", "minor", "angle", "n_clus", "Rg_clus",
+                "opened", "closed", "slid");
   os << line;
   for (const EventSummary& s : r.events) {
     std::snprintf(line, sizeof line,
-                  "%-5s %-10.6g %-10.4g %-9.3g %6lld %7.3g %7.3g %7.3g %6.1f %6lld %6lld %6lld\n",
+                  "%-5s %-10.6g %-10.4g %-9.3g %6lld %7.3g %7.3g %7.3g %6.1f %6lld %7.3g %6lld "
+                  "%6lld %6lld\n",
                   s.name.c_str(), s.start_strain, s.size, s.duration,
                   static_cast<long long>(s.extent.count), s.extent.rg, s.extent.major,
-                  s.extent.minor, s.extent.angle, static_cast<long long>(s.contacts.opened),
+                  s.extent.minor, s.extent.angle, static_cast<long long>(s.cluster.count),
+                  s.cluster.rg, static_cast<long long>(s.contacts.opened),
                   static_cast<long long>(s.contacts.closed),
                   static_cast<long long>(s.contacts.slid));
     os << line;

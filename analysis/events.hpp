@@ -55,6 +55,9 @@ struct Extent {
 /// The extent of the disks with d2min > threshold at the event's start positions.
 Extent participating_extent(const CapturedEvent& e, const std::vector<double>& d2min,
                             double threshold);
+/// The same for the largest connected set of them: participating disks linked by the contacts
+/// of the start frame (ties: the set holding the most strained disk).
+Extent cluster_extent(const CapturedEvent& e, const std::vector<double>& d2min, double threshold);
 
 struct ContactChanges {
   std::int64_t at_start = 0, at_end = 0, opened = 0, closed = 0, slid = 0;
@@ -69,7 +72,8 @@ double noise_floor(const std::vector<double>& sizes, const std::vector<std::vect
 struct EventSummary {
   std::string name; ///< /events/<name>
   double start_strain = 0, size = 0, duration = 0;
-  Extent extent;
+  Extent extent;  ///< every participating disk
+  Extent cluster; ///< the largest connected set of them
   ContactChanges contacts;
   double d2min_median = 0, d2min_max = 0;
 };

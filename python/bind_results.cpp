@@ -336,6 +336,10 @@ py::dict analyze_events(const py::object& run, double radius, const py::object& 
     e["participating"] = s.extent.count, e["rg"] = s.extent.rg, e["major"] = s.extent.major;
     e["minor"] = s.extent.minor, e["angle"] = s.extent.angle;
     e["centre"] = py::make_tuple(s.extent.cx, s.extent.cy);
+    py::dict cl;
+    cl["count"] = s.cluster.count, cl["rg"] = s.cluster.rg, cl["major"] = s.cluster.major;
+    cl["minor"] = s.cluster.minor, cl["angle"] = s.cluster.angle;
+    e["cluster"] = cl;
     e["contacts_start"] = s.contacts.at_start, e["contacts_end"] = s.contacts.at_end;
     e["opened"] = s.contacts.opened, e["closed"] = s.contacts.closed;
     e["slid"] = s.contacts.slid;
@@ -479,8 +483,9 @@ D2_min (Falk and Langer 1998, not divided by the neighbour count) within `radius
 disk at the start, the non-affine displacement (ux, uy: the box's affine shear dgamma y removed),
 the participating set (D2_min > threshold; None: the quantile floor_quantile of D2_min over the
 smallest floor_fraction of the captured events by S), its count, radius of gyration, principal
-axes (major, minor in d0, angle of the major axis from x in degrees) and centre, and the contacts
-opened, closed and slid. Returns path, n, box_length, radius, threshold, threshold_rule,
+axes (major, minor in d0, angle of the major axis from x in degrees) and centre, the same for
+the largest set of participating disks linked by contacts at the start (cluster: count, rg,
+major, minor, angle), and the contacts opened, closed and slid. Returns path, n, box_length, radius, threshold, threshold_rule,
 floor_events and events: one dict per event with those numbers and the per-disk numpy arrays
 d2min, ux, uy, is_participating (0/1), neighbours (tag order).)",
       py::arg("run"), py::kw_only(), py::arg("radius") = 2.5, py::arg("threshold") = py::none(),

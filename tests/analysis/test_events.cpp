@@ -188,6 +188,34 @@ TEST_CASE("a pure affine shear of the box has D2_min zero and no non-affine disp
   }
 }
 
+TEST_CASE("the cluster is the largest set of participating disks linked by start contacts") {
+  CapturedEvent e;
+  e.box_length = 20;
+  // Six disks on a line, 1 apart; two more far away.
+  for (int k = 0; k < 8; ++k) {
+    e.start.x.push_back(k < 6 ? -3.0 + k : 6.0 + (k - 6));
+    e.start.y.push_back(k < 6 ? 0.0 : 5.0);
+  }
+  e.start.ci = {0, 1, 2, 3, 4, 6};
+  e.start.cj = {1, 2, 3, 4, 5, 7};
+  // Participating: 0, 1, 2 (linked), 4, 5 (linked; 3 between them is not), 6, 7 (linked).
+  const std::vector<double> d2 = {5, 5, 5, 0, 9, 9, 1, 1};
+  const Extent all = participating_extent(e, d2, 0.5);
+  CHECK(all.count == 7);
+  const Extent c = cluster_extent(e, d2, 0.5);
+  CHECK(c.count == 3);
+  CHECK(c.cx == doctest::Approx(-2.0)); // disks 0, 1, 2
+  CHECK(c.cy == doctest::Approx(0.0));
+  CHECK(c.major == doctest::Approx(std::sqrt(2.0 / 3.0))); // x = -1, 0, 1 about the centre
+  CHECK(c.minor == doctest::Approx(0.0));
+  // A tie of two sets of two: the one holding the most strained disk (4 or 5).
+  const std::vector<double> tie = {5, 5, 0, 0, 9, 9, 0, 0};
+  const Extent t = cluster_extent(e, tie, 0.5);
+  CHECK(t.count == 2);
+  CHECK(t.cx == doctest::Approx(1.5));
+  CHECK(cluster_extent(e, std::vector<double>(8, 0.0), 0.5).count == 0);
+}
+
 TEST_CASE("contacts opened, closed and slid are set differences of the pair lists") {
   CapturedEvent e;
   e.start.ci = {0, 1, 2, 5};
