@@ -54,13 +54,25 @@ def loglog_fit(x, y):
             "events": int(len(lx)), "x_range": [float(10 ** lx.min()), float(10 ** lx.max())]}
 
 
-def fits_of(events):
+def fits_of(events, part="cluster"):
+    """The fits over the events' largest connected participating set ("cluster") or over every
+    participating disk ("all")."""
+    def get(e, key):
+        if part == "cluster":
+            return e["cluster"][key]
+        return e["participating" if key == "count" else key]
     s = [e["size"] for e in events]
     return {
-        "S_vs_rg": loglog_fit([e["rg"] for e in events], s),
-        "S_vs_count": loglog_fit([e["participating"] for e in events], s),
-        "count_vs_rg": loglog_fit([e["rg"] for e in events], [e["participating"] for e in events]),
+        "S_vs_rg": loglog_fit([get(e, "rg") for e in events], s),
+        "S_vs_count": loglog_fit([get(e, "count") for e in events], s),
+        "count_vs_rg": loglog_fit([get(e, "rg") for e in events], [get(e, "count") for e in events]),
     }
+
+
+def usable(r, part="cluster"):
+    """Events whose set has at least three disks (an extent and two axes)."""
+    return [e for e in r["events"]
+            if (e["cluster"]["count"] if part == "cluster" else e["participating"]) >= 3]
 
 
 # ---- collect ------------------------------------------------------------------------------
@@ -164,7 +176,8 @@ def collect(args):
             e = rep["events"][int(k)]
             coll = slip_map(ax, run.event(int(k)), e, radius, rep["threshold"],
                             f"mu = {mu:g}, event {e['name']}: S = {e['size']:.3g}\n"
-                            f"{e['participating']} participating, Rg = {e['rg']:.3g}, "
+                            f"{e['participating']} participating, largest set "
+                            f"{e['cluster']['count']} (Rg {e['cluster']['rg']:.3g}), "
                             f"{e['slid']} slid")
         fig.colorbar(coll, ax=axes, shrink=0.8, label="D2_min (d0^2)")
         fig.savefig(os.path.join(args.out, "figures", f"slip_map_{tag}.png"), dpi=80,
@@ -175,8 +188,9 @@ def collect(args):
         for ax, k in zip(axes.flat, picks):
             e = rep["events"][int(k)]
             slip_map(ax, run.event(int(k)), e, radius, rep["threshold"],
-                     f"S = {e['size']:.3g}\n{e['participating']} part., Rg = {e['rg']:.3g}, "
-                     f"{e['major'] / max(e['minor'], 1e-12):.2g}:1")
+                     f"S = {e['size']:.3g}\n{e['participating']} part., largest set "
+                     f"{e['cluster']['count']}, Rg {e['cluster']['rg']:.3g}, "
+                     f"{e['cluster']['major'] / max(e['cluster']['minor'], 1e-12):.2g}:1")
         for ax in list(axes.flat)[len(picks):]:
             ax.axis("off")
         fig.suptitle(f"mu = {mu:g}, N = {run.n}: captured events over sizes (disks by D2_min, "
@@ -201,10 +215,10 @@ def size_extent_figure(runs, out):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     for r, marker in zip(runs, ("o", "s")):
-        ev = [e for e in r["events"] if e["participating"] >= 2]
+        ev = usable(r)
         fits = fits_of(ev)
-        for ax, key, xkey in ((axes[0], "S_vs_rg", "rg"), (axes[1], "S_vs_count", "participating")):
-            x = np.array([e[xkey] for e in ev], float)
+        for ax, key, xkey in ((axes[0], "S_vs_rg", "rg"), (axes[1], "S_vs_count", "count")):
+            x = np.array([e["cluster"][xkey] for e in ev], float)
             y = np.array([e["size"] for e in ev], float)
             pts = ax.loglog(x, y, marker, ms=3, alpha=0.6, label=f"mu = {r['mu']:g}")[0]
             f = fits[key]
@@ -212,8 +226,8 @@ def size_extent_figure(runs, out):
                 xx = np.logspace(math.log10(f["x_range"][0]), math.log10(f["x_range"][1]), 20)
                 ax.loglog(xx, 10 ** f["intercept"] * xx ** f["slope"], "-", color=pts.get_color(),
                           label=f"slope {f['slope']:.2f} [{f['ci95'][0]:.2f}, {f['ci95'][1]:.2f}]")
-    axes[0].set_xlabel("radius of gyration of the participating disks (d0)")
-    axes[1].set_xlabel("participating disks")
+    axes[0].set_xlabel("radius of gyration of the largest connected participating set (d0)")
+    axes[1].set_xlabel("disks in the largest connected participating set")
     for ax in axes:
         ax.set_ylabel("S (m d0^2/t0^2)")
         ax.legend(fontsize=7)
@@ -272,53 +286,62 @@ def page(results):
         w(f"- mu = {r['mu']:g}: D2_min > {r['threshold']:.3g} d0^2 ({r['threshold_rule']}).")
     w("")
     w("## d_f in space\n")
-    w("S against the extent (radius of gyration Rg of the participating disks) and against "
-      "their count, over the captured events with at least two participating disks; ordinary "
+    w("S against the extent and the count of the participating disks, over the captured events "
+      "whose set holds three disks or more: the largest connected set (participating disks "
+      "linked by contacts at the start; the figure) and every participating disk. Ordinary "
       f"least squares in log-log, 95% intervals from {camp['bootstrap']} bootstrap resamples of "
-      "the events. If an avalanche of linear extent l has S ~ l^d_f, the first slope is d_f "
+      "the events. If an avalanche of linear extent l has S ~ l^d_f, the slope on Rg is d_f "
       "measured in space; the finite-size d_f comes from S_c = <S^2>/<S> ~ N^(d_f/2) over "
       "N = 512 ... 8192 (docs/REPRODUCTION.md).\n")
-    w("| mu | events | S ~ Rg^x: x (d_f in space) | S ~ n_part^y: y | n_part ~ Rg^z: z | "
+    w("| mu | set | events | S ~ Rg^x: x (d_f in space) | S ~ n^y: y | n ~ Rg^z: z | "
       "finite-size d_f | paper |")
-    w("|---|---|---|---|---|---|---|")
+    w("|---|---|---|---|---|---|---|---|")
     for r in runs:
-        ev = [e for e in r["events"] if e["participating"] >= 2]
-        f = fits_of(ev)
-        fs = (f"{fss['exponent_lsq']:.2f} [{fss['ci95'][0]:.2f}, {fss['ci95'][1]:.2f}]"
-              if fss and r["mu"] == 0 else "-")
-        w(f"| {r['mu']:g} | {len(ev)} | {interval(f['S_vs_rg'])} | {interval(f['S_vs_count'])} "
-          f"| {interval(f['count_vs_rg'])} | {fs} | {'0.58' if r['mu'] == 0 else '-'} |")
+        for part, name in (("cluster", "largest connected"), ("all", "all participating")):
+            ev = usable(r, part)
+            f = fits_of(ev, part)
+            fs = (f"{fss['exponent_lsq']:.2f} [{fss['ci95'][0]:.2f}, {fss['ci95'][1]:.2f}]"
+                  if fss and r["mu"] == 0 else "-")
+            w(f"| {r['mu']:g} | {name} | {len(ev)} | {interval(f['S_vs_rg'])} | "
+              f"{interval(f['S_vs_count'])} | {interval(f['count_vs_rg'])} | {fs} | "
+              f"{'0.58' if r['mu'] == 0 else '-'} |")
     for r in runs:
-        ev = [e for e in r["events"] if e["participating"] >= 2]
         uniform = r["box_length"] / math.sqrt(6)
-        big = sum(e["rg"] > 0.5 * uniform for e in ev)
-        w(f"\nmu = {r['mu']:g}: a set spread evenly over the box has Rg = L/sqrt(6) = "
-          f"{uniform:.1f} d0; {big} of the {len(ev)} events ({100 * big / max(len(ev), 1):.0f}%) "
-          "have Rg above half of that, where the extent measures the box more than the event, "
-          "so x is no clean measure of d_f (the left panel below: the points pile up there).")
+        for part, name in (("cluster", "largest connected sets"), ("all", "sets of all")):
+            ev = usable(r, part)
+            rg = [e["cluster"]["rg"] if part == "cluster" else e["rg"] for e in ev]
+            big = sum(g > 0.5 * uniform for g in rg)
+            w(f"\nmu = {r['mu']:g}, {name}: {big} of {len(ev)} "
+              f"({100 * big / max(len(ev), 1):.0f}%) have Rg above half of L/sqrt(6) = "
+              f"{uniform:.1f} d0 (a set spread evenly over the box), where the extent measures "
+              "the box more than the event.")
     w("\n![S against the extent and the count](../campaigns/events/results/figures/"
       "size_extent.png)\n")
     w("## Bands and compact events\n")
-    w(f"An event's participating set is a band when its gyration tensor's axes differ by "
-      f"{BAND_ASPECT:g}:1 or more (major / minor, the square roots of its eigenvalues), compact "
-      f"otherwise; it spans the box when its major axis exceeds {SPANNING:g} L (a uniform band "
-      "along the whole box has 0.29 L). The angle is the major axis' from the shear direction.\n")
-    w("| mu | events (>= 2 participating) | bands | compact | spanning | median angle of bands "
-      "(deg) | median participating | median Rg (d0) |")
-    w("|---|---|---|---|---|---|---|---|")
+    w(f"An event's largest connected participating set is a band when its gyration tensor's "
+      f"axes differ by {BAND_ASPECT:g}:1 or more (major / minor, the square roots of its "
+      f"eigenvalues), compact otherwise; it spans the box when its major axis exceeds "
+      f"{SPANNING:g} L (a uniform band along the whole box has 0.29 L). The angle is the major "
+      "axis' from the shear direction.\n")
+    w("| mu | events (set >= 3 disks) | bands | compact | spanning | median angle of bands "
+      "(deg) | median set | median participating | median Rg of the set (d0) |")
+    w("|---|---|---|---|---|---|---|---|---|")
     for r in runs:
-        ev = [e for e in r["events"] if e["participating"] >= 2]
-        aspect = np.array([e["major"] / max(e["minor"], 1e-12) for e in ev])
+        ev = usable(r)
+        cl = [e["cluster"] for e in ev]
+        aspect = np.array([c["major"] / max(c["minor"], 1e-12) for c in cl])
         band = aspect >= BAND_ASPECT
-        span = np.array([e["major"] > SPANNING * r["box_length"] for e in ev])
-        ang = np.array([e["angle"] for e in ev])
+        span = np.array([c["major"] > SPANNING * r["box_length"] for c in cl])
+        ang = np.array([c["angle"] for c in cl])
         n = max(len(ev), 1)
+
+        def med(v):
+            return float(np.median(v)) if len(v) else float("nan")
         w(f"| {r['mu']:g} | {len(ev)} | {band.sum()} ({100 * band.sum() / n:.0f}%) | "
           f"{(~band).sum()} ({100 * (~band).sum() / n:.0f}%) | {span.sum()} "
-          f"({100 * span.sum() / n:.0f}%) | "
-          f"{np.median(ang[band]) if band.any() else float('nan'):.0f} | "
-          f"{np.median([e['participating'] for e in ev]) if ev else float('nan'):.0f} | "
-          f"{np.median([e['rg'] for e in ev]) if ev else float('nan'):.3g} |")
+          f"({100 * span.sum() / n:.0f}%) | {med(ang[band]):.0f} | "
+          f"{med([c['count'] for c in cl]):.0f} | {med([e['participating'] for e in ev]):.0f} | "
+          f"{med([c['rg'] for c in cl]):.3g} |")
     w("")
     w("## Participating disks, S_n and S_t\n")
     w("For each captured event of sigma, S_n and S_t are the summed sizes of the events of "
@@ -354,10 +377,9 @@ def page(results):
     w(f"- The recorded strain is short ({strains} of strain), so the captured sizes span about "
       "two decades above capture_min_size; the largest events are few and the fits' intervals "
       "say how few.")
-    w("- The participating set is not required to be connected: an event whose few "
-      "participating disks lie scattered over the box has a large Rg for its count, which "
-      "spreads S ~ Rg^x. A cluster analysis (the largest connected set of participating "
-      "neighbours) would separate the two and is not done here.")
+    w("- Participating disks need not be connected: scattered ones give a large Rg for their "
+      "count (the rows \"all participating\"); the largest set linked by contacts is the "
+      "event's core, but an event with two separate cores keeps only the larger.")
     w("- Rg saturates for events that span the box, which bends S ~ Rg^x down at the top.")
     w("- The participating threshold is each run's own noise floor; the smallest captured events "
       "set it, so a different capture_min_size moves it, and so does their duration: D2_min "
