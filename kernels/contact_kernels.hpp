@@ -73,6 +73,12 @@ struct ParticleColumns {
 void fill_records(double* rec, const ParticleColumns& p, double h, std::size_t begin,
                   std::size_t end);
 
+/// Doubles per slot of ContactColumns::pair_force: F_x, F_y on i, l_i f_t, l_j f_t.
+inline constexpr std::size_t pair_force_stride = 4;
+namespace pair_force {
+enum Field : std::size_t { fx, fy, torque_i, torque_j };
+} // namespace pair_force
+
 /// Columns read and written by the contact passes. Pointers that a mode does not use may be null.
 struct ContactColumns {
   // pair slots
@@ -88,6 +94,11 @@ struct ContactColumns {
   double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)
   double* ft = nullptr;   ///< TangentialMode::capped and the friction pass
   std::uint8_t* sliding = nullptr;
+  /// Modes none and capped (whose forces are final in the pass): per slot s, at
+  /// pair_force + pair_force_stride * s, the force on i (f_n n + f_t t: x, y) and the torques
+  /// -l f_t's factors l_i f_t, l_j f_t with l = r - overlap/2 (zeros without friction), so the
+  /// force gather reads one record per slot. Null: not written.
+  double* pair_force = nullptr;
   /// Where the contact pass (modes none and capped) adds the stress sums of its slots; null:
   /// no sums.
   StressLanes* stress = nullptr;
@@ -99,6 +110,26 @@ struct StressColumns {
   const double* ft = nullptr;
   const std::uint8_t* sliding = nullptr;
   StressLanes* sums = nullptr; ///< where the sums are added
+};
+
+/// Lanes of a kinetic energy sum (kinetic_pass), added in lane order by total().
+struct KineticLanes {
+  alignas(64) double lane[stress_lanes] = {};
+  double total() const {
+    double s = 0.0;
+    for (double l : lane)
+      s += l;
+    return s;
+  }
+};
+
+/// The particle columns kinetic_pass reads (omega and inv_inertia null without spins) and the
+/// lanes it adds to: particle q adds to lane q % stress_lanes, in particle order, so the sum is the
+/// same bits on every instruction set (and, with fixed blocks, for any thread count).
+struct KineticColumns {
+  const double *vx = nullptr, *vy = nullptr, *inv_mass = nullptr;
+  const double *omega = nullptr, *inv_inertia = nullptr;
+  double* lanes = nullptr; ///< stress_lanes doubles, 64-byte aligned
 };
 
 /// Constants of a contact pass.
@@ -146,10 +177,18 @@ struct stress_pass {
   void operator()(Arch, const StressColumns& c, std::size_t begin, std::size_t end) const;
 };
 
+/// Kinetic energy of particles [begin, end): 0.5 |v|^2 / (1/m), and 0.5 omega^2 / (1/I) with
+/// spins, added into c.lanes.
+struct kinetic_pass {
+  template <class Arch>
+  void operator()(Arch, const KineticColumns& c, std::size_t begin, std::size_t end) const;
+};
+
 /// The scalar references (T = double throughout), compiled for the baseline target.
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                          std::size_t end);
 void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t end);
+void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t end);
 void friction_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                           std::size_t end);
 
@@ -176,5 +215,12 @@ AV_KERN_EXTERN_STRESS(isa_avx512)
 AV_KERN_EXTERN_STRESS(isa_avx2)
 AV_KERN_EXTERN_STRESS(isa_sse4_2)
 #undef AV_KERN_EXTERN_STRESS
+#define AV_KERN_EXTERN_KINETIC(Arch)                                                               \
+  extern template void kinetic_pass::operator()<Arch>(Arch, const KineticColumns&, std::size_t,    \
+                                                      std::size_t) const;
+AV_KERN_EXTERN_KINETIC(isa_avx512)
+AV_KERN_EXTERN_KINETIC(isa_avx2)
+AV_KERN_EXTERN_KINETIC(isa_sse4_2)
+#undef AV_KERN_EXTERN_KINETIC
 
 } // namespace av::kern

@@ -3,6 +3,7 @@
 /// Force accumulation: per particle, the sum of its contact forces and torques, gathered over
 /// its incidence list in slot order (no atomics; identical for any thread count).
 #include "engine/world.hpp"
+#include "systems/stress.hpp"
 
 namespace av::sys {
 
@@ -13,6 +14,16 @@ struct ForceAccumulateParams {
   /// integrate_second_half, so the same bits). `rotation` kicks the spins too.
   bool kick = false;
   bool rotation = true;
+  /// Read the contact pass's per-slot records (ContactStore::pair_force, written when its
+  /// `pair_forces` is set) instead of n, f_n, f_t and the overlap: one record a slot instead of
+  /// five columns, the same sums bit for bit. The plan sets both; without the records (a law
+  /// whose friction projection runs after the pass) the columns are read.
+  bool pair_forces = false;
+  /// With `kick`: also each block's kinetic energy lanes right after its kick, while the block
+  /// is in cache, for the stress system of the step (StressParams::kinetic). `kinetic_spins`
+  /// adds the spins' part, as StressParams::frictional does there.
+  KineticPartials* kinetic = nullptr;
+  bool kinetic_spins = false;
 };
 
 /// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;

@@ -47,7 +47,6 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   PlanState* st = plan.state.get();
   auto& v = plan.systems;
 
-  const IntegrateParams ip{.rotation = e.rotation};
   // Geometry, history, normal force and, under the standard law, the whole tangential law in one
   // vectorized pass (contact_force, equal to contact_update + normal_force + friction_projection,
   // operation for operation), which also leaves the stress sums when stress runs every step. A
@@ -55,8 +54,15 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   // (history_in_projection), and the stress system sums the stored slots.
   const kern::FrictionLaw law = friction_law(scene);
   const kern::TangentialMode mode = tangential_mode(e.friction, law);
-  const bool fused_stress = e.stress_every_step && (mode == kern::TangentialMode::none ||
-                                                    mode == kern::TangentialMode::capped);
+  // Forces final in the pass: it also leaves the stress sums (when stress runs every step) and
+  // each slot's force record, which the gather then reads instead of five slot columns.
+  const bool final_forces =
+      mode == kern::TangentialMode::none || mode == kern::TangentialMode::capped;
+  const bool fused_stress = e.stress_every_step && final_forces;
+  // The sheared sweep also writes the contact pass's particle records (with the spins' part for
+  // the modes that read it), which the pass reuses unless a rebuild re-sorted the particles.
+  const IntegrateParams ip{
+      .rotation = e.rotation, .records = true, .record_spins = mode != kern::TangentialMode::none};
   const ContactForceParams cf{.k_n = d.k_n,
                               .eta_n = d.eta_n,
                               .clamp_attractive = scene.contact.clamp_attractive,
@@ -65,7 +71,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                               .eta_t = d.eta_t,
                               .mu = scene.contact.mu,
                               .advance_history = !history_in_projection(law),
-                              .stress = fused_stress ? &st->stress_partials : nullptr};
+                              .stress = fused_stress ? &st->stress_partials : nullptr,
+                              .pair_forces = final_forces};
   const FrictionParams fp{.k_t = d.k_t,
                           .eta_t = d.eta_t,
                           .mu = scene.contact.mu,
@@ -73,9 +80,16 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                           .k_n = d.k_n,
                           .advance_history = true};
   // The force gather and the second half kick in one sweep over the particles.
-  const ForceAccumulateParams fa{.frictional = e.friction, .kick = true, .rotation = e.rotation};
+  // With stress every step it also leaves each block's kinetic energy lanes for the stress system.
+  const ForceAccumulateParams fa{.frictional = e.friction,
+                                 .kick = true,
+                                 .rotation = e.rotation,
+                                 .pair_forces = final_forces,
+                                 .kinetic = e.stress_every_step ? &st->kinetic : nullptr,
+                                 .kinetic_spins = e.friction};
   const StressParams sp{.frictional = e.friction,
-                        .partials = fused_stress ? &st->stress_partials : nullptr};
+                        .partials = fused_stress ? &st->stress_partials : nullptr,
+                        .kinetic = e.stress_every_step ? &st->kinetic : nullptr};
 
   const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
   const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
@@ -83,7 +97,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
     v.push_back({"kick_drift_shear",
                  D::forces | D::static_props | spin_rw | D::positions | D::pairs,
                  D::velocities | D::positions | spin_w | D::box,
-                 [ip, st](World& w) { st->displacement2 = kick_drift_shear(ip, w); },
+                 [ip, st](World& w) {
+                   st->displacement2 = kick_drift_shear(ip, w);
+                   st->records_rebuilds = w.neighbor.rebuilds;
+                 },
                  {},
                  "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, "
                  "displacement since the rebuild: one sweep"});
@@ -114,8 +131,14 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
                    spin_rw | (e.friction ? bits(D::history) : 0u),
                D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u) |
-                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u),
-               [cf](World& w) { contact_force(cf, w); },
+                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u) |
+                   (final_forces ? bits(D::pair_forces) : 0u),
+               [cf, st](World& w) {
+                 ContactForceParams p = cf;
+                 p.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
+                 st->records_rebuilds = -1;
+                 contact_force(p, w);
+               },
                {},
                std::string(mode == kern::TangentialMode::none ? "geometry + normal spring-dashpot"
                            : mode == kern::TangentialMode::capped
@@ -123,7 +146,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                                  "Coulomb cap"
                                : "geometry + vt + normal spring-dashpot (history advanced by the "
                                  "friction projection)") +
-                   (fused_stress ? " + stress sums" : "") + ", one SIMD pass"});
+                   (fused_stress ? " + stress sums" : "") +
+                   (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"});
   if (mode != kern::TangentialMode::none && mode != kern::TangentialMode::capped)
     v.push_back({"friction_projection",
                  D::geometry | D::normal_force | D::history,
@@ -132,8 +156,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  {},
                  "tangential spring-dashpot + Coulomb cap, SIMD; law: " + describe_law(law)});
   v.push_back({"force_accumulate",
-               D::geometry | D::normal_force | D::pairs | D::static_props | D::velocities | spin_w |
-                   (e.friction ? bits(D::tangential_force) : 0u),
+               (final_forces ? bits(D::pair_forces)
+                             : D::geometry | D::normal_force |
+                                   (e.friction ? bits(D::tangential_force) : 0u)) |
+                   D::pairs | D::static_props | D::velocities | spin_w,
                D::forces | D::velocities | spin_w | (e.rotation ? bits(D::torques) : 0u),
                [fa](World& w) { force_accumulate(fa, w); },
                {},

@@ -8,14 +8,6 @@
 namespace av::sys {
 namespace {
 
-struct Energy {
-  double v = 0;
-  Energy& operator+=(const Energy& o) {
-    v += o.v;
-    return *this;
-  }
-};
-
 // The partials describe the current pair list: the same rebuild and slot count.
 bool current(const StressPartials* s, const World& w) {
   const std::size_t n = w.contacts.size();
@@ -25,11 +17,31 @@ bool current(const StressPartials* s, const World& w) {
 
 } // namespace
 
+void kinetic_block(const World& w, bool spins, std::vector<kern::KineticLanes>& blocks,
+                   std::size_t b, std::size_t e) {
+  const ParticleStore& p = w.particles;
+  kern::KineticColumns kc;
+  kc.vx = p.vx.data();
+  kc.vy = p.vy.data();
+  kc.inv_mass = p.inv_mass.data();
+  if (spins) {
+    kc.omega = p.omega.data();
+    kc.inv_inertia = p.inv_inertia.data();
+  }
+  kern::KineticLanes& lanes = blocks[b / block_size];
+  lanes = kern::KineticLanes{};
+  kc.lanes = lanes.lane;
+  kern::run_kinetic_pass(kc, b, e);
+}
+
 void stress(const StressParams& prm, World& w) {
   const ContactStore& c = w.contacts;
   const ParticleStore& p = w.particles;
   const std::vector<kern::StressLanes>* blocks = nullptr;
-  thread_local StressPartials own;
+  // The caller's scratch: a name bound here, since inside the parallel lambda a thread_local's
+  // name would denote each worker's own copy.
+  thread_local StressPartials own_scratch;
+  StressPartials& own = own_scratch;
   if (current(prm.partials, w)) {
     blocks = &prm.partials->blocks;
   } else {
@@ -70,15 +82,27 @@ void stress(const StressParams& prm, World& w) {
   o.pressure = -0.5 * (o.sxx + o.syy);
   o.contacts = static_cast<std::int64_t>(sum[S::contacts]);
   o.sliding = static_cast<std::int64_t>(sum[S::sliding]);
-  o.kinetic_energy = deterministic_reduce<Energy>(p.size(), [&](std::size_t b, std::size_t e) {
-                       Energy r;
-                       for (std::size_t k = b; k < e; ++k) {
-                         r.v += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
-                         if (prm.frictional)
-                           r.v += 0.5 * p.omega[k] * p.omega[k] / p.inv_inertia[k];
-                       }
-                       return r;
-                     }).v;
+  // Particle q in lane q % 8 of its block, lanes and blocks added in order: the same bits for
+  // any instruction set and thread count, and whether the gather left them or not.
+  const std::size_t nblocks = (p.size() + block_size - 1) / block_size;
+  const std::vector<kern::KineticLanes>* energy = nullptr;
+  thread_local std::vector<kern::KineticLanes> energy_scratch;
+  if (prm.kinetic && prm.kinetic->fresh && prm.kinetic->blocks.size() == nblocks) {
+    energy = &prm.kinetic->blocks;
+  } else {
+    std::vector<kern::KineticLanes>& own_energy = energy_scratch;
+    own_energy.resize(nblocks);
+    parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
+      kinetic_block(w, prm.frictional, own_energy, b, e);
+    });
+    energy = &own_energy;
+  }
+  if (prm.kinetic)
+    prm.kinetic->fresh = false;
+  double kinetic = 0.0;
+  for (const kern::KineticLanes& b : *energy)
+    kinetic += b.total();
+  o.kinetic_energy = kinetic;
   o.at_step = w.box.step;
 }
 
