@@ -228,13 +228,14 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
          << "in the steady state (" << 40 * scene.particles.n << " bytes of disks + 9 bytes per "
          << "pair slot); caps " << a.capture_events_per_strain << " events and "
          << a.capture_mib_per_strain << " MiB per strain (0 = none)";
-    v.push_back(
-        {"event_capture",
-         D::positions | D::velocities | D::spins | D::pairs | D::geometry | D::box | D::avalanches,
-         bits(D::events),
-         [st](World& w) { capture_events(*st->capture, st->trackers->total, w); },
-         {},
-         note.str()});
+    v.push_back({"event_capture",
+                 // tangential_force: the Coulomb cap's sliding flags
+                 D::positions | D::velocities | D::spins | D::pairs | D::geometry |
+                     D::tangential_force | D::box | D::avalanches,
+                 bits(D::events),
+                 [st](World& w) { capture_events(*st->capture, st->trackers->total, w); },
+                 {},
+                 note.str()});
   }
   if (e.spectrum) {
     const auto seg = static_cast<std::size_t>(scene.analysis.spectrum_segment);
