@@ -115,9 +115,12 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
                           static_cast<std::size_t>(c.threads));
   av::World w = start;
   av::Schedule sched(plan.systems);
+  av::sys::CaptureState* capture = plan.state->capture.get();
   for (std::int64_t k = 0; k < warmup; ++k)
     sched.run_step(w);
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
+  if (capture)
+    capture->ready.clear();
   const ProjectProcesses before = project_processes();
   const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
@@ -147,6 +150,15 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
+  if (capture) { // the timed steps' captures (the profiled steps' are counted below)
+    double bytes = 0;
+    for (const av::CapturedEvent& e : capture->ready)
+      bytes += static_cast<double>(av::event_bytes(e));
+    j["capture_min_size"] = capture->params.min_size;
+    j["captured_events"] = capture->ready.size();
+    j["captured_raw_bytes_per_event"] =
+        capture->ready.empty() ? 0.0 : bytes / static_cast<double>(capture->ready.size());
+  }
   std::vector<std::string> systems;
   for (const av::SystemEntry& e : plan.systems)
     systems.push_back(e.name);
@@ -159,6 +171,8 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["paused_processes"] = paused;
   j["loaded"] = others > 0.05 || !competing.empty();
   if (profile) {
+    if (capture)
+      capture->ready.clear();
     std::vector<double> t(plan.systems.size(), 0.0);
     for (std::int64_t k = 0; k < steps; ++k)
       for (std::size_t q = 0; q < plan.systems.size(); ++q) {
@@ -173,6 +187,8 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
     for (std::size_t q = 0; q < plan.systems.size(); ++q)
       prof[plan.systems[q].name] = 1e9 * t[q] / static_cast<double>(steps * n);
     j["profile_ns_per_particle_step"] = prof;
+    if (capture) // the events the profiled steps kept: event_capture's time covers them
+      j["profile_captured_events"] = capture->ready.size();
   }
   std::printf("%s\n", j.dump().c_str());
   std::fflush(stdout);
@@ -204,6 +220,11 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
+  double capture = 0;
+  app.add_option("--capture-min-size", capture,
+                 "capture events with S >= this (analysis.capture_min_size; 0 = off): the "
+                 "event_capture system's time shows in --profile, its events and bytes in the line")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   av::SceneConfig s;
@@ -213,6 +234,9 @@ int main(int argc, char** argv) {
   s.shear.steps = warmup + steps;
   s.shear.steady_from = 0.0;
   s.output.series_every = 0;
+  s.analysis.capture_min_size = capture;
+  s.analysis.capture_events_per_strain = 0; // no caps: every event of the size is captured
+  s.analysis.capture_mib_per_strain = 0;
   s.packing.grow_steps = grow;
   s.packing.relax_steps = relax;
   av::validate(s);

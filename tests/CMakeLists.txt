@@ -58,7 +58,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 # Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
 # Checksums, `avalanche verify` and old files (issue 21) too.
 add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
-                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp)
+                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp
+                        app/test_events.cpp)
 target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>"
@@ -86,6 +87,11 @@ set_tests_properties(conventions PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 add_test(NAME reproduction_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/reproduction_page.sh
                                        ${PROJECT_SOURCE_DIR})
 set_tests_properties(reproduction_page PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# docs/EVENTS.md is what campaigns/events/report.py makes of campaigns/events/results.
+add_test(NAME events_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/events_page.sh
+                                  ${PROJECT_SOURCE_DIR})
+set_tests_properties(events_page PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
 # docs/FIDELITY.md is what campaigns/conventions/report.py makes of campaigns/conventions/results.
 add_test(NAME fidelity_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fidelity_page.sh
