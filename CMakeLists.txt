@@ -64,6 +64,23 @@ add_library(avalanche_warnings INTERFACE)
 target_compile_options(avalanche_warnings INTERFACE -Wall -Wextra -Wpedantic
                                                     $<$<BOOL:${AVALANCHE_WERROR}>:-Werror>)
 
+# An AddressSanitizer build's Python module needs the ASan runtime loaded before the interpreter
+# starts, which a Python not built with it does not do: AVALANCHE_ASAN_PRELOAD is the LD_PRELOAD
+# value for it (libasan and libstdc++, whose C++ throw ASan intercepts when it starts; the
+# interpreter does not link libstdc++), empty in an unsanitized build. Used by the stub generator
+# (python/) and the Python tests (tests/).
+set(AVALANCHE_ASAN_PRELOAD "")
+string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize=address" avalanche_asan_at)
+if(NOT avalanche_asan_at EQUAL -1)
+  foreach(lib libasan.so libstdc++.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${lib}
+                    OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    get_filename_component(path "${path}" REALPATH)
+    list(APPEND AVALANCHE_ASAN_PRELOAD "${path}")
+  endforeach()
+  list(JOIN AVALANCHE_ASAN_PRELOAD " " AVALANCHE_ASAN_PRELOAD)
+endif()
+
 configure_file(engine/version.hpp.in ${CMAKE_BINARY_DIR}/generated/avalanche/version.hpp @ONLY)
 
 add_subdirectory(kernels)

@@ -8,19 +8,11 @@ target_link_libraries(avalanche_python PRIVATE avalanche_app avalanche_analysis 
 
 # The type stubs next to the module (avalanche.pyi, what IDEs and type checkers read), written
 # from the built module by make_stubs.py; tests/python/test_api.py checks them against it. A
-# sanitized module needs the ASan runtime preloaded into the interpreter (see
-# tests/CMakeLists.txt).
+# sanitized module needs the ASan runtime preloaded into the interpreter (AVALANCHE_ASAN_PRELOAD,
+# the top-level CMakeLists.txt).
 set(stub_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>")
-string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize=address" stub_asan_at)
-if(NOT stub_asan_at EQUAL -1)
-  foreach(lib libasan.so libstdc++.so)
-    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${lib}
-                    OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
-    get_filename_component(path "${path}" REALPATH)
-    list(APPEND stub_preload "${path}")
-  endforeach()
-  list(JOIN stub_preload " " stub_preload)
-  list(APPEND stub_env "LD_PRELOAD=${stub_preload}" "ASAN_OPTIONS=detect_leaks=0")
+if(AVALANCHE_ASAN_PRELOAD)
+  list(APPEND stub_env "LD_PRELOAD=${AVALANCHE_ASAN_PRELOAD}" "ASAN_OPTIONS=detect_leaks=0")
 endif()
 add_custom_command(
   TARGET avalanche_python POST_BUILD

@@ -125,22 +125,13 @@ if(AVALANCHE_PYTHON_TESTS)
   set(reference_env ${python_test_env})
   if(TARGET avalanche_python)
     # The tests that import the module (python/, issue 14) run with the interpreter it was
-    # built for. An AddressSanitizer build of the module needs the ASan runtime loaded first,
-    # which a Python that is not built with it does not do: preload it, and libstdc++ with it
-    # (ASan resolves the C++ throw it intercepts when it starts; the interpreter does not link
-    # libstdc++). The interpreter's own allocations live until exit, so leak detection is off
-    # for these tests (the C++ suites check leaks); every other ASan and UBSan check stays on.
+    # built for; a sanitized module with the ASan runtime preloaded (AVALANCHE_ASAN_PRELOAD, the
+    # top-level CMakeLists.txt). The interpreter's own allocations live until exit, so leak
+    # detection is off for these tests (the C++ suites check leaks); every other ASan and UBSan
+    # check stays on.
     list(APPEND python_test_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>")
-    string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize=address" asan_at)
-    if(NOT asan_at EQUAL -1)
-      foreach(lib libasan.so libstdc++.so)
-        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${lib}
-                        OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
-        get_filename_component(path "${path}" REALPATH)
-        list(APPEND preload "${path}")
-      endforeach()
-      list(JOIN preload " " preload)
-      list(APPEND python_test_env "LD_PRELOAD=${preload}"
+    if(AVALANCHE_ASAN_PRELOAD)
+      list(APPEND python_test_env "LD_PRELOAD=${AVALANCHE_ASAN_PRELOAD}"
            "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "AVALANCHE_SANITIZED=1")
     endif()
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
