@@ -15,9 +15,14 @@ namespace av {
 /// Elements per block; large enough that scheduling overhead stays small.
 inline constexpr std::size_t block_size = 2048;
 
+/// Blocks of block_size covering [0, n): how many per-block partials a loop over n leaves.
+constexpr std::size_t block_count(std::size_t n) {
+  return (n + block_size - 1) / block_size;
+}
+
 /// Calls fn(begin, end) over [0, n) in blocks of block_size, possibly concurrently.
 template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
-  const std::size_t blocks = (n + block_size - 1) / block_size;
+  const std::size_t blocks = block_count(n);
   if (blocks <= 1) {
     if (n)
       fn(std::size_t{0}, n);
@@ -44,7 +49,7 @@ struct MaxValue {
 /// Reduction with a fixed tree: fn(begin, end) returns a partial T per block, partials are
 /// summed in block order with T::operator+=.
 template <class T, class Fn> T deterministic_reduce(std::size_t n, Fn&& fn) {
-  const std::size_t blocks = (n + block_size - 1) / block_size;
+  const std::size_t blocks = block_count(n);
   std::vector<T> partial(blocks);
   parallel_blocks(n, [&](std::size_t b, std::size_t e) { partial[b / block_size] = fn(b, e); });
   T total{};

@@ -1,15 +1,6 @@
 #include "engine/stores.hpp"
 
 namespace av {
-namespace {
-
-template <class T> void resize_column(Column<T>& c, std::size_t n) {
-  if (n > c.capacity())
-    c.reserve(n + n / 32);
-  c.resize(n, T{});
-}
-
-} // namespace
 
 void ParticleStore::resize(std::size_t n) {
   for (auto* c : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia})

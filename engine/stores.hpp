@@ -18,6 +18,14 @@ template <class T> void release(Column<T>& c) {
   if (c.capacity())
     Column<T>().swap(c);
 }
+/// Sizes a column to n, growing its capacity by a 32nd beyond n when it must grow (the slow
+/// growth of the pair list under shear would otherwise double the memory, as std::vector's
+/// growth does).
+template <class T> void resize_column(Column<T>& c, std::size_t n) {
+  if (n > c.capacity())
+    c.reserve(n + n / 32);
+  c.resize(n, T{});
+}
 /// Bytes a column holds (its capacity, not its size).
 template <class T> std::size_t bytes_of(const Column<T>& c) {
   return c.capacity() * sizeof(T);

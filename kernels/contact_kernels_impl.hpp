@@ -101,19 +101,23 @@ inline StressTerms<T> stress_terms(T nx, T ny, T d, T fn, T ft, T overlap, T sli
   return r;
 }
 
-/// Slots [b, e) of a pass that gives each slot group's stress terms (`body(lanes, s, &terms)`),
-/// added into `acc` lane s % stress_lanes: scalar slots up to the first multiple of
-/// stress_lanes, then groups of stress_lanes slots (stress_lanes / width vector groups, each
-/// with its own register accumulators), then scalar slots again. Every lane receives its slots
-/// in slot order, whatever the width, so the sums are the same bits on every instruction set.
-template <class L, class Body>
-inline void summed_range(StressLanes& acc, std::size_t b, std::size_t e, const Body& body) {
-  constexpr std::size_t Q = StressLanes::count, W = L::width;
+/// Items [b, e) (slots or particles) summed into Q sums of stress_lanes lanes each, sum q's lane
+/// l at lanes[q * stress_lanes + l] (64-byte aligned): item s goes to lane s % stress_lanes.
+/// Scalar items up to the first multiple of stress_lanes, then groups of stress_lanes items
+/// (stress_lanes / width vector groups, each with its own register accumulators), then scalar
+/// items again; `add(lanes, s, acc)` adds item group s's terms into its accumulators acc[0..Q).
+/// Every lane receives its items in order with the same operations, whatever the width, so the
+/// sums are the same bits on every instruction set.
+template <class L, std::size_t Q, class Add>
+inline void lane_sums(double* lanes, std::size_t b, std::size_t e, const Add& add) {
+  constexpr std::size_t W = L::width;
   auto one = [&](std::size_t s) {
-    StressTerms<double> r;
-    body(ScalarLanes{}, s, &r);
+    double acc[Q];
     for (std::size_t q = 0; q < Q; ++q)
-      acc.lane[q][s % stress_lanes] += r.v[q];
+      acc[q] = lanes[q * stress_lanes + s % stress_lanes];
+    add(ScalarLanes{}, s, acc);
+    for (std::size_t q = 0; q < Q; ++q)
+      lanes[q * stress_lanes + s % stress_lanes] = acc[q];
   };
   std::size_t s = b;
   for (; s < e && s % stress_lanes != 0; ++s)
@@ -125,20 +129,28 @@ inline void summed_range(StressLanes& acc, std::size_t b, std::size_t e, const B
     T a[G][Q];
     for (std::size_t g = 0; g < G; ++g)
       for (std::size_t q = 0; q < Q; ++q)
-        a[g][q] = T::load_aligned(&acc.lane[q][g * W]);
+        a[g][q] = T::load_aligned(lanes + q * stress_lanes + g * W);
     for (; s + stress_lanes <= e; s += stress_lanes)
-      for (std::size_t g = 0; g < G; ++g) {
-        StressTerms<T> r;
-        body(L{}, s + g * W, &r);
-        for (std::size_t q = 0; q < Q; ++q)
-          a[g][q] += r.v[q];
-      }
+      for (std::size_t g = 0; g < G; ++g)
+        add(L{}, s + g * W, a[g]);
     for (std::size_t g = 0; g < G; ++g)
       for (std::size_t q = 0; q < Q; ++q)
-        a[g][q].store_aligned(&acc.lane[q][g * W]);
+        a[g][q].store_aligned(lanes + q * stress_lanes + g * W);
   }
   for (; s < e; ++s)
     one(s);
+}
+
+/// Slots [b, e) of a pass that gives each slot group's stress terms (`body(lanes, s, &terms)`),
+/// added into `acc` by lane_sums.
+template <class L, class Body>
+inline void summed_range(StressLanes& acc, std::size_t b, std::size_t e, const Body& body) {
+  lane_sums<L, StressLanes::count>(&acc.lane[0][0], b, e, [&](auto lanes, std::size_t s, auto* a) {
+    StressTerms<typename decltype(lanes)::T> r;
+    body(lanes, s, &r);
+    for (std::size_t q = 0; q < StressLanes::count; ++q)
+      a[q] += r.v[q];
+  });
 }
 
 /// Slots [s, s + L::width): the operations of contact_update, normal_force and (capped)
@@ -302,38 +314,20 @@ template <class L> void stress_range(const StressColumns& c, std::size_t b, std:
     });
 }
 
-/// Particles [b, e) into lane q % stress_lanes: scalar particles up to the first multiple of
-/// stress_lanes, then stress_lanes at a time (stress_lanes / width vector accumulators), then
-/// scalar again; each lane adds its particles in order, with the same operations.
+/// Particles [b, e) into the kinetic energy lanes (lane_sums: particle q in lane q % 8), the
+/// translational and then the rotational term added to the lane.
 template <class L, bool Spins>
 void kinetic_range(const KineticColumns& c, std::size_t b, std::size_t e) {
-  constexpr std::size_t W = L::width;
-  auto term = [&](auto lanes, std::size_t q, auto& acc) {
-    using T = typename decltype(lanes)::T;
-    const T vx = decltype(lanes)::load(c.vx + q), vy = decltype(lanes)::load(c.vy + q);
-    acc += T(0.5) * (vx * vx + vy * vy) / decltype(lanes)::load(c.inv_mass + q);
+  lane_sums<L, 1>(c.lanes, b, e, [&](auto lanes, std::size_t q, auto* acc) {
+    using Lanes = decltype(lanes);
+    using T = typename Lanes::T;
+    const T vx = Lanes::load(c.vx + q), vy = Lanes::load(c.vy + q);
+    acc[0] += T(0.5) * (vx * vx + vy * vy) / Lanes::load(c.inv_mass + q);
     if constexpr (Spins) {
-      const T w = decltype(lanes)::load(c.omega + q);
-      acc += T(0.5) * w * w / decltype(lanes)::load(c.inv_inertia + q);
+      const T w = Lanes::load(c.omega + q);
+      acc[0] += T(0.5) * w * w / Lanes::load(c.inv_inertia + q);
     }
-  };
-  std::size_t q = b;
-  for (; q < e && q % stress_lanes != 0; ++q)
-    term(ScalarLanes{}, q, c.lanes[q % stress_lanes]);
-  if constexpr (W > 1) {
-    constexpr std::size_t G = stress_lanes / W;
-    using T = typename L::T;
-    T a[G];
-    for (std::size_t g = 0; g < G; ++g)
-      a[g] = T::load_aligned(c.lanes + g * W);
-    for (; q + stress_lanes <= e; q += stress_lanes)
-      for (std::size_t g = 0; g < G; ++g)
-        term(L{}, q + g * W, a[g]);
-    for (std::size_t g = 0; g < G; ++g)
-      a[g].store_aligned(c.lanes + g * W);
-  }
-  for (; q < e; ++q)
-    term(ScalarLanes{}, q, c.lanes[q % stress_lanes]);
+  });
 }
 
 template <class L> void kinetic_spins(const KineticColumns& c, std::size_t b, std::size_t e) {

@@ -63,10 +63,7 @@ void contact_force(const ContactForceParams& prm, World& w) {
   cols.sliding = c.sliding.data();
   if (prm.pair_forces &&
       (prm.tangential == TangentialMode::none || prm.tangential == TangentialMode::capped)) {
-    const std::size_t m = kern::pair_force_stride * c.size();
-    if (c.pair_force.capacity() < m) // grow like the slot columns (ContactStore::resize)
-      c.pair_force.reserve(m + m / 32);
-    c.pair_force.resize(m);
+    resize_column(c.pair_force, kern::pair_force_stride * c.size());
     cols.pair_force = c.pair_force.data();
   } else {
     release(c.pair_force);
@@ -88,7 +85,7 @@ void contact_force(const ContactForceParams& prm, World& w) {
   const bool sums = prm.stress && (prm.tangential == TangentialMode::none ||
                                    prm.tangential == TangentialMode::capped);
   if (sums) {
-    prm.stress->blocks.resize((c.size() + block_size - 1) / block_size);
+    prm.stress->blocks.resize(block_count(c.size()));
     prm.stress->rebuilds = w.neighbor.rebuilds;
     prm.stress->slots = c.size();
   }

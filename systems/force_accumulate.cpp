@@ -131,11 +131,11 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   const bool records = prm.pair_forces && c.pair_force.size() == kern::pair_force_stride * c.size();
   KineticPartials* ke = prm.kick ? prm.kinetic : nullptr;
   if (ke)
-    ke->blocks.resize((p.size() + block_size - 1) / block_size);
+    ke->blocks.resize(block_count(p.size()));
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
     gather_block(prm, c, p, h, records, b, e);
     if (ke) // the block's final velocities, still in cache
-      kinetic_block(w, prm.kinetic_spins, ke->blocks, b, e);
+      kinetic_block(w, prm.frictional, ke->blocks, b, e);
   });
   if (ke)
     ke->fresh = true;

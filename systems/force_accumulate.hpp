@@ -20,10 +20,9 @@ struct ForceAccumulateParams {
   /// whose friction projection runs after the pass) the columns are read.
   bool pair_forces = false;
   /// With `kick`: also each block's kinetic energy lanes right after its kick, while the block
-  /// is in cache, for the stress system of the step (StressParams::kinetic). `kinetic_spins`
-  /// adds the spins' part, as StressParams::frictional does there.
+  /// is in cache, for the stress system of the step (StressParams::kinetic); with the spins'
+  /// part when `frictional`, as StressParams::frictional adds it there.
   KineticPartials* kinetic = nullptr;
-  bool kinetic_spins = false;
 };
 
 /// F_i = sum_c s (f_n n + f_t t) with s = +1 if i is the pair's first particle, -1 otherwise;

@@ -85,8 +85,7 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                                  .kick = true,
                                  .rotation = e.rotation,
                                  .pair_forces = final_forces,
-                                 .kinetic = e.stress_every_step ? &st->kinetic : nullptr,
-                                 .kinetic_spins = e.friction};
+                                 .kinetic = e.stress_every_step ? &st->kinetic : nullptr};
   const StressParams sp{.frictional = e.friction,
                         .partials = fused_stress ? &st->stress_partials : nullptr,
                         .kinetic = e.stress_every_step ? &st->kinetic : nullptr};

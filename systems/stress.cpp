@@ -12,7 +12,7 @@ namespace {
 bool current(const StressPartials* s, const World& w) {
   const std::size_t n = w.contacts.size();
   return s && s->rebuilds == w.neighbor.rebuilds && s->slots == n &&
-         s->blocks.size() == (n + block_size - 1) / block_size;
+         s->blocks.size() == block_count(n);
 }
 
 } // namespace
@@ -55,7 +55,7 @@ void stress(const StressParams& prm, World& w) {
       cols.ft = c.ft.data();
       cols.sliding = c.sliding.data();
     }
-    own.blocks.resize((c.size() + block_size - 1) / block_size);
+    own.blocks.resize(block_count(c.size()));
     parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
       kern::StressColumns block = cols;
       block.sums = &own.blocks[b / block_size];
@@ -84,7 +84,7 @@ void stress(const StressParams& prm, World& w) {
   o.sliding = static_cast<std::int64_t>(sum[S::sliding]);
   // Particle q in lane q % 8 of its block, lanes and blocks added in order: the same bits for
   // any instruction set and thread count, and whether the gather left them or not.
-  const std::size_t nblocks = (p.size() + block_size - 1) / block_size;
+  const std::size_t nblocks = block_count(p.size());
   const std::vector<kern::KineticLanes>* energy = nullptr;
   thread_local std::vector<kern::KineticLanes> energy_scratch;
   if (prm.kinetic && prm.kinetic->fresh && prm.kinetic->blocks.size() == nblocks) {
