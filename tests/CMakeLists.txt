@@ -149,6 +149,10 @@ if(AVALANCHE_PYTHON_TESTS)
   add_test(NAME reference COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                   ${reference_tests})
   set_tests_properties(reference PROPERTIES ENVIRONMENT "${reference_env}" TIMEOUT 300)
+  # Every contact-law option's run file on the quick scene, bit for bit (tests/data/law-pins.json).
+  add_test(NAME law_pins COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_law_pins.py)
+  set_tests_properties(law_pins PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 600)
 endif()
 
 # libFuzzer harness of the scene parser (clang only: `cmake --preset fuzz`); ctest runs it on the

@@ -1,0 +1,106 @@
+"""Every contact-law option's run file on the quick scene, pinned bit for bit.
+
+Each case runs `avalanche run scenes/quick.toml` to strain 0.02 (2000 steps after the packing)
+with one option changed, and digests every dataset of the run file (names, shapes, dtypes and
+bytes, in name order; attributes are left out: they hold the output path and the version). The
+digests in tests/data/law-pins.json were written by main before the contact model became a
+registry of named parts (issue 19); a refactor of the contact code must leave every one of
+them unchanged. A change of a trajectory on purpose re-pins them, in its own commit, with
+
+    /usr/bin/python3 tests/reference/test_law_pins.py --update
+
+The engine gives the same bits on every instruction set and thread count, so the digests hold on
+any machine that runs the kernels (the kernels' own tests check that).
+"""
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+import pytest
+
+SOURCE_DIR = os.environ.get("AVALANCHE_SOURCE_DIR",
+                            os.path.join(os.path.dirname(__file__), "..", ".."))
+PINS = os.path.join(SOURCE_DIR, "tests", "data", "law-pins.json")
+QUICK = os.path.join(SOURCE_DIR, "scenes", "quick.toml")
+STRAIN = "0.02"
+
+# One case per option value that is not the default, plus the default and mu = 0.
+CASES = {
+    "standard": [],
+    "frictionless": ["contact.mu=0"],
+    "clamp_attractive": ["contact.clamp_attractive=true"],
+    "mass_area": ["particles.mass=area"],
+    "tangential_velocity_peculiar": ["contact.tangential_velocity=peculiar"],
+    "slip_test_elastic": ["contact.slip_test=elastic"],
+    "cap_elastic": ["contact.cap=elastic"],
+    "slide_direction_velocity": ["contact.slide_direction=velocity"],
+    "slide_history_freeze": ["contact.slide_history=freeze"],
+    "slide_history_grow": ["contact.slide_history=grow"],
+    "slide_dashpot_false": ["contact.slide_dashpot=false"],
+    "stiff_undamped_tangential": ["contact.kt_over_kn=0.5", "contact.etat_over_etan=0"],
+}
+
+
+def binary():
+    path = os.environ.get("AVALANCHE_BIN",
+                          os.path.join(SOURCE_DIR, "build", "release", "app", "avalanche"))
+    assert os.path.exists(path), f"{path}: the avalanche program is not built (AVALANCHE_BIN)"
+    return path
+
+
+def digest(path):
+    """sha256 over every dataset: its name, shape, dtype and bytes, in name order."""
+    h = hashlib.sha256()
+    with h5py.File(path, "r") as f:
+        names = []
+        f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        for n in sorted(names):
+            a = np.ascontiguousarray(f[n][()])
+            h.update(f"{n} {a.shape} {a.dtype.str}\n".encode())
+            h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def run_case(sets, folder):
+    out = os.path.join(folder, "run.h5")
+    args = [binary(), "run", QUICK, "-o", out, "--quiet", "--overwrite", "--threads", "1",
+            "--set", f"shear.strain_end={STRAIN}"]
+    for s in sets:
+        args += ["--set", s]
+    subprocess.run(args, check=True)
+    return digest(out)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_run_file_is_pinned(case, tmp_path):
+    with open(PINS) as f:
+        pins = json.load(f)
+    assert set(pins["cases"]) == set(CASES), "tests/data/law-pins.json and CASES list other cases"
+    assert pins["cases"][case]["set"] == CASES[case]
+    assert run_case(CASES[case], str(tmp_path)) == pins["cases"][case]["sha256"], (
+        f"{case}: the run file's datasets changed; if on purpose, re-pin (see this file's doc)")
+
+
+def update():
+    cases = {}
+    with tempfile.TemporaryDirectory() as d:
+        for name in sorted(CASES):
+            cases[name] = {"set": CASES[name], "sha256": run_case(CASES[name], d)}
+            print(name, cases[name]["sha256"])
+    commit = subprocess.run(["git", "-C", SOURCE_DIR, "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    with open(PINS, "w") as f:
+        json.dump({"scene": "scenes/quick.toml", "strain_end": STRAIN, "written_at": commit,
+                   "cases": cases}, f, indent=1)
+        f.write("\n")
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--update"]:
+        sys.exit("usage: test_law_pins.py --update  (rewrites tests/data/law-pins.json)")
+    update()
