@@ -1,5 +1,7 @@
 #include "engine/scene.hpp"
 
+#include "engine/contact_model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -42,8 +44,8 @@ struct Entry {
 #define AV_B(expr) [](SceneConfig& s) -> bool& { return s.expr; }
 #define AV_S(expr) [](SceneConfig& s) -> std::string& { return s.expr; }
 
-const std::vector<Entry>& table() {
-  static const std::vector<Entry> t = {
+std::vector<Entry> make_table() {
+  std::vector<Entry> t = {
       {{"particles", "n", "1", "number of disks (50:50 binary mixture)"},
        IRef{AV_I(particles.n)},
        {2, Bound::closed}},
@@ -79,34 +81,7 @@ const std::vector<Entry>& table() {
        non_negative},
       {{"contact", "clamp_attractive", "-", "clamp the normal force at f_n >= 0"},
        BRef{AV_B(contact.clamp_attractive)}},
-      {{"contact", "tangential_velocity", "-",
-        "what loads the tangential spring and its dashpot: the full relative velocity of the "
-        "contact points (peculiar + streaming gamma_dot y_ij) or the peculiar part only",
-        "full|peculiar"},
-       SRef{AV_S(contact.tangential_velocity)}},
-      {{"contact", "slip_test", "-",
-        "slide when |trial f_t| (spring + dashpot) exceeds the cap, or when the elastic "
-        "|k_t xi_t| does",
-        "trial|elastic"},
-       SRef{AV_S(contact.slip_test)}},
-      {{"contact", "cap", "-",
-        "Coulomb cap: mu |f_n| with the normal dashpot (full) or mu k_n xi (elastic part)",
-        "full|elastic"},
-       SRef{AV_S(contact.cap)}},
-      {{"contact", "slide_direction", "-",
-        "sliding force along the tested force (force) or against the sliding velocity "
-        "(velocity: -mu |f_n| sign(v_t), dynamic friction)",
-        "force|velocity"},
-       SRef{AV_S(contact.slide_direction)}},
-      {{"contact", "slide_history", "-",
-        "tangential history while sliding: rescaled to the sliding force, frozen at its value "
-        "before the step, or left to grow by v_t dt",
-        "rescale|freeze|grow"},
-       SRef{AV_S(contact.slide_history)}},
-      {{"contact", "slide_dashpot", "-",
-        "with slide_history = rescale and slip_test = trial: the dashpot is part of the rescale "
-        "(-k_t xi - eta_t v_t = f_t) or not (-k_t xi = f_t; the elastic test always is not)"},
-       BRef{AV_B(contact.slide_dashpot)}},
+      // the contact model's rows (engine/contact_model.cpp) go here
       {{"packing", "phi_start", "1", "area fraction of the dilute random start"},
        DRef{AV_D(packing.phi_start)},
        unit_open},
@@ -186,6 +161,25 @@ const std::vector<Entry>& table() {
       {{"effects", "force_all", "-", "schedule every system, needed or not (testing)"},
        BRef{AV_B(effects.force_all)}},
   };
+  // The contact model's choices, one entry per registry row, after [contact]'s numbers.
+  auto at = std::find_if(t.begin(), t.end(), [](const Entry& e) {
+    return std::string_view(e.meta.section) == "packing";
+  });
+  std::vector<Entry> rows;
+  for (const ModelRow& r : contact_model_rows()) {
+    Entry e{{"contact", r.key, "-", r.doc, r.text ? r.choices.c_str() : nullptr}, DRef{}};
+    if (r.text)
+      e.ref = SRef{r.text};
+    else
+      e.ref = BRef{r.flag};
+    rows.push_back(e);
+  }
+  t.insert(at, rows.begin(), rows.end());
+  return t;
+}
+
+const std::vector<Entry>& table() {
+  static const std::vector<Entry> t = make_table();
   return t;
 }
 
@@ -373,6 +367,9 @@ Derived derive(const SceneConfig& s) {
   const double w2 = 2.0 * d.k_n - d.eta_n * d.eta_n;
   d.collision_time =
       w2 > 0 ? std::numbers::pi / std::sqrt(w2) : std::numeric_limits<double>::infinity();
+  // The Hertz collision time depends on the impact velocity (hertz_collision_time).
+  if (s.contact.normal_law == "hertz")
+    d.collision_time = std::numeric_limits<double>::quiet_NaN();
   return d;
 }
 
@@ -440,11 +437,7 @@ void validate(const SceneConfig& s) {
       throw SceneError(full_key(e.meta),
                        "must be one of " + choice_list(e.meta.choices) + ", got \"" + v + "\"");
   }
-  if (!s.contact.slide_dashpot &&
-      (s.contact.slide_history != "rescale" || s.contact.slip_test != "trial"))
-    throw SceneError("contact.slide_dashpot",
-                     "false applies to slide_history = \"rescale\" with slip_test = \"trial\" "
-                     "only (the other conventions never rescale with the dashpot)");
+  validate_contact_model(s);
   if (s.contact.k_n == 0 && s.contact.eta_n > 0)
     throw SceneError("contact.eta_n", "set together with contact.k_n (or use restitution)");
   // The time unit is t0 = eta_n / k_n, so restitution 1 (eta_n = 0) cannot fix k_n by itself.
@@ -500,14 +493,16 @@ void validate(const SceneConfig& s) {
     throw SceneError("particles.n", "box L = " + format_number(d.box_length) +
                                         " is smaller than two interaction ranges (" +
                                         format_number(2.0 * range) + "); use more particles");
-  // Stability of the explicit integrator: dt well below the contact period.
-  const double w = std::sqrt(2.0 * d.k_n);
+  // Stability of the explicit integrator: dt well below the contact period, 2 / omega with
+  // omega^2 = 2 k (reduced mass 1/2) at the law's stiffness k (stability_stiffness).
+  const StabilityLimit lim = stability_limit(s, d);
+  const double w = std::sqrt(2.0 * lim.stiffness);
   if (s.shear.dt * w > 2.0)
-    throw SceneError("shear.dt",
-                     "exceeds the stability limit 2/sqrt(2 k_n) = " + format_number(2.0 / w));
+    throw SceneError("shear.dt", "exceeds the stability limit 2/sqrt(2 k) = " +
+                                     format_number(2.0 / w) + " (k = " + lim.what + ")");
   if (s.packing.dt * w > 2.0)
-    throw SceneError("packing.dt",
-                     "exceeds the stability limit 2/sqrt(2 k_n) = " + format_number(2.0 / w));
+    throw SceneError("packing.dt", "exceeds the stability limit 2/sqrt(2 k) = " +
+                                       format_number(2.0 / w) + " (k = " + lim.what + ")");
 }
 
 SceneConfig parse_scene(const std::string& text, std::span<const std::string> overrides,

@@ -30,6 +30,9 @@ struct SceneConfig {
     double kt_over_kn = 1.0;       ///< k_t / k_n
     double etat_over_etan = 1.0;   ///< eta_t / eta_n
     bool clamp_attractive = false; ///< clamp f_n >= 0 (the paper's e and t_c assume no clamp)
+    // The contact model's choices: engine/contact_model.cpp's rows say what each value means.
+    std::string normal_law = "linear";             ///< "linear" or "hertz"
+    std::string tangential_stiffness = "constant"; ///< "constant" or "mindlin"
     // The conventions the paper leaves open (SPEC "Conventions under study"; kern::FrictionLaw).
     std::string tangential_velocity = "full"; ///< what loads the spring: "full" or "peculiar"
     std::string slip_test = "trial";          ///< "trial" (with dashpot) or "elastic" (-k_t xi)
@@ -94,7 +97,9 @@ struct Derived {
   double k_n, eta_n, k_t, eta_t; ///< (m/t0^2, m/t0)
   double d_small, d_large;       ///< (d0)
   double box_length;             ///< L (d0)
-  double collision_time;         ///< binary collision time t_c (t0), undamped if eta_n = 0
+  /// binary collision time t_c (t0), undamped if eta_n = 0; NaN for the Hertz law, whose t_c
+  /// depends on the impact velocity (hertz_collision_time, engine/contact_model.hpp)
+  double collision_time;
 };
 Derived derive(const SceneConfig& scene);
 /// Steps a run takes: shear.steps, or step_at_strain(scene, shear.strain_end).

@@ -13,6 +13,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "kernels/contact_law.hpp"
+#include "kernels/laws/law_part.hpp"
 
 namespace av::kern {
 
@@ -94,6 +95,9 @@ struct ContactColumns {
   double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)
   double* ft = nullptr;   ///< TangentialMode::capped and the friction pass
   std::uint8_t* sliding = nullptr;
+  /// The particles' radii (d0), read by the friction pass when a law part's constants depend on
+  /// the contact (ContactConstants::normal or tangential_stiffness not linear / constant).
+  const double* radius = nullptr;
   /// Modes none and capped (whose forces are final in the pass): per slot s, at
   /// pair_force + pair_force_stride * s, the force on i (f_n n + f_t t: x, y) and the torques
   /// -l f_t's factors l_i f_t, l_j f_t with l = r - overlap/2 (zeros without friction), so the
@@ -142,6 +146,10 @@ struct ContactConstants {
   double k_t = 0, eta_t = 0, mu = 0;
   bool advance_history = true; ///< false for a force evaluation that is not a time step
   TangentialMode tangential = TangentialMode::none;
+  /// The law parts (kernels/laws/): the normal law and the tangential stiffness, whose factors
+  /// multiply k_n, eta_n and k_t, eta_t at each contact (none for linear and constant).
+  NormalLaw normal = NormalLaw::linear;
+  TangentialStiffness tangential_stiffness = TangentialStiffness::constant;
   /// The friction pass's conventions: the standard projection (coulomb_tangential, history
   /// advanced by the contact pass) or a variant (tangential_variant, which advances the
   /// history itself: the contact pass must then run with advance_history = false).

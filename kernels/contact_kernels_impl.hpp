@@ -11,6 +11,10 @@
 
 #include "kernels/contact_kernels.hpp"
 #include "kernels/contact_law.hpp"
+#include "kernels/laws/normal_hertz.hpp"
+#include "kernels/laws/normal_linear.hpp"
+#include "kernels/laws/tangential_constant.hpp"
+#include "kernels/laws/tangential_mindlin.hpp"
 
 namespace av::kern::detail {
 
@@ -24,6 +28,8 @@ struct ScalarLanes {
   template <std::size_t F> static T field(const double* rec, Index i) {
     return rec[std::size_t{i} * record::stride + F];
   }
+  /// Element i of a particle column.
+  static T column(const double* col, Index i) { return col[i]; }
   static T load(const double* p) { return *p; }
   static void store(double* p, T v) { *p = v; }
   static void store_flag(std::uint8_t* p, T v) { *p = v > 0.5 ? 1 : 0; }
@@ -53,6 +59,14 @@ template <class Arch> struct BatchLanes {
   /// Field F of the records of particles i[0..width).
   template <std::size_t F> static T field(const double* rec, Index i) {
     return field_lanes<F>(rec, i, std::make_index_sequence<width>{});
+  }
+  template <std::size_t... L>
+  static T column_lanes(const double* col, Index i, std::index_sequence<L...>) {
+    return T{col[i[L]]...};
+  }
+  /// Elements i[0..width) of a particle column.
+  static T column(const double* col, Index i) {
+    return column_lanes(col, i, std::make_index_sequence<width>{});
   }
   static T load(const double* p) { return T::load_unaligned(p); }
   static void store(double* p, const T& v) { v.store_unaligned(p); }
@@ -154,9 +168,10 @@ inline void summed_range(StressLanes& acc, std::size_t b, std::size_t e, const B
 }
 
 /// Slots [s, s + L::width): the operations of contact_update, normal_force and (capped)
-/// friction_projection, in their order; with `Stress` (modes none and capped) the slots' stress
-/// terms are returned as well (zeros otherwise).
-template <class L, TangentialMode M, bool Stress = false>
+/// friction_projection, in their order, under the normal law N and the tangential stiffness Ts
+/// (kernels/laws/); with `Stress` (modes none and capped) the slots' stress terms are returned
+/// as well (zeros otherwise).
+template <class L, TangentialMode M, class N, class Ts, bool Stress = false>
 inline void contact_slots(const ContactColumns& c, const ContactConstants& k, std::size_t s,
                           StressTerms<typename L::T>* terms = nullptr) {
   using T = typename L::T;
@@ -179,7 +194,11 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   const T rj = L::template field<record::radius>(rec, j);
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
       dx, dy, ri, rj, dvx, dvy, wi, wj, T(k.shear_rate));
-  const T fn = normal_force(g.overlap, g.vn, T(k.k_n), T(k.eta_n), T(k.clamp));
+  T normal_factor(1.0);
+  if constexpr (!N::constant)
+    normal_factor = N::factor(g.overlap, ri, rj);
+  const T fn = normal_force(g.overlap, g.vn, scaled<N>(k.k_n, normal_factor),
+                            scaled<N>(k.eta_n, normal_factor), T(k.clamp));
   L::store(c.nx + s, g.nx);
   L::store(c.ny + s, g.ny);
   L::store(c.dist + s, g.dist);
@@ -198,8 +217,12 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
       L::store(c.vt + s, g.vt);
       L::store(c.xi_t + s, history);
     } else {
+      T tangential_factor(1.0);
+      if constexpr (!Ts::constant)
+        tangential_factor = Ts::factor(g.overlap, ri, rj);
       const Tangential<T> t =
-          coulomb_tangential(history, g.vt, fn, g.overlap, T(k.k_t), T(k.eta_t), T(k.mu));
+          coulomb_tangential(history, g.vt, fn, g.overlap, scaled<Ts>(k.k_t, tangential_factor),
+                             scaled<Ts>(k.eta_t, tangential_factor), T(k.mu));
       L::store(c.ft + s, t.ft);
       L::store(c.xi_t + s, t.xi);
       L::store_flag(c.sliding + s, t.sliding);
@@ -224,83 +247,129 @@ inline void stress_slots(const StressColumns& c, std::size_t s, StressTerms<type
                         L::load(c.fn + s), ft, L::load(c.overlap + s), sliding);
 }
 
-template <class L>
+/// The factors of the law parts N and Ts at slots [s, s + L::width) for the friction pass,
+/// which reads no particle record: the radii come from ContactColumns::radius (1 for a constant
+/// part, and then nothing is read).
+template <class L, class N, class Ts> struct PartFactors {
+  using T = typename L::T;
+  T normal = T(1.0), tangential = T(1.0);
+  PartFactors(const ContactColumns& c, std::size_t s, const typename L::T& overlap) {
+    if constexpr (!N::constant || !Ts::constant) {
+      const auto ri = L::column(c.radius, L::index(c.i + s));
+      const auto rj = L::column(c.radius, L::index(c.j + s));
+      if constexpr (!N::constant)
+        normal = N::factor(overlap, ri, rj);
+      if constexpr (!Ts::constant)
+        tangential = Ts::factor(overlap, ri, rj);
+    }
+  }
+};
+
+template <class L, class N, class Ts>
 inline void friction_slots(const ContactColumns& c, const ContactConstants& k, std::size_t s) {
   using T = typename L::T;
-  const Tangential<T> t =
-      coulomb_tangential(L::load(c.xi_t + s), L::load(c.vt + s), L::load(c.fn + s),
-                         L::load(c.overlap + s), T(k.k_t), T(k.eta_t), T(k.mu));
+  const T overlap = L::load(c.overlap + s);
+  const PartFactors<L, N, Ts> f(c, s, overlap);
+  const Tangential<T> t = coulomb_tangential(
+      L::load(c.xi_t + s), L::load(c.vt + s), L::load(c.fn + s), overlap,
+      scaled<Ts>(k.k_t, f.tangential), scaled<Ts>(k.eta_t, f.tangential), T(k.mu));
   L::store(c.ft + s, t.ft);
   L::store(c.xi_t + s, t.xi);
   L::store_flag(c.sliding + s, t.sliding);
 }
 
-/// The same slots under a variant law (tangential_variant), with its masks built once a range.
-template <class L>
+/// The same slots under a variant law (tangential_variant), with its masks built once a range;
+/// the elastic cap is mu times the normal law's elastic force (k_n xi times its factor).
+template <class L, class N, class Ts>
 inline void friction_variant_slots(const ContactColumns& c, const ContactConstants& k,
                                    const LawMasks<typename L::T>& m, std::size_t s) {
   using T = typename L::T;
-  const Tangential<T> t = tangential_variant(L::load(c.xi_t + s), L::load(c.vt + s),
-                                             L::load(c.fn + s), L::load(c.overlap + s), T(k.k_n),
-                                             T(k.k_t), T(k.eta_t), T(k.mu), T(k.dt), m);
+  const T overlap = L::load(c.overlap + s);
+  const PartFactors<L, N, Ts> f(c, s, overlap);
+  const Tangential<T> t =
+      tangential_variant(L::load(c.xi_t + s), L::load(c.vt + s), L::load(c.fn + s), overlap,
+                         scaled<N>(k.k_n, f.normal), scaled<Ts>(k.k_t, f.tangential),
+                         scaled<Ts>(k.eta_t, f.tangential), T(k.mu), T(k.dt), m);
   L::store(c.ft + s, t.ft);
   L::store(c.xi_t + s, t.xi);
   L::store_flag(c.sliding + s, t.sliding);
 }
 
-template <class L, TangentialMode M>
+template <class L, TangentialMode M, class N, class Ts>
 void contact_range_mode(const ContactColumns& c, const ContactConstants& k, std::size_t b,
                         std::size_t e) {
   if constexpr (M == TangentialMode::none || M == TangentialMode::capped)
     if (c.stress) {
       summed_range<L>(*c.stress, b, e, [&](auto lanes, std::size_t s, auto* terms) {
-        contact_slots<decltype(lanes), M, true>(c, k, s, terms);
+        contact_slots<decltype(lanes), M, N, Ts, true>(c, k, s, terms);
       });
       return;
     }
   std::size_t s = b;
   if constexpr (L::width > 1)
     for (; s + L::width <= e; s += L::width)
-      contact_slots<L, M>(c, k, s);
+      contact_slots<L, M, N, Ts>(c, k, s);
   for (; s < e; ++s)
-    contact_slots<ScalarLanes, M>(c, k, s);
+    contact_slots<ScalarLanes, M, N, Ts>(c, k, s);
+}
+
+/// Calls f(N{}, Ts{}) with the law parts k names: the one place that maps the enums of
+/// law_part.hpp to the parts' types, so that the loops are instantiated on each combination.
+template <class F> decltype(auto) with_parts(const ContactConstants& k, const F& f) {
+  const bool mindlin = k.tangential_stiffness == TangentialStiffness::mindlin;
+  if (k.normal == NormalLaw::hertz)
+    return mindlin ? f(HertzNormal{}, MindlinTangential{}) : f(HertzNormal{}, ConstantTangential{});
+  return mindlin ? f(LinearNormal{}, MindlinTangential{}) : f(LinearNormal{}, ConstantTangential{});
 }
 
 template <class L>
 void contact_range(const ContactColumns& c, const ContactConstants& k, std::size_t b,
                    std::size_t e) {
-  switch (k.tangential) {
-  case TangentialMode::none:
-    return contact_range_mode<L, TangentialMode::none>(c, k, b, e);
-  case TangentialMode::history:
-    return contact_range_mode<L, TangentialMode::history>(c, k, b, e);
-  case TangentialMode::history_peculiar:
-    return contact_range_mode<L, TangentialMode::history_peculiar>(c, k, b, e);
-  case TangentialMode::capped:
-    return contact_range_mode<L, TangentialMode::capped>(c, k, b, e);
-  }
+  with_parts(k, [&](auto n, auto ts) {
+    using N = decltype(n);
+    using Ts = decltype(ts);
+    // Modes none and history compute no tangential force here: the stiffness part is not read.
+    switch (k.tangential) {
+    case TangentialMode::none:
+      return contact_range_mode<L, TangentialMode::none, N, ConstantTangential>(c, k, b, e);
+    case TangentialMode::history:
+      return contact_range_mode<L, TangentialMode::history, N, ConstantTangential>(c, k, b, e);
+    case TangentialMode::history_peculiar:
+      return contact_range_mode<L, TangentialMode::history_peculiar, N, ConstantTangential>(c, k, b,
+                                                                                            e);
+    case TangentialMode::capped:
+      return contact_range_mode<L, TangentialMode::capped, N, Ts>(c, k, b, e);
+    }
+  });
 }
 
-template <class L>
-void friction_range(const ContactColumns& c, const ContactConstants& k, std::size_t b,
-                    std::size_t e) {
+template <class L, class N, class Ts>
+void friction_range_parts(const ContactColumns& c, const ContactConstants& k, std::size_t b,
+                          std::size_t e) {
   std::size_t s = b;
   if (k.law.standard_projection()) {
     if constexpr (L::width > 1)
       for (; s + L::width <= e; s += L::width)
-        friction_slots<L>(c, k, s);
+        friction_slots<L, N, Ts>(c, k, s);
     for (; s < e; ++s)
-      friction_slots<ScalarLanes>(c, k, s);
+      friction_slots<ScalarLanes, N, Ts>(c, k, s);
     return;
   }
   if constexpr (L::width > 1) {
     const LawMasks<typename L::T> m(k.law, k.advance_history);
     for (; s + L::width <= e; s += L::width)
-      friction_variant_slots<L>(c, k, m, s);
+      friction_variant_slots<L, N, Ts>(c, k, m, s);
   }
   const LawMasks<double> m1(k.law, k.advance_history);
   for (; s < e; ++s)
-    friction_variant_slots<ScalarLanes>(c, k, m1, s);
+    friction_variant_slots<ScalarLanes, N, Ts>(c, k, m1, s);
+}
+
+template <class L>
+void friction_range(const ContactColumns& c, const ContactConstants& k, std::size_t b,
+                    std::size_t e) {
+  with_parts(
+      k, [&](auto n, auto ts) { friction_range_parts<L, decltype(n), decltype(ts)>(c, k, b, e); });
 }
 
 template <class L> void stress_range(const StressColumns& c, std::size_t b, std::size_t e) {

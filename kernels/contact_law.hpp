@@ -112,6 +112,7 @@ struct FrictionLaw {
   }
   /// Every convention is the standard one.
   bool standard() const { return velocity == Velocity::full && standard_projection(); }
+  bool operator==(const FrictionLaw&) const = default;
 };
 
 /// The variant flags as lane masks (uniform over the lanes), so the variant formula is

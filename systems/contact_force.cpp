@@ -82,6 +82,8 @@ void contact_force(const ContactForceParams& prm, World& w) {
   k.mu = prm.mu;
   k.advance_history = prm.advance_history;
   k.tangential = prm.tangential;
+  k.normal = prm.normal;
+  k.tangential_stiffness = prm.tangential_stiffness;
   const bool sums = prm.stress && (prm.tangential == TangentialMode::none ||
                                    prm.tangential == TangentialMode::capped);
   if (sums) {

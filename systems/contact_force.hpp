@@ -21,6 +21,9 @@ struct ContactForceParams {
   /// capped (the Coulomb cap in this pass too).
   kern::TangentialMode tangential = kern::TangentialMode::none;
   double k_t = 0, eta_t = 0, mu = 0; ///< used by `capped` only
+  /// The law parts (kernels/laws/); the linear law with the constant stiffness by default.
+  kern::NormalLaw normal = kern::NormalLaw::linear;
+  kern::TangentialStiffness tangential_stiffness = kern::TangentialStiffness::constant;
   /// false for a force evaluation that is not a time step, and with a variant law, whose
   /// friction projection advances the history itself (sys::history_in_projection)
   bool advance_history = true;

@@ -24,46 +24,16 @@ void friction_projection(const FrictionParams& prm, World& w) {
   k.dt = w.dt;
   k.law = prm.law;
   k.advance_history = prm.advance_history;
+  k.normal = prm.normal;
+  k.tangential_stiffness = prm.tangential_stiffness;
+  if (prm.normal != kern::NormalLaw::linear ||
+      prm.tangential_stiffness != kern::TangentialStiffness::constant) {
+    cols.i = c.i.data();
+    cols.j = c.j.data();
+    cols.radius = w.particles.radius.data();
+  }
   parallel_blocks(c.size(),
                   [&](std::size_t b, std::size_t e) { kern::run_friction_pass(cols, k, b, e); });
-}
-
-kern::FrictionLaw friction_law(const SceneConfig& scene) {
-  using L = kern::FrictionLaw;
-  const SceneConfig::Contact& c = scene.contact;
-  L law;
-  law.velocity = c.tangential_velocity == "peculiar" ? L::Velocity::peculiar : L::Velocity::full;
-  law.slip_test = c.slip_test == "elastic" ? L::SlipTest::elastic : L::SlipTest::trial;
-  law.cap = c.cap == "elastic" ? L::Cap::elastic : L::Cap::full;
-  law.direction = c.slide_direction == "velocity" ? L::Direction::velocity : L::Direction::force;
-  law.history = c.slide_history == "freeze" ? L::History::freeze
-                : c.slide_history == "grow" ? L::History::grow
-                                            : L::History::rescale;
-  law.slide_dashpot = c.slide_dashpot;
-  return law;
-}
-
-std::string describe_law(const kern::FrictionLaw& law) {
-  using L = kern::FrictionLaw;
-  if (law.standard())
-    return "standard";
-  std::string s;
-  auto add = [&s](const std::string& part) { s += (s.empty() ? "" : ", ") + part; };
-  if (law.velocity == L::Velocity::peculiar)
-    add("tangential_velocity=peculiar");
-  if (law.slip_test == L::SlipTest::elastic)
-    add("slip_test=elastic");
-  if (law.cap == L::Cap::elastic)
-    add("cap=elastic");
-  if (law.direction == L::Direction::velocity)
-    add("slide_direction=velocity");
-  if (law.history == L::History::freeze)
-    add("slide_history=freeze");
-  if (law.history == L::History::grow)
-    add("slide_history=grow");
-  if (!law.slide_dashpot)
-    add("slide_dashpot=false");
-  return s;
 }
 
 } // namespace av::sys

@@ -1,11 +1,9 @@
 #pragma once
 /// \file
 /// Friction projection: tangential spring-dashpot with the Coulomb cap |f_t| <= mu |f_n|.
-#include <string>
-
-#include "engine/scene.hpp"
 #include "engine/world.hpp"
 #include "kernels/contact_law.hpp"
+#include "kernels/laws/law_part.hpp"
 
 namespace av::sys {
 
@@ -21,6 +19,10 @@ struct FrictionParams {
   /// evaluation that is not a step). The standard law's history is advanced by contact_update
   /// or contact_force instead; see history_in_projection().
   bool advance_history = true;
+  /// The law parts (kernels/laws/): a part whose constants depend on the contact (Hertz's k_n
+  /// in the elastic cap, Mindlin's k_t and eta_t) makes the pass read the disks' radii.
+  kern::NormalLaw normal = kern::NormalLaw::linear;
+  kern::TangentialStiffness tangential_stiffness = kern::TangentialStiffness::constant;
 };
 
 /// Whether `law` advances the history inside the friction projection (every law whose
@@ -29,11 +31,6 @@ struct FrictionParams {
 inline bool history_in_projection(const kern::FrictionLaw& law) {
   return !law.standard_projection();
 }
-
-/// The scene's law conventions ([contact] keys); validate() has checked the names.
-kern::FrictionLaw friction_law(const SceneConfig& scene);
-/// The law as `avalanche plan` shows it: "standard" or the conventions that differ from it.
-std::string describe_law(const kern::FrictionLaw& law);
 
 /// Reads geometry, normal_force (and, with a variant law, vt and the history before the
 /// step). Writes tangential_force, history (rescaled when sliding, or per the variant).

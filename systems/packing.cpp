@@ -6,11 +6,10 @@
 #include <stdexcept>
 
 #include "engine/parallel.hpp"
-#include "systems/contact_update.hpp"
+#include "systems/contact_pipeline.hpp"
 #include "systems/force_accumulate.hpp"
 #include "systems/integrate.hpp"
 #include "systems/neighbor_rebuild.hpp"
-#include "systems/normal_force.hpp"
 
 namespace av::sys {
 namespace {
@@ -113,15 +112,14 @@ PackingReport make_packing(const SceneConfig& scene, const Derived& d, World& w)
   for (std::size_t k = 0; k < p.size(); ++k)
     final_radius[k] = 0.5 * (p.species[k] ? d.d_large : d.d_small);
 
-  const ContactUpdateParams cu{.frictional = false, .advance_history = true};
-  const NormalForceParams nf{.k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = true};
+  // The scene's normal law and constants, frictionless, with the attractive force clamped.
+  const ContactSteps contacts = contact_steps(packing_model(scene), false);
   const ForceAccumulateParams fa{.frictional = false};
   const IntegrateParams ip{.rotation = false};
   auto step = [&] {
     integrate_first_half(ip, w);
     neighbor_update(w);
-    contact_update(cu, w);
-    normal_force(nf, w);
+    run_contact_steps(contacts, w);
     force_accumulate(fa, w);
     integrate_second_half(ip, w);
     viscous_damping(scene.packing.damping, w);

@@ -5,12 +5,11 @@
 
 #include "systems/affine_shear.hpp"
 #include "systems/contact_force.hpp"
-#include "systems/contact_update.hpp"
+#include "systems/contact_pipeline.hpp"
 #include "systems/force_accumulate.hpp"
 #include "systems/friction_projection.hpp"
 #include "systems/integrate.hpp"
 #include "systems/neighbor_rebuild.hpp"
-#include "systems/normal_force.hpp"
 #include "systems/stress.hpp"
 
 namespace av::sys {
@@ -40,7 +39,8 @@ constexpr std::uint32_t bits(D d) {
 Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   Plan plan;
   plan.effects = effects_of(scene);
-  plan.law = describe_law(friction_law(scene));
+  const ContactModel model = contact_model(scene);
+  plan.law = model.describe();
   plan.masses = scene.particles.mass;
   const Effects& e = plan.effects;
   plan.state = std::make_shared<PlanState>();
@@ -52,8 +52,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   // operation for operation), which also leaves the stress sums when stress runs every step. A
   // variant law keeps its friction projection as its own system, which advances the history
   // (history_in_projection), and the stress system sums the stored slots.
-  const kern::FrictionLaw law = friction_law(scene);
-  const kern::TangentialMode mode = tangential_mode(e.friction, law);
+  const ContactSteps steps = contact_steps(model, e.friction);
+  const kern::TangentialMode mode = steps.force.tangential;
   // Forces final in the pass: it also leaves the stress sums (when stress runs every step) and
   // each slot's force record, which the gather then reads instead of five slot columns.
   const bool final_forces =
@@ -63,22 +63,10 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   // the modes that read it), which the pass reuses unless a rebuild re-sorted the particles.
   const IntegrateParams ip{
       .rotation = e.rotation, .records = true, .record_spins = mode != kern::TangentialMode::none};
-  const ContactForceParams cf{.k_n = d.k_n,
-                              .eta_n = d.eta_n,
-                              .clamp_attractive = scene.contact.clamp_attractive,
-                              .tangential = mode,
-                              .k_t = d.k_t,
-                              .eta_t = d.eta_t,
-                              .mu = scene.contact.mu,
-                              .advance_history = !history_in_projection(law),
-                              .stress = fused_stress ? &st->stress_partials : nullptr,
-                              .pair_forces = final_forces};
-  const FrictionParams fp{.k_t = d.k_t,
-                          .eta_t = d.eta_t,
-                          .mu = scene.contact.mu,
-                          .law = law,
-                          .k_n = d.k_n,
-                          .advance_history = true};
+  ContactForceParams cf = steps.force;
+  cf.stress = fused_stress ? &st->stress_partials : nullptr;
+  cf.pair_forces = final_forces;
+  const FrictionParams fp = steps.friction;
   // The force gather and the second half kick in one sweep over the particles.
   // With stress every step it also leaves each block's kinetic energy lanes for the stress system.
   const ForceAccumulateParams fa{.frictional = e.friction,
@@ -140,21 +128,16 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                  contact_force(p, w);
                },
                {},
-               std::string(mode == kern::TangentialMode::none ? "geometry + normal spring-dashpot"
-                           : mode == kern::TangentialMode::capped
-                               ? "geometry + normal and tangential spring-dashpots + history + "
-                                 "Coulomb cap"
-                               : "geometry + vt + normal spring-dashpot (history advanced by the "
-                                 "friction projection)") +
-                   (fused_stress ? " + stress sums" : "") +
+               steps.force_note + (fused_stress ? " + stress sums" : "") +
                    (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"});
-  if (mode != kern::TangentialMode::none && mode != kern::TangentialMode::capped)
+  if (steps.projection)
     v.push_back({"friction_projection",
-                 D::geometry | D::normal_force | D::history,
+                 D::geometry | D::normal_force | D::history |
+                     (model.needs_any(need_radii) ? bits(D::static_props) : 0u),
                  D::tangential_force | D::history,
                  [fp](World& w) { friction_projection(fp, w); },
                  {},
-                 "tangential spring-dashpot + Coulomb cap, SIMD; law: " + describe_law(law)});
+                 steps.projection_note});
   v.push_back({"force_accumulate",
                (final_forces ? bits(D::pair_forces)
                              : D::geometry | D::normal_force |
@@ -297,8 +280,11 @@ std::string describe_plan(const Plan& plan) {
   os << "effects: friction=" << e.friction << " rotation=" << e.rotation << " shear=" << e.shear
      << " avalanches=" << e.avalanches << " spectrum=" << e.spectrum << " series=" << e.series
      << (e.capture ? " capture=1" : "") << "\n";
-  os << "law: " << (e.friction ? plan.law : "frictionless (mu = 0)") << "; masses: " << plan.masses
-     << "\n";
+  os << "law: "
+     << (e.friction               ? plan.law
+         : plan.law == "standard" ? std::string("frictionless (mu = 0)")
+                                  : plan.law + ", frictionless (mu = 0)")
+     << "; masses: " << plan.masses << "\n";
   int k = 1;
   for (const SystemEntry& s : plan.systems) {
     os << k++ << ". " << s.name << "  [" << s.note << "]\n"
@@ -338,34 +324,11 @@ void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
 }
 
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
+  (void)d; // the model derives its constants from the scene
   const Effects e = effects_of(scene);
-  const kern::FrictionLaw law = friction_law(scene);
   neighbor_update(w);
-  contact_update({.frictional = e.friction,
-                  .advance_history = false,
-                  .peculiar_tangential = law.velocity == kern::FrictionLaw::Velocity::peculiar},
-                 w);
-  normal_force({.k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = scene.contact.clamp_attractive},
-               w);
-  if (e.friction)
-    friction_projection({.k_t = d.k_t,
-                         .eta_t = d.eta_t,
-                         .mu = scene.contact.mu,
-                         .law = law,
-                         .k_n = d.k_n,
-                         .advance_history = false},
-                        w);
+  run_contact_steps(contact_steps(contact_model(scene), e.friction, false), w);
   force_accumulate({.frictional = e.friction}, w);
-}
-
-kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law) {
-  if (!frictional)
-    return kern::TangentialMode::none;
-  if (law.standard())
-    return kern::TangentialMode::capped;
-  return law.velocity == kern::FrictionLaw::Velocity::peculiar
-             ? kern::TangentialMode::history_peculiar
-             : kern::TangentialMode::history;
 }
 
 void flush_events(PlanState& st, RunFile& out) {

@@ -61,7 +61,7 @@ struct PlanState {
 
 struct Plan {
   Effects effects;
-  std::string law;    ///< the friction law's conventions (describe_law)
+  std::string law;    ///< the contact model (ContactModel::describe)
   std::string masses; ///< particles.mass
   std::vector<SystemEntry> systems;
   std::shared_ptr<PlanState> state;
@@ -78,11 +78,6 @@ std::string describe_plan(const Plan& plan);
 /// and streaming rate (set_shear_rate), the
 /// neighbor list at the scene's skin, and the forces of the current state.
 void prepare_shear(const SceneConfig& scene, const Derived& d, World& w);
-
-/// The contact pass's tangential mode in the plan: none without friction; capped (the whole
-/// tangential law in the pass) under the standard law; history (history_peculiar with
-/// tangential_velocity = peculiar) for a variant law, whose friction projection runs after it.
-kern::TangentialMode tangential_mode(bool frictional, const kern::FrictionLaw& law);
 
 /// A force evaluation without advancing the history: call once before the first step.
 void initial_forces(const SceneConfig& scene, const Derived& d, World& w);

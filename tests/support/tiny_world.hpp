@@ -2,8 +2,10 @@
 // Tiny hand-built worlds for driving one system alone.
 #include <vector>
 
+#include "engine/contact_model.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
+#include "systems/contact_pipeline.hpp"
 #include "systems/contact_update.hpp"
 #include "systems/force_accumulate.hpp"
 #include "systems/friction_projection.hpp"
@@ -50,26 +52,13 @@ inline Derived paper_constants() {
   return derive(s);
 }
 
-/// One full velocity-Verlet step with every contact system, called directly in order.
+/// One full velocity-Verlet step with the contact steps of a model (sys::contact_steps, the
+/// pipeline the plan uses), the force gather and the integrator, called directly in order.
 struct Stepper {
-  sys::NormalForceParams nf;
-  sys::FrictionParams fp;
+  ContactModel model;
   bool frictional = true;
-  /// The law's history is advanced by contact_update (standard projection) or by the friction
-  /// projection (variants), as the plan does (sys::history_in_projection).
   void forces(World& w, bool advance) const {
-    const bool deferred = sys::history_in_projection(fp.law);
-    sys::contact_update(
-        {.frictional = frictional,
-         .advance_history = advance && !deferred,
-         .peculiar_tangential = fp.law.velocity == kern::FrictionLaw::Velocity::peculiar},
-        w);
-    sys::normal_force(nf, w);
-    if (frictional) {
-      sys::FrictionParams f = fp;
-      f.advance_history = advance;
-      sys::friction_projection(f, w);
-    }
+    sys::run_contact_steps(sys::contact_steps(model, frictional, advance), w);
     sys::force_accumulate({.frictional = frictional}, w);
   }
   void step(World& w) const {
@@ -82,10 +71,26 @@ struct Stepper {
   }
 };
 
+/// A model with the constants d, friction mu and the tangential conventions `law`, under the
+/// normal law and tangential stiffness given (needs as the registry declares them).
+inline ContactModel model(const Derived& d, double mu, const kern::FrictionLaw& law = {},
+                          kern::NormalLaw normal = kern::NormalLaw::linear,
+                          kern::TangentialStiffness ts = kern::TangentialStiffness::constant) {
+  ContactModel m;
+  m.k_n = d.k_n;
+  m.eta_n = d.eta_n;
+  m.k_t = d.k_t;
+  m.eta_t = d.eta_t;
+  m.mu = mu;
+  m.friction = law;
+  m.normal = normal;
+  m.tangential_stiffness = ts;
+  m.identify();
+  return m;
+}
+
 inline Stepper stepper(const Derived& d, double mu, const kern::FrictionLaw& law = {}) {
-  return Stepper{{.k_n = d.k_n, .eta_n = d.eta_n, .clamp_attractive = false},
-                 {.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu, .law = law, .k_n = d.k_n},
-                 mu > 0};
+  return Stepper{model(d, mu, law), mu > 0};
 }
 
 } // namespace av::test

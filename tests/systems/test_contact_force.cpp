@@ -115,7 +115,7 @@ TEST_CASE("with a variant law, the fused pass and the chain advance the history 
   laws[2].slip_test = Law::SlipTest::elastic;
   laws[2].cap = Law::Cap::elastic;
   for (const Law& law : laws) {
-    CAPTURE(sys::describe_law(law));
+    CAPTURE(test::model(d, mu, law).describe());
     const bool deferred = sys::history_in_projection(law);
     const bool peculiar = law.velocity == Law::Velocity::peculiar;
     const sys::FrictionParams fp{
@@ -128,7 +128,7 @@ TEST_CASE("with a variant law, the fused pass and the chain advance the history 
     World fused = base;
     sys::contact_force({.k_n = d.k_n,
                         .eta_n = d.eta_n,
-                        .tangential = sys::tangential_mode(true, law),
+                        .tangential = test::model(d, mu, law).tangential_mode(true),
                         .advance_history = !deferred},
                        fused);
     sys::friction_projection(fp, fused);
@@ -288,7 +288,7 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
       World one = base;
       sys::contact_force({.k_n = d.k_n,
                           .eta_n = d.eta_n,
-                          .tangential = sys::tangential_mode(fr, kern::FrictionLaw{}),
+                          .tangential = test::model(d, mu).tangential_mode(fr),
                           .k_t = d.k_t,
                           .eta_t = d.eta_t,
                           .mu = mu,

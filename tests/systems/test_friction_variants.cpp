@@ -238,9 +238,18 @@ TEST_CASE("a sliding oblique collision: the tangential impulse is the sum of the
         cap_sum +=
             nv.law.cap == Law::Cap::elastic ? mu * d.k_n * c.overlap[0] : mu * std::abs(c.fn[0]);
         ft_sum += c.ft[0];
+        // The sliding velocity at the contact now (the fused pass of the standard law stores
+        // no vt; the separate projection's vt is the one predicted to the step's end).
+        const ParticleStore& p = w.particles;
+        const std::uint32_t i = c.i[0], j = c.j[0];
+        const double vt = kern::pair_geometry(p.x[i] - p.x[j] + c.shift_x[0],
+                                              p.y[i] - p.y[j] + c.shift_y[0] * w.box.length,
+                                              p.radius[i], p.radius[j], p.vx[i] - p.vx[j],
+                                              p.vy[i] - p.vy[j], p.omega[i], p.omega[j], 0.0)
+                              .vt;
         if (touching == 1)
-          vt_first = c.vt[0];
-        vt_last = c.vt[0];
+          vt_first = vt;
+        vt_last = vt;
       }
       done = was && !t;
       was = was || t;
@@ -318,14 +327,14 @@ TEST_CASE("masses proportional to area: m = d^2, I = m d^2/8, and the pair resti
 
 TEST_CASE("law keys: named choices, clear errors, the plan names the variant") {
   SceneConfig s;
-  CHECK(sys::describe_law(sys::friction_law(s)) == "standard");
+  CHECK(contact_model(s).describe() == "standard");
   s.contact.slip_test = "elastic";
   s.contact.slide_direction = "velocity";
   validate(s);
-  const kern::FrictionLaw law = sys::friction_law(s);
-  CHECK(law.slip_test == Law::SlipTest::elastic);
-  CHECK(law.direction == Law::Direction::velocity);
-  CHECK(sys::describe_law(law) == "slip_test=elastic, slide_direction=velocity");
+  const ContactModel m = contact_model(s);
+  CHECK(m.friction.slip_test == Law::SlipTest::elastic);
+  CHECK(m.friction.direction == Law::Direction::velocity);
+  CHECK(m.describe() == "slip_test=elastic, slide_direction=velocity");
   const sys::Plan plan = sys::make_plan(s, derive(s), nullptr);
   const std::string text = sys::describe_plan(plan);
   CHECK(text.find("law: slip_test=elastic, slide_direction=velocity") != std::string::npos);
