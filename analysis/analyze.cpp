@@ -311,6 +311,11 @@ GroupStats analyze_group(const std::vector<const Run*>& runs, const AnalyzeOptio
   g.steady = steady_means(runs, opt);
   g.size_unit = opt.size_unit.value_or(run_string(r0, "analysis.size_unit", "stress"));
   const auto p = g.steady.find("pressure");
+  // Under the Hertz law k_n is a force per area (engine/contact_model.cpp): no strain unit.
+  if (g.size_unit == "k_n" && run_string(r0, "contact.normal_law", "linear") != "linear")
+    throw std::runtime_error("size unit k_n: " + r0.path + " uses contact.normal_law = \"" +
+                             run_string(r0, "contact.normal_law", "linear") +
+                             "\", whose k_n is not a stress (use stress or pressure)");
   g.size_scale = size_scale(g.size_unit, attr_number(r0, "derived.k_n", kNaN),
                             p != g.steady.end() ? p->second.mean : kNaN);
   if (g.size_scale != 1.0) {

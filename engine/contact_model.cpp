@@ -59,35 +59,28 @@ std::vector<ModelRow> make_rows() {
        .options = {{"full", "peculiar + streaming"},
                    {"peculiar", "peculiar only", separate | need_peculiar_vt}},
        .text = [](SceneConfig& s) -> std::string& { return s.contact.tangential_velocity; },
-       .set =
-           [](ContactModel& m, std::size_t k) {
-             m.friction.velocity = static_cast<Law::Velocity>(k);
-           }},
+       .set = [](ContactModel& m,
+                 std::size_t k) { m.friction.velocity = static_cast<Law::Velocity>(k); }},
       {.key = "slip_test",
        .doc = "slide when |trial f_t| (spring + dashpot) exceeds the cap, or when the elastic "
               "|k_t xi_t| does",
        .options = {{"trial", "spring + dashpot"}, {"elastic", "spring alone", own_history}},
        .text = [](SceneConfig& s) -> std::string& { return s.contact.slip_test; },
-       .set =
-           [](ContactModel& m, std::size_t k) {
-             m.friction.slip_test = static_cast<Law::SlipTest>(k);
-           }},
+       .set = [](ContactModel& m,
+                 std::size_t k) { m.friction.slip_test = static_cast<Law::SlipTest>(k); }},
       {.key = "cap",
        .doc = "Coulomb cap: mu |f_n| with the normal dashpot (full) or mu times the elastic "
               "normal force (elastic: mu k_n xi under the linear law)",
        .options = {{"full", "mu |f_n|"}, {"elastic", "mu k_n xi", own_history}},
        .text = [](SceneConfig& s) -> std::string& { return s.contact.cap; },
-       .set = [](ContactModel& m,
-                 std::size_t k) { m.friction.cap = static_cast<Law::Cap>(k); }},
+       .set = [](ContactModel& m, std::size_t k) { m.friction.cap = static_cast<Law::Cap>(k); }},
       {.key = "slide_direction",
        .doc = "sliding force along the tested force (force) or against the sliding velocity "
               "(velocity: -mu |f_n| sign(v_t), dynamic friction)",
        .options = {{"force", "the tested force's"}, {"velocity", "-v_t's", own_history}},
        .text = [](SceneConfig& s) -> std::string& { return s.contact.slide_direction; },
-       .set =
-           [](ContactModel& m, std::size_t k) {
-             m.friction.direction = static_cast<Law::Direction>(k);
-           }},
+       .set = [](ContactModel& m,
+                 std::size_t k) { m.friction.direction = static_cast<Law::Direction>(k); }},
       {.key = "slide_history",
        .doc = "tangential history while sliding: rescaled to the sliding force, frozen at its "
               "value before the step, or left to grow by v_t dt",
@@ -95,10 +88,8 @@ std::vector<ModelRow> make_rows() {
                    {"freeze", "its value before the step", own_history},
                    {"grow", "by v_t dt", own_history}},
        .text = [](SceneConfig& s) -> std::string& { return s.contact.slide_history; },
-       .set =
-           [](ContactModel& m, std::size_t k) {
-             m.friction.history = static_cast<Law::History>(k);
-           }},
+       .set = [](ContactModel& m,
+                 std::size_t k) { m.friction.history = static_cast<Law::History>(k); }},
       {.key = "slide_dashpot",
        .doc = "with slide_history = rescale and slip_test = trial: the dashpot is part of the "
               "rescale (-k_t xi - eta_t v_t = f_t) or not (-k_t xi = f_t; the elastic test always "
@@ -207,7 +198,8 @@ std::string ContactModel::describe() const {
   const auto& rows = contact_model_rows();
   for (std::size_t r = 0; r < rows.size(); ++r)
     if (choice[r] != 0)
-      s += (s.empty() ? "" : ", ") + std::string(rows[r].key) + "=" + rows[r].options[choice[r]].name;
+      s += (s.empty() ? "" : ", ") + std::string(rows[r].key) + "=" +
+           rows[r].options[choice[r]].name;
   return s.empty() ? "standard" : s;
 }
 
@@ -223,8 +215,7 @@ StabilityLimit stability_limit(const SceneConfig& scene, const Derived& d) {
 double hertz_collision_time(double k_n, double r_eff, double m_eff, double v) {
   const double x_max = std::pow(5.0 * m_eff * v * v / (4.0 * k_n * std::sqrt(r_eff)), 0.4);
   // integral_0^1 du / sqrt(1 - u^(5/2)) = (2/5) B(2/5, 1/2)
-  const double integral =
-      0.4 * std::exp(std::lgamma(0.4) + std::lgamma(0.5) - std::lgamma(0.9));
+  const double integral = 0.4 * std::exp(std::lgamma(0.4) + std::lgamma(0.5) - std::lgamma(0.9));
   return 2.0 * x_max / v * integral;
 }
 

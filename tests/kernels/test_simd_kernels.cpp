@@ -79,6 +79,7 @@ struct Lab {
     c.fn = fn.data(), c.vt = vt.data(), c.xi_t = xi.data(), c.ft = ft.data();
     c.sliding = sl.data();
     c.pair_force = pf.data();
+    c.radius = r.data(); // read by the friction pass under Hertz or Mindlin
     return c;
   }
 };
@@ -146,46 +147,56 @@ template <class Arch> void compare_isa() {
   // ctest runs each instruction set as its own entry (kernels.simd.*), which reports "skipped"
   // through simd_main.cpp when the CPU lacks it; run directly, a missing ISA is a failure.
   REQUIRE_MESSAGE(can_run<Arch>(), "this CPU cannot run " << Arch::name());
-  for (TangentialMode mode : {TangentialMode::none, TangentialMode::history,
-                              TangentialMode::history_peculiar, TangentialMode::capped})
-    for (bool clamp : {false, true}) {
-      CAPTURE(static_cast<int>(mode));
-      CAPTURE(clamp);
-      // 1003 pairs: vector body plus a scalar remainder, over a range not starting at 0.
-      Lab ref(1003, 11), vec(1003, 11);
-      const ContactConstants k = constants(mode, clamp);
-      contact_pass_scalar(ref.cols(), k, 0, 1);
-      contact_pass_scalar(ref.cols(), k, 1, ref.m);
-      contact_pass_scalar(vec.cols(), k, 0, 1);
-      contact_pass{}(Arch{}, vec.cols(), k, 1, vec.m);
-      check_same(ref, vec);
-      // The force record holds what force_accumulate would form from the columns, bit for bit.
-      if (mode == TangentialMode::none || mode == TangentialMode::capped)
-        for (std::size_t s = 0; s < ref.m; ++s) {
-          CAPTURE(s);
-          const double* f = &vec.pf[pair_force_stride * s];
-          const double fn = vec.fn[s], nx = vec.nx[s], ny = vec.ny[s], ov = vec.ov[s];
-          const double ft = mode == TangentialMode::capped ? vec.ft[s] : 0.0;
-          CHECK(f[pair_force::fx] ==
-                (mode == TangentialMode::capped ? fn * nx - ft * ny : fn * nx));
-          CHECK(f[pair_force::fy] ==
-                (mode == TangentialMode::capped ? fn * ny + ft * nx : fn * ny));
-          CHECK(f[pair_force::torque_i] == ft * (vec.r[vec.i[s]] - 0.5 * ov));
-          CHECK(f[pair_force::torque_j] == ft * (vec.r[vec.j[s]] - 0.5 * ov));
-        }
-      else
-        CHECK(vec.pf[0] == -7.0); // the history modes leave it alone
-      // Then the separate friction pass on the history lanes, standard and variant laws.
-      if (mode == TangentialMode::history || mode == TangentialMode::history_peculiar)
-        for (const FrictionLaw& law : test_laws()) {
-          Lab r2 = ref, v2 = vec;
-          ContactConstants kl = k;
-          kl.law = law;
-          friction_pass_scalar(r2.cols(), kl, 0, r2.m);
-          friction_pass{}(Arch{}, v2.cols(), kl, 0, v2.m);
-          check_same(r2, v2);
-        }
-    }
+  // Every combination of law parts (kernels/laws/) a scene can choose.
+  const std::pair<NormalLaw, TangentialStiffness> parts[] = {
+      {NormalLaw::linear, TangentialStiffness::constant},
+      {NormalLaw::hertz, TangentialStiffness::constant},
+      {NormalLaw::hertz, TangentialStiffness::mindlin}};
+  for (const auto& [normal, stiffness] : parts)
+    for (TangentialMode mode : {TangentialMode::none, TangentialMode::history,
+                                TangentialMode::history_peculiar, TangentialMode::capped})
+      for (bool clamp : {false, true}) {
+        CAPTURE(static_cast<int>(normal));
+        CAPTURE(static_cast<int>(stiffness));
+        CAPTURE(static_cast<int>(mode));
+        CAPTURE(clamp);
+        // 1003 pairs: vector body plus a scalar remainder, over a range not starting at 0.
+        Lab ref(1003, 11), vec(1003, 11);
+        ContactConstants k = constants(mode, clamp);
+        k.normal = normal;
+        k.tangential_stiffness = stiffness;
+        contact_pass_scalar(ref.cols(), k, 0, 1);
+        contact_pass_scalar(ref.cols(), k, 1, ref.m);
+        contact_pass_scalar(vec.cols(), k, 0, 1);
+        contact_pass{}(Arch{}, vec.cols(), k, 1, vec.m);
+        check_same(ref, vec);
+        // The force record holds what force_accumulate would form from the columns, bit for bit.
+        if (mode == TangentialMode::none || mode == TangentialMode::capped)
+          for (std::size_t s = 0; s < ref.m; ++s) {
+            CAPTURE(s);
+            const double* f = &vec.pf[pair_force_stride * s];
+            const double fn = vec.fn[s], nx = vec.nx[s], ny = vec.ny[s], ov = vec.ov[s];
+            const double ft = mode == TangentialMode::capped ? vec.ft[s] : 0.0;
+            CHECK(f[pair_force::fx] ==
+                  (mode == TangentialMode::capped ? fn * nx - ft * ny : fn * nx));
+            CHECK(f[pair_force::fy] ==
+                  (mode == TangentialMode::capped ? fn * ny + ft * nx : fn * ny));
+            CHECK(f[pair_force::torque_i] == ft * (vec.r[vec.i[s]] - 0.5 * ov));
+            CHECK(f[pair_force::torque_j] == ft * (vec.r[vec.j[s]] - 0.5 * ov));
+          }
+        else
+          CHECK(vec.pf[0] == -7.0); // the history modes leave it alone
+        // Then the separate friction pass on the history lanes, standard and variant laws.
+        if (mode == TangentialMode::history || mode == TangentialMode::history_peculiar)
+          for (const FrictionLaw& law : test_laws()) {
+            Lab r2 = ref, v2 = vec;
+            ContactConstants kl = k;
+            kl.law = law;
+            friction_pass_scalar(r2.cols(), kl, 0, r2.m);
+            friction_pass{}(Arch{}, v2.cols(), kl, 0, v2.m);
+            check_same(r2, v2);
+          }
+      }
 }
 
 /// The kinetic energy lanes: the vector pass equals the scalar reference bit for bit (lane q % 8

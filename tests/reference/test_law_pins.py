@@ -4,8 +4,8 @@ Each case runs `avalanche run scenes/quick.toml` to strain 0.02 (2000 steps afte
 with one option changed, and digests every dataset of the run file (names, shapes, dtypes and
 bytes, in name order; attributes are left out: they hold the output path and the version). The
 digests in tests/data/law-pins.json were written by main before the contact model became a
-registry of named parts (issue 19); a refactor of the contact code must leave every one of
-them unchanged. A change of a trajectory on purpose re-pins them, in its own commit, with
+registry of named parts (issue 19), the Hertz cases when those parts were added; a refactor of
+the contact code must leave every one of them unchanged. A change of a trajectory on purpose re-pins them, in its own commit, with
 
     /usr/bin/python3 tests/reference/test_law_pins.py --update
 
@@ -43,6 +43,13 @@ CASES = {
     "slide_history_grow": ["contact.slide_history=grow"],
     "slide_dashpot_false": ["contact.slide_dashpot=false"],
     "stiff_undamped_tangential": ["contact.kt_over_kn=0.5", "contact.etat_over_etan=0"],
+    # The Hertz parts (pinned when they were added, 5442288's successor): k_n and eta_n set
+    # so that the stiffness at the quick scene's overlaps is near the linear law's.
+    "hertz": ["contact.normal_law=hertz", "contact.k_n=0.5", "contact.eta_n=0.5"],
+    "hertz_mindlin": ["contact.normal_law=hertz", "contact.tangential_stiffness=mindlin",
+                      "contact.k_n=0.5", "contact.eta_n=0.5"],
+    "hertz_dynamic_friction": ["contact.normal_law=hertz", "contact.k_n=0.5",
+                               "contact.eta_n=0.5", "contact.slide_direction=velocity"],
 }
 
 
