@@ -35,8 +35,8 @@ struct Collision {
 /// Two equal disks (d = 1, m = 1: R_eff = 1/4, m_eff = 1/2) meeting head on at relative speed v
 /// under the Hertz law, frictionless, from 0.001 d0 apart.
 Collision hertz_collision(double k_n, double eta_n, double v, double dt) {
-  World w = test::tiny_world(20.0, {{-0.5005, 0.0, 0.5, 0.5 * v, 0.0}, {0.5005, 0.0, 0.5, -0.5 * v, 0.0}},
-                             0.3, dt);
+  World w = test::tiny_world(
+      20.0, {{-0.5005, 0.0, 0.5, 0.5 * v, 0.0}, {0.5005, 0.0, 0.5, -0.5 * v, 0.0}}, 0.3, dt);
   const test::Stepper st{test::model(constants(k_n, eta_n), 0.0, {}, kern::NormalLaw::hertz),
                          false};
   st.forces(w, false);
@@ -70,7 +70,8 @@ std::pair<double, double> forces_of(const ContactModel& m, World& w) {
 
 } // namespace
 
-TEST_CASE("Hertz: the undamped collision time is 3.218 (m_eff / (k_n sqrt(R_eff)))^(2/5) v^(-1/5)") {
+TEST_CASE(
+    "Hertz: the undamped collision time is 3.218 (m_eff / (k_n sqrt(R_eff)))^(2/5) v^(-1/5)") {
   const double k_n = 1.0, r_eff = 0.25, m_eff = 0.5, dt = 0.005;
   std::vector<double> lv, lt;
   for (const double v : {1e-3, 1e-2, 1e-1}) {
@@ -170,9 +171,11 @@ TEST_CASE("the registry: each option's declared needs are what the kernels do wi
       const kern::FrictionLaw& law = m.friction;
       CHECK(m.needs_any(need_separate_projection) == !law.standard());
       CHECK(m.needs_any(need_history_in_projection) == !law.standard_projection());
-      CHECK(m.needs_any(need_peculiar_vt) == (law.velocity == kern::FrictionLaw::Velocity::peculiar));
-      CHECK(m.needs_any(need_radii) == (m.normal != kern::NormalLaw::linear ||
-                                        m.tangential_stiffness != kern::TangentialStiffness::constant));
+      CHECK(m.needs_any(need_peculiar_vt) ==
+            (law.velocity == kern::FrictionLaw::Velocity::peculiar));
+      CHECK(m.needs_any(need_radii) ==
+            (m.normal != kern::NormalLaw::linear ||
+             m.tangential_stiffness != kern::TangentialStiffness::constant));
       // A model built in code (identify) amounts to the same choices and needs.
       ContactModel typed = m;
       typed.identify();
@@ -195,12 +198,15 @@ TEST_CASE("the model refuses what its parts cannot mean, naming the key") {
     }
     return "";
   };
-  CHECK(refused({"contact.normal_law=hertz"}).find("contact.normal_law: \"hertz\" needs contact.k_n") == 0);
-  CHECK(refused({"contact.tangential_stiffness=mindlin"}).find("contact.tangential_stiffness:") == 0);
+  CHECK(refused({"contact.normal_law=hertz"})
+            .find("contact.normal_law: \"hertz\" needs contact.k_n") == 0);
+  CHECK(refused({"contact.tangential_stiffness=mindlin"}).find("contact.tangential_stiffness:") ==
+        0);
   CHECK(refused({"contact.normal_law=hertz", "contact.k_n=1", "contact.eta_n=0.5",
                  "analysis.size_unit=k_n"})
             .find("contact.normal_law:") == 0);
-  CHECK(refused({"contact.normal_law=herz"}).find("must be one of linear, hertz") != std::string::npos);
+  CHECK(refused({"contact.normal_law=herz"}).find("must be one of linear, hertz") !=
+        std::string::npos);
   CHECK(refused({"contact.normal_law=hertz", "contact.k_n=1", "contact.eta_n=0.5",
                  "contact.tangential_stiffness=mindlin"}) == "");
   // The stability limit under Hertz: 2 / sqrt(2 k) with k = (3/2) k_n sqrt(R_eff xi) of two
@@ -228,9 +234,9 @@ TEST_CASE("a Hertz scene with Mindlin friction packs and shears, its plan naming
   World w = test::packed(s);
   std::int64_t sliding = 0;
   test::advance(s, w, 2000, [&](const World& x) { sliding += x.obs.sliding; });
-  CHECK(w.obs.contacts > 64);   // a jammed packing: more contacts than disks
+  CHECK(w.obs.contacts > 64); // a jammed packing: more contacts than disks
   CHECK(w.obs.pressure > 0.0);
-  CHECK(sliding > 0);           // the cap was reached somewhere
+  CHECK(sliding > 0); // the cap was reached somewhere
   for (std::size_t q = 0; q < w.particles.size(); ++q)
     REQUIRE(std::isfinite(w.particles.vx[q]));
 }
