@@ -45,6 +45,16 @@ inline constexpr std::uint32_t operator|(std::uint32_t a, Data b) {
 inline constexpr std::uint32_t operator|(Data a, std::uint32_t b) {
   return static_cast<std::uint32_t>(a) | b;
 }
+inline constexpr std::uint32_t bits(Data d) {
+  return static_cast<std::uint32_t>(d);
+}
+/// What a system reads and writes (Data bits). Each system declares its own next to its
+/// function (`<system>_access(params)`), and the plan schedules it with that declaration.
+struct Access {
+  std::uint32_t reads = 0;
+  std::uint32_t writes = 0;
+};
+
 /// Names of the bits set in `mask`, comma separated.
 std::string describe(std::uint32_t mask);
 

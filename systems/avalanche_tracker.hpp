@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/run_file.hpp"
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 
 namespace av::sys {
@@ -47,5 +48,8 @@ struct AvalancheTrackers {
 
 /// Reads observables, box. Writes avalanches (the trackers' state).
 void track_avalanches(AvalancheTrackers& t, const World& w);
+inline Access track_avalanches_access() {
+  return {Data::observables | Data::box, bits(Data::avalanches)};
+}
 
 } // namespace av::sys

@@ -6,6 +6,7 @@
 /// instruction set the CPU has (kernels/dispatch.hpp). The separate systems stay the reference:
 /// this one gives their results, operation for operation, without the intermediate columns
 /// (vn is never stored; vt only when the friction projection runs as its own pass).
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 #include "kernels/contact_kernels.hpp"
 #include "systems/stress.hpp"
@@ -44,6 +45,18 @@ struct ContactForceParams {
 /// history unless `none`; tangential_force with `capped`. Releases the columns it does not
 /// refresh (vn always, vt but in the history modes) so that nothing reads stale values.
 void contact_force(const ContactForceParams& prm, World& w);
+inline Access contact_force_access(const ContactForceParams& p) {
+  using D = Data;
+  using M = kern::TangentialMode;
+  const bool frictional = p.tangential != M::none;
+  const bool final_forces = p.tangential == M::none || p.tangential == M::capped;
+  const std::uint32_t history = frictional ? bits(D::history) : 0u;
+  return {D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
+              (frictional ? D::spins | D::torques : 0u) | history,
+          D::geometry | D::normal_force | history |
+              (p.tangential == M::capped ? bits(D::tangential_force) : 0u) |
+              (final_forces && p.pair_forces ? bits(D::pair_forces) : 0u)};
+}
 
 /// The particle columns the records are filled from (kern::fill_records); the spin columns only
 /// with `spins`.

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/run_reader.hpp"
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 #include "systems/avalanche_tracker.hpp"
 
@@ -53,6 +54,13 @@ struct CaptureState {
 /// Reads positions, velocities, spins, pairs, geometry, box and the total tracker (run right
 /// after track_avalanches). Writes the capture state.
 void capture_events(CaptureState& c, const AvalancheTracker& total, const World& w);
+/// tangential_force: the Coulomb cap's sliding flags.
+inline Access capture_events_access() {
+  using D = Data;
+  return {D::positions | D::velocities | D::spins | D::pairs | D::geometry | D::tangential_force |
+              D::box | D::avalanches,
+          bits(D::events)};
+}
 
 /// Readies the capture for a world restored from a checkpoint (the tracker's state restored
 /// too): the current state is the candidate start of a drop beginning at the next step. A drop

@@ -2,6 +2,7 @@
 /// \file
 /// Force accumulation: per particle, the sum of its contact forces and torques, gathered over
 /// its incidence list in slot order (no atomics; identical for any thread count).
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 #include "systems/stress.hpp"
 
@@ -32,5 +33,16 @@ struct ForceAccumulateParams {
 /// Reads geometry, normal_force, tangential_force, pairs, static props. Writes forces, torques;
 /// with `kick` also velocities and spins.
 void force_accumulate(const ForceAccumulateParams& prm, World& w);
+/// The force records or the slot columns they replace; with `kick`, the velocities (and spins).
+inline Access force_accumulate_access(const ForceAccumulateParams& p) {
+  using D = Data;
+  const std::uint32_t spins = p.rotation ? bits(D::spins) : 0u;
+  return {(p.pair_forces
+               ? bits(D::pair_forces)
+               : D::geometry | D::normal_force | (p.frictional ? bits(D::tangential_force) : 0u)) |
+              D::pairs | D::static_props | (p.kick ? D::velocities | spins : 0u),
+          D::forces | (p.frictional ? bits(D::torques) : 0u) |
+              (p.kick ? D::velocities | spins : 0u)};
+}
 
 } // namespace av::sys

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Friction projection: tangential spring-dashpot with the Coulomb cap |f_t| <= mu |f_n|.
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 #include "kernels/contact_law.hpp"
 #include "kernels/laws/law_part.hpp"
@@ -36,5 +37,13 @@ inline bool history_in_projection(const kern::FrictionLaw& law) {
 /// step). Writes tangential_force, history (rescaled when sliding, or per the variant).
 /// Standard law: idempotent, a second call finds |f_t| = mu |f_n| and changes nothing.
 void friction_projection(const FrictionParams& prm, World& w);
+/// With a law part whose constants depend on the contact, the radii (static_props) as well.
+inline Access friction_projection_access(const FrictionParams& p) {
+  using D = Data;
+  const bool radii = p.normal != kern::NormalLaw::linear ||
+                     p.tangential_stiffness != kern::TangentialStiffness::constant;
+  return {D::geometry | D::normal_force | D::history | (radii ? bits(D::static_props) : 0u),
+          D::tangential_force | D::history};
+}
 
 } // namespace av::sys

@@ -6,6 +6,7 @@
 /// contact_update) the damping is second order too. The paper's affine step is applied
 /// separately (affine_shear); velocities are peculiar and, as in the paper's protocol, carry no
 /// SLLOD-like -gamma_dot v_y term.
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 
 namespace av::sys {
@@ -33,6 +34,11 @@ inline void half_kick(ParticleStore& p, std::size_t k, double h, bool rotation) 
 /// First half: v += (dt/2) F/m, x += dt v; and w += (dt/2) T/I.
 /// Reads forces, torques, static props. Writes velocities, spins, positions.
 void integrate_first_half(const IntegrateParams& prm, World& w);
+inline Access integrate_first_half_access(const IntegrateParams& p) {
+  using D = Data;
+  return {D::forces | D::static_props | (p.rotation ? D::spins | D::torques : 0u),
+          D::velocities | D::positions | (p.rotation ? bits(D::spins) : 0u)};
+}
 /// The plan's first sweep of a sheared step: integrate_first_half, affine_shear and the
 /// neighbor list's displacement measure in one pass over the particles, with per particle the
 /// same operations in the same order as the separate systems (so the same bits). Returns the
@@ -41,6 +47,12 @@ void integrate_first_half(const IntegrateParams& prm, World& w);
 /// Reads forces, torques, static props, the neighbor reference. Writes velocities, spins,
 /// positions, box.
 double kick_drift_shear(const IntegrateParams& prm, World& w);
+/// integrate_first_half's, and the positions and pairs for the displacement measure.
+inline Access kick_drift_shear_access(const IntegrateParams& p) {
+  using D = Data;
+  const Access a = integrate_first_half_access(p);
+  return {a.reads | D::positions | D::pairs, a.writes | D::box};
+}
 /// Second half: v += (dt/2) F/m; w += (dt/2) T/I. Reads forces, torques. Writes velocities, spins.
 void integrate_second_half(const IntegrateParams& prm, World& w);
 

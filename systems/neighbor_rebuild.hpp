@@ -4,6 +4,7 @@
 /// histories are carried over to the new list, so a contact survives rebuilds and wraps.
 #include <cstddef>
 
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 
 namespace av::sys {
@@ -30,6 +31,13 @@ bool neighbor_update(World& w);
 /// The same with the displacement measure already taken this step (kick_drift_shear's: the
 /// largest squared co-moving displacement since the last rebuild, -1 to rebuild).
 bool neighbor_update(World& w, double max_displacement2);
+/// A rebuild re-sorts every particle column into cell order, so it writes them all.
+inline Access neighbor_update_access() {
+  using D = Data;
+  return {D::positions | D::box | D::static_props, D::pairs | D::positions | D::velocities |
+                                                       D::spins | D::forces | D::torques |
+                                                       D::static_props | D::box | D::history};
+}
 
 /// Particle order across rebuilds.
 enum class ParticleOrder {

@@ -31,9 +31,6 @@ Effects effects_of(const SceneConfig& s) {
 
 namespace {
 using D = Data;
-constexpr std::uint32_t bits(D d) {
-  return static_cast<std::uint32_t>(d);
-}
 } // namespace
 
 Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
@@ -78,77 +75,60 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                         .partials = fused_stress ? &st->stress_partials : nullptr,
                         .kinetic = e.stress_every_step ? &st->kinetic : nullptr};
 
-  const std::uint32_t spin_rw = e.rotation ? (D::spins | D::torques) : 0u;
-  const std::uint32_t spin_w = e.rotation ? bits(D::spins) : 0u;
+  // Each system's reads and writes are declared next to its function (<system>_access).
+  auto entry = [](std::string name, Access a, std::function<void(World&)> run,
+                  std::function<bool(const World&)> when, std::string note) {
+    return SystemEntry{std::move(name), a.reads,         a.writes,
+                       std::move(run),  std::move(when), std::move(note)};
+  };
   if (e.shear) // one sweep: the half kick, the drift, the affine step and the rebuild measure
-    v.push_back({"kick_drift_shear",
-                 D::forces | D::static_props | spin_rw | D::positions | D::pairs,
-                 D::velocities | D::positions | spin_w | D::box,
-                 [ip, st](World& w) {
-                   st->displacement2 = kick_drift_shear(ip, w);
-                   st->records_rebuilds = w.neighbor.rebuilds;
-                 },
-                 {},
-                 "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, "
-                 "displacement since the rebuild, the contact pass's particle records: one "
-                 "sweep"});
+    v.push_back(entry(
+        "kick_drift_shear", kick_drift_shear_access(ip),
+        [ip, st](World& w) {
+          st->displacement2 = kick_drift_shear(ip, w);
+          st->records_rebuilds = w.neighbor.rebuilds;
+        },
+        {},
+        "velocity Verlet half kick + drift, x += dgamma y, LE offset += dgamma L, displacement "
+        "since the rebuild, the contact pass's particle records: one sweep"));
   else
-    v.push_back({"integrate_first_half",
-                 D::forces | D::static_props | spin_rw,
-                 D::velocities | D::positions | spin_w,
-                 [ip](World& w) { integrate_first_half(ip, w); },
-                 {},
-                 "velocity Verlet: half kick + drift"});
-  // A rebuild re-sorts every particle column into cell order, so it writes them all. The sweep's
-  // displacement measure is used once; without it (a system run alone) it is measured here.
-  v.push_back({"neighbor_rebuild",
-               D::positions | D::box | D::static_props,
-               D::pairs | D::positions | D::velocities | D::spins | D::forces | D::torques |
-                   D::static_props | D::box | D::history,
-               [st](World& w) {
-                 const double m = st->displacement2;
-                 st->displacement2 = -1.0;
-                 if (m >= 0)
-                   neighbor_update(w, m);
-                 else
-                   neighbor_update(w);
-               },
-               {},
-               "when a pair may have closed the skin; re-sorts particles in cell order"});
-  v.push_back({"contact_force",
-               D::positions | D::velocities | D::forces | D::static_props | D::box | D::pairs |
-                   spin_rw | (e.friction ? bits(D::history) : 0u),
-               D::geometry | D::normal_force | (e.friction ? bits(D::history) : 0u) |
-                   (mode == kern::TangentialMode::capped ? bits(D::tangential_force) : 0u) |
-                   (final_forces ? bits(D::pair_forces) : 0u),
-               [cf, st](World& w) {
-                 ContactForceParams p = cf;
-                 p.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
-                 st->records_rebuilds = -1;
-                 contact_force(p, w);
-               },
-               {},
-               steps.force_note + (fused_stress ? " + stress sums" : "") +
-                   (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"});
+    v.push_back(entry(
+        "integrate_first_half", integrate_first_half_access(ip),
+        [ip](World& w) { integrate_first_half(ip, w); }, {}, "velocity Verlet: half kick + drift"));
+  // The sweep's displacement measure is used once; without it (a system run alone) it is
+  // measured here.
+  v.push_back(entry(
+      "neighbor_rebuild", neighbor_update_access(),
+      [st](World& w) {
+        const double m = st->displacement2;
+        st->displacement2 = -1.0;
+        if (m >= 0)
+          neighbor_update(w, m);
+        else
+          neighbor_update(w);
+      },
+      {}, "when a pair may have closed the skin; re-sorts particles in cell order"));
+  v.push_back(entry(
+      "contact_force", contact_force_access(cf),
+      [cf, st](World& w) {
+        ContactForceParams p = cf;
+        p.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
+        st->records_rebuilds = -1;
+        contact_force(p, w);
+      },
+      {},
+      steps.force_note + (fused_stress ? " + stress sums" : "") +
+          (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"));
   if (steps.projection)
-    v.push_back({"friction_projection",
-                 D::geometry | D::normal_force | D::history |
-                     (model.needs_any(need_radii) ? bits(D::static_props) : 0u),
-                 D::tangential_force | D::history,
-                 [fp](World& w) { friction_projection(fp, w); },
-                 {},
-                 steps.projection_note});
-  v.push_back({"force_accumulate",
-               (final_forces ? bits(D::pair_forces)
-                             : D::geometry | D::normal_force |
-                                   (e.friction ? bits(D::tangential_force) : 0u)) |
-                   D::pairs | D::static_props | D::velocities | spin_w,
-               D::forces | D::velocities | spin_w | (e.rotation ? bits(D::torques) : 0u),
-               [fa](World& w) { force_accumulate(fa, w); },
-               {},
-               std::string("per-particle gather") + (final_forces ? " of the force records" : "") +
-                   " + velocity Verlet second half kick" +
-                   (e.stress_every_step ? " + kinetic energy lanes" : "") + ", one sweep"});
+    v.push_back(entry(
+        "friction_projection", friction_projection_access(fp),
+        [fp](World& w) { friction_projection(fp, w); }, {}, steps.projection_note));
+  v.push_back(entry(
+      "force_accumulate", force_accumulate_access(fa), [fa](World& w) { force_accumulate(fa, w); },
+      {},
+      std::string("per-particle gather") + (final_forces ? " of the force records" : "") +
+          " + velocity Verlet second half kick" +
+          (e.stress_every_step ? " + kinetic energy lanes" : "") + ", one sweep"));
   v.push_back({"advance_clock",
                bits(D::box),
                bits(D::box),
@@ -159,10 +139,7 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                {},
                "step, time"});
 
-  v.push_back({"health_check",
-               D::positions | D::velocities | D::spins | D::geometry | D::normal_force |
-                   D::tangential_force | D::static_props | D::box,
-               bits(D::last_good),
+  v.push_back({"health_check", health_check_access().reads, health_check_access().writes,
                [st](World& w) { health_check(HealthParams{}, w, st->last_good); },
                [](const World& w) { return w.box.step % health_every == 0; },
                "every " + std::to_string(health_every) + " steps: blow-up detection"});
@@ -177,18 +154,16 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
     stress_when = [output_step, snapshot_step](const World& w) {
       return output_step(w) || snapshot_step(w);
     };
-  v.push_back({"stress",
-               D::geometry | D::normal_force | D::velocities | D::static_props | D::box |
-                   (e.friction ? D::tangential_force | D::spins : 0u),
-               bits(D::observables), [sp](World& w) { stress(sp, w); }, stress_when,
+  v.push_back({"stress", stress_access(sp).reads, stress_access(sp).writes,
+               [sp](World& w) { stress(sp, w); }, stress_when,
                e.stress_every_step ? "every step" : "at output steps"});
   if (e.avalanches) {
     st->trackers =
         std::make_unique<AvalancheTrackers>(d.box_length * d.box_length, scene.shear.strain_step,
                                             scene.shear.dt, scene.shear.steady_from);
     v.push_back({"avalanche_tracker",
-                 D::observables | D::box,
-                 bits(D::avalanches),
+                 track_avalanches_access().reads,
+                 track_avalanches_access().writes,
                  [st](World& w) { track_avalanches(*st->trackers, w); },
                  {},
                  "sigma, sigma_n, sigma_t every step"});
@@ -214,10 +189,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
          << "pair slot); caps " << a.capture_events_per_strain << " events and "
          << a.capture_mib_per_strain << " MiB per strain (0 = none)";
     v.push_back({"event_capture",
-                 // tangential_force: the Coulomb cap's sliding flags
-                 D::positions | D::velocities | D::spins | D::pairs | D::geometry |
-                     D::tangential_force | D::box | D::avalanches,
-                 bits(D::events),
+                 capture_events_access().reads,
+                 capture_events_access().writes,
                  [st](World& w) { capture_events(*st->capture, st->trackers->total, w); },
                  {},
                  note.str()});

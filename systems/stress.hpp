@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/schedule.hpp"
 #include "engine/world.hpp"
 #include "kernels/contact_kernels.hpp"
 
@@ -49,5 +50,11 @@ struct StressParams {
 /// Reads geometry, normal_force, tangential_force, velocities, spins, static props, box.
 /// Writes observables.
 void stress(const StressParams& prm, World& w);
+inline Access stress_access(const StressParams& p) {
+  using D = Data;
+  return {D::geometry | D::normal_force | D::velocities | D::static_props | D::box |
+              (p.frictional ? D::tangential_force | D::spins : 0u),
+          bits(D::observables)};
+}
 
 } // namespace av::sys
