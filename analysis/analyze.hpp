@@ -139,12 +139,21 @@ std::string rate_units(const std::string& unit);
 /// Reads and analyses the runs; throws std::runtime_error on unreadable input.
 AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt);
 
+/// The JSON summary's (and the Python dicts') format name and version: 1 is still what readers
+/// get, the fields of analysis/result_fields.hpp under the names version 1 always had.
+inline constexpr const char* summary_format = "avalanche-summary";
+inline constexpr int summary_format_version = 1;
+/// STATS.h5's: 2 since the result fields (analysis/result_fields.hpp) name it; 1 before, which
+/// analysis/figures.py reads through its alias table.
+inline constexpr const char* stats_format = "avalanche-stats";
+inline constexpr int stats_format_version = 2;
+
 /// Writes STATS.h5 (layout in docs/ANALYSIS.md).
 void write_stats(const AnalysisResult& r, const std::string& path);
-/// The JSON summary: per group `fits` and per mu `across`, each fitted quantity with
-/// exponent_lsq, exponent_mle (or null), ci95, window.
+/// The JSON summary: the result fields without the bulk arrays; per group `fits` and per mu
+/// `across`, each fitted quantity with exponent_lsq, exponent_mle (or null), ci95, window.
 nlohmann::json summary_json(const AnalysisResult& r);
-/// The readable table printed by `avalanche analyze`.
+/// The readable table printed by `avalanche analyze`, read from the summary by its names.
 void print_summary(const AnalysisResult& r, std::ostream& os);
 
 } // namespace av::analysis

@@ -8,6 +8,7 @@ The layout of STATS.h5 is documented in docs/ANALYSIS.md.
 import argparse
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -39,18 +40,132 @@ def set_units(groups):
                                              UNIT_LABELS["stress"])
 
 
+# Version-1 STATS.h5 (before analysis/result_fields.hpp named every field once) read under the
+# version-2 names: (version-1 path, version-2 path or None to drop), applied in order to the
+# tree read_tree() makes. A path is slash-separated from the file's root, "@name" an attribute;
+# a "*" matches any text of one name and fills the "*"s of the target in turn.
+V1_ALIASES = (
+    ("groups/*/pdf", "groups/*/pdfs"),
+    ("groups/*/@events_*", "groups/*/events/@*"),
+    ("groups/*/@scale_*", "groups/*/scale_checks/@*"),
+    ("groups/*/@run_count", None),  # len(runs)
+    ("groups/*/fits/*/@tau_lsq", "groups/*/fits/*/@exponent_lsq"),
+    ("groups/*/fits/*/@tau_lsq_ci95", "groups/*/fits/*/@ci95_lsq"),
+    ("groups/*/fits/*/@tau_mle", "groups/*/fits/*/@exponent_mle"),
+    ("groups/*/fits/*/@tau_mle_ci95", "groups/*/fits/*/@ci95_mle"),
+    ("groups/*/fits/*/@mle_n", "groups/*/fits/*/@mle_samples"),
+    ("groups/*/fits/*/@scan_xlo", "groups/*/fits/*/clauset_xlo/@x_lo"),
+    ("groups/*/fits/*/@scan_tau", "groups/*/fits/*/clauset_xlo/@exponent_mle"),
+    ("groups/*/fits/*/@scan_ks", "groups/*/fits/*/clauset_xlo/@ks"),
+    ("groups/*/fits/*/@scan_n", "groups/*/fits/*/clauset_xlo/@samples"),
+    ("groups/*/fits/*/@lr_exp_params",
+     "groups/*/fits/*/likelihood_ratio/truncated_exponential/params"),
+    ("groups/*/fits/*/@lr_exp_*", "groups/*/fits/*/likelihood_ratio/truncated_exponential/@*"),
+    ("groups/*/fits/*/@lr_lognormal_params",
+     "groups/*/fits/*/likelihood_ratio/truncated_lognormal/params"),
+    ("groups/*/fits/*/@lr_lognormal_*",
+     "groups/*/fits/*/likelihood_ratio/truncated_lognormal/@*"),
+    ("groups/*/scaling/events", "groups/*/scatter"),
+    ("groups/*/scaling/*_vs_S/@exponent", "groups/*/fits/*_vs_S/@exponent_lsq"),
+    ("groups/*/scaling/*_vs_S/@fit_ok", "groups/*/fits/*_vs_S/@fit_ok"),
+    ("groups/*/scaling/*_vs_S/@prefactor", "groups/*/fits/*_vs_S/@prefactor"),
+    ("groups/*/scaling/*_vs_S/@ci95", "groups/*/fits/*_vs_S/@ci95"),
+    ("groups/*/scaling/*_vs_S/@window", "groups/*/fits/*_vs_S/@window"),
+    ("groups/*/scaling/*_vs_S/@points", "groups/*/fits/*_vs_S/@points"),
+    ("groups/*/scaling/*", "groups/*/binned/*"),
+    ("groups/*/scaling", None),
+    ("groups/*/spectrum/@beta", "groups/*/fits/spectrum/@exponent_lsq"),
+    ("groups/*/spectrum/@beta_ci95", "groups/*/fits/spectrum/@ci95"),
+    ("groups/*/spectrum/@*", "groups/*/fits/spectrum/@*"),  # fit_ok, window, corner_*, ...
+    ("groups/*/means/*/value", "groups/*/means/*/@mean"),
+    ("groups/*/steady_state/*/value", "groups/*/steady_state/*/@mean"),
+    ("groups/*/fluctuations/@stress_units", None),
+    ("across/mu_table", None),  # a copy of groups/*/means
+    ("across/fss/*", "across/*"),
+    ("across/fss", None),
+    ("across/*/@alpha", "across/*/alpha/@exponent_lsq"),
+    ("across/*/@alpha_ci95", "across/*/alpha/@ci95"),
+    ("across/*/@alpha_prefactor", "across/*/alpha/@prefactor"),
+    ("across/*/@chi", "across/*/chi/@exponent_lsq"),
+    ("across/*/@chi_ci95", "across/*/chi/@ci95"),
+    ("across/*/@chi_prefactor", "across/*/chi/@prefactor"),
+    ("across/*/@d_f", "across/*/d_f/@exponent_lsq"),
+    ("across/*/@d_f_ci95", "across/*/d_f/@ci95"),
+    ("across/*/@S_c_prefactor", "across/*/d_f/@prefactor"),
+    ("across/*/@tau_pred", "across/*/tau_pred/@value"),
+    ("across/*/@tau_pred_ci95", "across/*/tau_pred/@ci95"),
+    ("across/*/@tau_fit_mle", "across/*/tau_fit/@exponent_mle"),
+    ("across/*/@tau_fit_mle_ci95", "across/*/tau_fit/@ci95"),
+    ("across/*/@tau_fit_lsq", "across/*/tau_fit/@exponent_lsq"),
+    ("across/*/@tau_fit_n", "across/*/tau_fit/@n"),
+)
+
+
+def _matches(node, segs, caps=()):
+    """(the dict holding it, its key, the texts the "*"s matched) for each match of segs."""
+    seg, rest = segs[0], segs[1:]
+    is_attr = seg.startswith("@")
+    if is_attr:
+        holder, seg = node.get("attrs", {}), seg[1:]
+        pool = holder if not rest else {}
+    else:
+        holder = node
+        pool = {k: v for k, v in node.items() if k != "attrs"}
+    pattern = re.compile("(.*)".join(re.escape(part) for part in seg.split("*")))
+    for name in list(pool):
+        m = pattern.fullmatch(name)
+        if m is None:
+            continue
+        if not rest:
+            yield holder, name, caps + m.groups()
+        elif isinstance(pool[name], dict):
+            yield from _matches(pool[name], rest, caps + m.groups())
+
+
+def _put(root, segs, value):
+    node = root
+    for seg in segs[:-1]:
+        node = node.setdefault(seg, {"attrs": {}})
+    if segs[-1].startswith("@"):
+        node.setdefault("attrs", {})[segs[-1][1:]] = value
+    else:
+        node[segs[-1]] = value
+
+
+def upgrade(tree, aliases=V1_ALIASES):
+    """A version-1 file's tree under the version-2 names, in place (V1_ALIASES)."""
+    for old, new in aliases:
+        for holder, name, caps in list(_matches(tree, old.split("/"))):
+            value = holder.pop(name)
+            if new is not None:
+                texts = iter(caps)
+                _put(tree, [re.sub(r"\*", lambda _: next(texts), seg) for seg in new.split("/")],
+                     value)
+    return tree
+
+
+def read_stats(path):
+    """A STATS.h5 file as a tree of dicts (read_tree), under the version-2 names."""
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format", b"") not in ("avalanche-stats", b"avalanche-stats"):
+            sys.exit(f"figures.py: {path} is not an avalanche STATS.h5")
+        tree = read_tree(f)
+    return upgrade(tree) if int(tree["attrs"].get("format_version", 1)) < 2 else tree
+
+
+def children(node):
+    return [(k, v) for k, v in node.items() if k != "attrs"]
+
+
 def load(paths):
     """All groups of all files, as dicts of numpy arrays and attributes (read eagerly)."""
     groups, fss = [], []
     for path in paths:
-        with h5py.File(path, "r") as f:
-            if f.attrs.get("format", b"") not in ("avalanche-stats", b"avalanche-stats"):
-                sys.exit(f"figures.py: {path} is not an avalanche STATS.h5")
-            for gid, g in f.get("groups", {}).items():
-                groups.append(read_group(path, gid, g))
-            if "across/fss" in f:
-                for _, a in f["across/fss"].items():
-                    fss.append({"attrs": dict(a.attrs), **{k: read_data(a[k]) for k in a}})
+        tree = read_stats(path)
+        for gid, g in children(tree.get("groups", {})):
+            g.update(file=path, id=gid, mu=float(g["attrs"]["mu"]), n=int(g["attrs"]["n"]))
+            groups.append(g)
+        fss += [f for _, f in children(tree.get("across", {}))]
     return groups, fss
 
 
@@ -75,15 +190,6 @@ def read_tree(g):
         else:
             out[k] = read_data(v)
     return out
-
-
-def read_group(path, gid, g):
-    d = read_tree(g)
-    d["file"] = path
-    d["id"] = gid
-    d["mu"] = float(g.attrs["mu"])
-    d["n"] = int(g.attrs["n"])
-    return d
 
 
 def label(g):
@@ -137,7 +243,7 @@ def pdf_panel(ax, groups, key, xlabel, fit_key=None, shift=True):
     drawn = 0
     cs = colors(len(groups))
     for k, g in enumerate(groups):
-        p = g.get("pdf", {}).get(key)
+        p = g.get("pdfs", {}).get(key)
         if p is None or len(p["counts"]) == 0:
             continue
         m = p["counts"] > 0
@@ -145,9 +251,9 @@ def pdf_panel(ax, groups, key, xlabel, fit_key=None, shift=True):
         lab = label(g) + (rf" ($\times 10^{{-{drawn}}}$)" if shift and drawn else "")
         ax.loglog(p["centers"][m], p["density"][m] * fac, "o-", ms=3, lw=1, color=cs[k], label=lab)
         fit = g.get("fits", {}).get(fit_key or key)
-        if fit is not None and finite(attr(fit, "tau_mle")):
+        if fit is not None and finite(attr(fit, "exponent_mle")):
             lo, hi = attr(fit, "window")
-            tau = float(attr(fit, "tau_mle"))
+            tau = float(attr(fit, "exponent_mle"))
             x = np.geomspace(lo, hi, 20)
             # anchor the line on the PDF at the window's geometric centre
             xc = math.sqrt(lo * hi)
@@ -216,13 +322,14 @@ def fig2(groups, out, dpi):
         m = p > 0
         ax.loglog(w[m], p[m] * fac, "-", lw=1, color=cs[k],
                   label=label(g) + (rf" ($\times 10^{{-{drawn}}}$)" if drawn else ""))
-        if finite(attr(sp, "beta")):
-            lo, hi = attr(sp, "window")
+        fit = g["fits"].get("spectrum", {})
+        if finite(attr(fit, "exponent_lsq")):
+            lo, hi = attr(fit, "window")
             x = np.geomspace(lo, hi, 10)
             yc = np.interp(math.log(math.sqrt(lo * hi)), np.log(w[m]), np.log(p[m]))
             ax.loglog(x, np.exp(yc) * (x / math.sqrt(lo * hi)) ** -2.0 * fac * 2, "k--", lw=1)
-        if attr(sp, "corner_ok", 0):
-            wc = float(attr(sp, "corner_frequency"))
+        if attr(fit, "corner_ok", 0):
+            wc = float(attr(fit, "corner_frequency"))
             ax.axvline(wc, color=cs[k], ls=":", lw=1)
         drawn += 1
     if drawn == 0:
@@ -244,27 +351,27 @@ def binned_line(ax, b, color, lab, fmt="o"):
 
 def fig3(groups, out, dpi):
     fig, axs = plt.subplots(2, 2, figsize=(10, 8.5))
-    have = [g for g in groups if "scaling" in g and len(g["scaling"]["events"]["S"])]
+    have = [g for g in groups if "scatter" in g and len(g["scatter"]["S"])]
     if not have:
         for ax in axs.flat:
             na(ax, "no avalanches")
         save(fig, out, "fig3_scaling.png", dpi)
         return
     g = max(have, key=lambda g: (g["mu"], g["n"]))
-    ev = g["scaling"]["events"]
+    ev = g["scatter"]
     for ax, key, ylab, title in ((axs[0, 0], "T", "avalanche duration T (strain, 1)", "(a)"),
                                  (axs[0, 1], "M", f"max. drop rate M ({RATE_UNITS})", "(b)")):
         ax.loglog(ev["S"], ev[key], ",", color="0.6", alpha=0.5)
-        b = g["scaling"][f"{key}_vs_S"]
-        binned_line(ax, b, "C3", "bin averages")
-        lo, hi = attr(b, "window")
-        if finite(attr(b, "exponent")):
+        binned_line(ax, g["binned"][f"{key}_vs_S"], "C3", "bin averages")
+        fit = g["fits"][f"{key}_vs_S"]
+        lo, hi = attr(fit, "window")
+        if finite(attr(fit, "exponent_lsq")):
             x = np.geomspace(lo, hi, 10)
-            ax.loglog(x, attr(b, "prefactor") * x ** attr(b, "exponent"), "k-", lw=1.5,
-                      label=rf"fit: $S^{{{attr(b, 'exponent'):.2f}}}$")
+            ax.loglog(x, attr(fit, "prefactor") * x ** attr(fit, "exponent_lsq"), "k-", lw=1.5,
+                      label=rf"fit: $S^{{{attr(fit, 'exponent_lsq'):.2f}}}$")
             # the paper's S^1/2 through the same point at the window centre
             xc = math.sqrt(lo * hi)
-            yc = attr(b, "prefactor") * xc ** attr(b, "exponent")
+            yc = attr(fit, "prefactor") * xc ** attr(fit, "exponent_lsq")
             ax.loglog(x, yc * (x / xc) ** 0.5, "b:", lw=1.5, label=r"$S^{1/2}$")
         if key == "M" and attr(g, "dt", 0) > 0 and attr(g, "box_length", 0) > 0:
             s = np.geomspace(np.min(ev["S"]), np.max(ev["S"]), 10)
@@ -278,13 +385,13 @@ def fig3(groups, out, dpi):
         ax.set_title(title + " " + label(g), fontsize=9)
         ax.legend(fontsize=7)
     n_ref = reference_n(groups)
-    sel = sorted([g for g in groups if g["n"] == n_ref and "scaling" in g], key=lambda g: g["mu"])
+    sel = sorted([g for g in groups if g["n"] == n_ref and "binned" in g], key=lambda g: g["mu"])
     cs = colors(len(sel))
     for ax, key, ylab, title in ((axs[1, 0], "T_shape", r"$T/S^{1/2}$", "(c)"),
                                  (axs[1, 1], "M_shape", r"$M/S^{1/2}$", "(d)")):
         drawn = 0
         for k, gg in enumerate(sel):
-            b = dict(gg["scaling"][key])
+            b = dict(gg["binned"][key])
             fac = 10.0 ** (-drawn)
             b["mean"] = b["mean"] * fac
             b["se"] = b["se"] * fac
@@ -315,28 +422,28 @@ def fig4(fss, out, dpi):
     ax = axs[0]
     ax.errorbar(n, f["mean_S"], yerr=f["se_S"], fmt="s", mfc="none", label=r"$\langle S\rangle$")
     ax.errorbar(n, f["S_c"], yerr=f["se_S_c"], fmt="o", mfc="none", label=r"$S_c$")
-    a = f["attrs"]
-    if finite(a["alpha"]):
-        ax.loglog(x, a["alpha_prefactor"] * x ** a["alpha"], "k-",
-                  label=rf"$N^{{\alpha}}$, $\alpha$={a['alpha']:.2f}")
-    if finite(a["d_f"]):
-        ax.loglog(x, a["S_c_prefactor"] * x ** (a["d_f"] / 2), "k:",
-                  label=rf"$N^{{d_f/d}}$, $d_f$={a['d_f']:.2f}")
+    mu = f["attrs"]["mu"]
+    alpha, d_f, chi = (f[k]["attrs"] for k in ("alpha", "d_f", "chi"))
+    if finite(alpha["exponent_lsq"]):
+        ax.loglog(x, alpha["prefactor"] * x ** alpha["exponent_lsq"], "k-",
+                  label=rf"$N^{{\alpha}}$, $\alpha$={alpha['exponent_lsq']:.2f}")
+    if finite(d_f["exponent_lsq"]):
+        ax.loglog(x, d_f["prefactor"] * x ** (d_f["exponent_lsq"] / 2), "k:",
+                  label=rf"$N^{{d_f/d}}$, $d_f$={d_f['exponent_lsq']:.2f}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("number of particles N")
     ax.set_ylabel(f"size ({SIZE_UNITS})")
-    tp = a["tau_pred"]
-    ax.set_title(rf"(a) $\mu$={a['mu']:g}; $\tau$=2-$\alpha d/d_f$={tp:.2f}"
-                 + (rf", fitted {a['tau_fit_mle']:.2f}" if finite(a["tau_fit_mle"]) else ""),
-                 fontsize=9)
+    tp, fitted = f["tau_pred"]["attrs"]["value"], f["tau_fit"]["attrs"]["exponent_mle"]
+    ax.set_title(rf"(a) $\mu$={mu:g}; $\tau$=2-$\alpha d/d_f$={tp:.2f}"
+                 + (rf", fitted {fitted:.2f}" if finite(fitted) else ""), fontsize=9)
     ax.legend(fontsize=7)
     ax = axs[1]
     ax.errorbar(n, f["mean_dgamma"], yerr=f["se_dgamma"], fmt="s", mfc="none",
                 label=r"$\langle\Delta\gamma\rangle$")
-    if finite(a["chi"]):
-        ax.loglog(x, a["chi_prefactor"] * x ** (-a["chi"]), "k-",
-                  label=rf"$N^{{-\chi}}$, $\chi$={a['chi']:.2f}")
+    if finite(chi["exponent_lsq"]):
+        ax.loglog(x, chi["prefactor"] * x ** (-chi["exponent_lsq"]), "k-",
+                  label=rf"$N^{{-\chi}}$, $\chi$={chi['exponent_lsq']:.2f}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("number of particles N")
@@ -360,7 +467,7 @@ def fig5(groups, out, dpi):
         mus = np.array([g["mu"] for g in sel])
         drawn = 0
         for (key, lab), mk in zip(keys, "sov"):
-            vals = np.array([g["means"][key]["value"] for g in sel], dtype=float)
+            vals = np.array([g["means"][key]["attrs"]["mean"] for g in sel], dtype=float)
             ses = np.array([g["means"][key]["attrs"]["se"] for g in sel], dtype=float)
             m = np.isfinite(vals) & (vals > 0)
             if m.any():
@@ -380,8 +487,8 @@ def fig5(groups, out, dpi):
 
 def fig6(groups, out, dpi):
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    have = [g for g in groups if g.get("pdf", {}).get("S_t") is not None
-            and len(g["pdf"]["S_t"]["counts"])]
+    have = [g for g in groups if g.get("pdfs", {}).get("S_t") is not None
+            and len(g["pdfs"]["S_t"]["counts"])]
     if not have:
         na(ax, r"no tangential avalanches (needs $\mu$ > 0)")
         save(fig, out, "fig6_pdf_parts.png", dpi)
@@ -389,7 +496,7 @@ def fig6(groups, out, dpi):
     n_ref = reference_n(have)
     g = max([g for g in have if g["n"] == n_ref], key=lambda g: g["mu"])
     for k, (key, lab) in enumerate((("S", "P(S)"), ("S_n", r"P($S_n$)"), ("S_t", r"P($S_t$)"))):
-        p = g["pdf"].get(key)
+        p = g["pdfs"].get(key)
         if p is None or not len(p["counts"]):
             continue
         m = p["counts"] > 0
@@ -397,10 +504,10 @@ def fig6(groups, out, dpi):
         ax.loglog(p["centers"][m], p["density"][m] * fac, "o-", ms=3, lw=1,
                   label=lab + (rf" ($\times 10^{{-{k}}}$)" if k else ""))
     fit = g["fits"]["S_t"]
-    if finite(attr(fit, "tau_mle")):
+    if finite(attr(fit, "exponent_mle")):
         lo, hi = attr(fit, "window")
-        tau = attr(fit, "tau_mle")
-        p = g["pdf"]["S_t"]
+        tau = attr(fit, "exponent_mle")
+        p = g["pdfs"]["S_t"]
         m = p["counts"] > 0
         xc = math.sqrt(lo * hi)
         yc = np.exp(np.interp(math.log(xc), np.log(p["centers"][m]), np.log(p["density"][m])))
@@ -430,7 +537,7 @@ def fig7(groups, out, dpi):
             zero = [g for g in sel if g["mu"] == 0]
             if fr:
                 mu = np.array([g["mu"] for g in fr])
-                v = np.array([g["means"][key]["value"] for g in fr], dtype=float)
+                v = np.array([g["means"][key]["attrs"]["mean"] for g in fr], dtype=float)
                 se = np.array([g["means"][key]["attrs"]["se"] for g in fr], dtype=float)
                 m = np.isfinite(v) & (v > 0)
                 if m.any():
@@ -438,7 +545,7 @@ def fig7(groups, out, dpi):
                                 color=c, label=f"N = {n}")
                     drawn += 1
             for g in zero[:1]:
-                v = float(g["means"][key]["value"])
+                v = float(g["means"][key]["attrs"]["mean"])
                 if finite(v):
                     ax.axhline(v, color=c, ls="--", lw=1, label=rf"N = {n}, $\mu$ = 0")
         if drawn == 0:

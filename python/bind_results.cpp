@@ -1,5 +1,6 @@
 // RunFile and analyze(): the one run-file reader (engine/run_reader.hpp) and the analysis
 // pipeline (analysis/analyze.hpp) from Python, their vectors handed to numpy without a copy.
+#include <cmath>
 #include <fstream>
 
 #include <pybind11/stl.h>
@@ -9,6 +10,7 @@
 #include "analysis/analyze.hpp"
 #include "analysis/commands.hpp"
 #include "analysis/events.hpp"
+#include "analysis/result_fields.hpp"
 #include "engine/h5.hpp"
 #include "engine/run_reader.hpp"
 #include "python/bindings.hpp"
@@ -223,15 +225,60 @@ std::vector<double> window(const py::object& w, const char* name) {
   return out;
 }
 
-py::dict pdf_dict(const analysis::LogPdf& p) {
-  py::dict out;
-  out["edges"] = to_numpy(std::vector<double>(p.edges));
-  out["centers"] = to_numpy(std::vector<double>(p.centers));
-  out["density"] = to_numpy(std::vector<double>(p.density));
-  out["counts"] = to_numpy(std::vector<double>(p.counts));
-  out["total"] = p.total;
-  return out;
-}
+/// The Python dicts of the results: the JSON summary's structure and names, with every array
+/// (bulk ones too: scatter, series windows, spectra, snapshots) as numpy and NaN as None.
+class DictWriter {
+public:
+  explicit DictWriter(py::dict root) { open_.push_back(std::move(root)); }
+
+  void value(const std::string& name, double x) { put(name, real(x)); }
+  void value(const std::string& name, std::int64_t x) { put(name, py::int_(x)); }
+  void value(const std::string& name, bool x) { put(name, py::bool_(x)); }
+  void value(const std::string& name, const std::string& x) { put(name, py::str(x)); }
+  void value(const std::string& name, analysis::fields::Pair p) {
+    if (p.null)
+      put(name, py::none());
+    else
+      put(name, py::list(py::make_tuple(real(p.lo), real(p.hi))));
+  }
+  void value(const std::string& name, const std::vector<std::string>& x) { put(name, py::cast(x)); }
+  template <class T>
+  void array(const std::string& name, const std::vector<T>& x, const std::string&,
+             analysis::fields::Bulk) {
+    put(name, to_numpy(std::vector<T>(x)));
+  }
+  template <class F> void object(const std::string& name, F&& body, const std::string& = "") {
+    py::dict d;
+    put(name, d);
+    open_.push_back(d);
+    body(*this);
+    open_.pop_back();
+  }
+  template <class F> void optional(const std::string& name, bool present, F&& body) {
+    if (present)
+      object(name, body);
+    else
+      put(name, py::none());
+  }
+  template <class N, class F> void list(const std::string& name, std::size_t count, N&&, F&& body) {
+    py::list items;
+    for (std::size_t i = 0; i < count; ++i) {
+      py::dict d;
+      items.append(d);
+      open_.push_back(d);
+      body(*this, i);
+      open_.pop_back();
+    }
+    put(name, items);
+  }
+
+private:
+  static py::object real(double x) {
+    return std::isfinite(x) ? py::object(py::float_(x)) : py::none();
+  }
+  void put(const std::string& name, py::object v) { open_.back()[py::str(name)] = std::move(v); }
+  std::vector<py::dict> open_;
+};
 
 py::object analyze(const py::object& runs, const py::object& s_window, const py::object& t_window,
                    const py::object& scaling_window, const py::object& spectrum_window,
@@ -270,29 +317,24 @@ py::object analyze(const py::object& runs, const py::object& s_window, const py:
     a.json = fspath(json_path);
 
   analysis::AnalysisResult r;
-  std::string summary;
   {
     py::gil_scoped_release release;
     r = analysis::analyze_runs(a.runs, analysis::analyze_options(a));
     if (!a.out.empty())
       analysis::write_stats(r, a.out);
-    summary = analysis::summary_json(r).dump(2);
     if (!a.json.empty()) {
       std::ofstream js(a.json);
       if (!js)
         throw std::runtime_error("cannot write '" + a.json + "'");
-      js << summary << "\n";
+      js << analysis::summary_json(r).dump(2) << "\n";
     }
   }
-  py::object result = py::module_::import("json").attr("loads")(summary);
-  py::list groups = result["groups"];
-  for (std::size_t k = 0; k < r.groups.size(); ++k) {
-    py::dict pdfs;
-    for (const auto& [name, p] : r.groups[k].pdfs)
-      pdfs[py::str(name)] = pdf_dict(p);
-    groups[k]["pdfs"] = pdfs;
-  }
-  return result;
+  py::dict out;
+  out["format"] = analysis::summary_format;
+  out["format_version"] = analysis::summary_format_version;
+  DictWriter w(out);
+  analysis::fields::describe(w, r);
+  return out;
 }
 
 } // namespace
@@ -460,11 +502,13 @@ arrays this object owns.)");
       &analyze,
       R"(The statistics of `avalanche analyze RUN... [--json]`, as dicts.
 
-Returns the JSON summary (format avalanche-summary: per group fits, means, fluctuations,
-steady_state; per mu the finite-size scaling `across`), each group with its log-binned PDFs
-under "pdfs" as numpy (S, T, M, dgamma, S_n, S_t: edges, centers, density, counts, total;
-the JSON file has the same PDFs as lists, without edges and total). Keywords mirror the CLI's flags (windows are (lo, hi) pairs; defaults as the CLI's);
-stats= and json= also write STATS.h5 and the JSON file.)",
+Returns the results under the names and paths of the JSON summary and STATS.h5 (format
+avalanche-summary, docs/ANALYSIS.md "Result fields": per group pdfs, binned, fits, means,
+fluctuations, steady_state, ...; per mu the finite-size scaling `across`), every array as numpy,
+the bulk arrays the JSON file leaves out too (scatter, the fluctuations window, the raw
+spectrum, the snapshot), non-finite numbers and missing optional parts as None. Keywords
+mirror the CLI's flags (windows are (lo, hi) pairs; defaults as the CLI's); stats= and json=
+also write STATS.h5 and the JSON file.)",
       py::arg("runs"), py::kw_only(), py::arg("s_window") = py::none(),
       py::arg("t_window") = py::none(), py::arg("scaling_window") = py::none(),
       py::arg("spectrum_window") = py::none(), py::arg("bootstrap") = py::none(),

@@ -6,7 +6,7 @@ target_include_directories(avalanche_analysis_testsupport PUBLIC ${CMAKE_CURRENT
 target_link_libraries(avalanche_analysis_testsupport
   PUBLIC avalanche_analysis avalanche_spectrum PRIVATE avalanche_warnings)
 
-foreach(name power_law spectrum scaling block_average end_to_end fss events)
+foreach(name power_law spectrum scaling block_average end_to_end fss events result_fields)
   add_executable(test_analysis_${name} main.cpp test_${name}.cpp)
   target_link_libraries(test_analysis_${name}
     PRIVATE avalanche_analysis_testsupport doctest::doctest avalanche_warnings)
