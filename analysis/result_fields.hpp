@@ -15,6 +15,8 @@
 ///   list(name, count, name_of, body)  objects in order: body(V&, i); name_of(i) names the
 ///                                     i-th where the output needs names (HDF5 groups)
 /// Scalars are HDF5 attributes, arrays HDF5 datasets (with `units`), objects HDF5 groups.
+/// Each describe() names every member of its struct: the static_asserts count the members
+/// (aggregate_fields), so a member added to a result cannot be left out of the outputs.
 #include <cstdint>
 #include <cstdio>
 #include <limits>
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "analysis/analyze.hpp"
+#include "engine/aggregate_fields.hpp"
 
 namespace av::analysis::fields {
 
@@ -58,6 +61,7 @@ struct Units {
   }
 };
 
+static_assert(aggregate_fields<LogPdf>() == 5, "LogPdf changed: update its describe()");
 template <class V> void describe(V& v, const LogPdf& p, const std::string& unit) {
   v.array("edges", p.edges, unit, Bulk::no);
   v.array("centers", p.centers, unit, Bulk::no);
@@ -66,6 +70,8 @@ template <class V> void describe(V& v, const LogPdf& p, const std::string& unit)
   v.value("total", static_cast<std::int64_t>(p.total));
 }
 
+static_assert(aggregate_fields<VuongTest>() == 6, "VuongTest changed: update its describe()");
+/// One likelihood-ratio test (its `alternative` names the object).
 template <class V> void describe(V& v, const VuongTest& t) {
   v.value("R", t.log_ratio);
   v.value("z", t.z);
@@ -74,6 +80,9 @@ template <class V> void describe(V& v, const VuongTest& t) {
   v.array("params", t.alt_params, "1", Bulk::no); // exponential {lambda}, lognormal {mu, sigma}
 }
 
+static_assert(aggregate_fields<ExponentFit>() == 5 && aggregate_fields<LsqExponent>() == 6 &&
+                  aggregate_fields<MleExponent>() == 12,
+              "ExponentFit changed: update its describe()");
 /// A PDF's exponent, least squares and maximum likelihood. `ci95` is the MLE interval where
 /// the MLE exists, else the least-squares one.
 template <class V> void describe(V& v, const ExponentFit& f) {
@@ -85,6 +94,7 @@ template <class V> void describe(V& v, const ExponentFit& f) {
   v.value("lsq_ok", l.ok);
   v.value("exponent_lsq", value_if(l.ok, l.tau));
   v.value("ci95_lsq", pair_if(l.ok, l.ci_lo, l.ci_hi));
+  v.value("se_lsq", value_if(l.ok, l.se));
   v.value("lsq_bins", static_cast<std::int64_t>(l.bins));
   v.value("mle_ok", m.ok);
   v.value("exponent_mle", value_if(m.ok, m.tau));
@@ -104,7 +114,9 @@ template <class V> void describe(V& v, const ExponentFit& f) {
   });
 }
 
-/// A binned power law <y>(x) ~ x^exponent (least squares only: exponent_mle is null).
+static_assert(aggregate_fields<PowerFit>() == 8, "PowerFit changed: update its describe()");
+/// A binned power law <y>(x) ~ x^exponent (least squares only: exponent_mle is null); where
+/// the fit failed, what it would have given is NaN (null).
 template <class V> void describe(V& v, const std::string& law, const PowerFit& f, Window w) {
   v.value("law", law);
   v.value("window", pair(w.lo, w.hi));
@@ -112,10 +124,13 @@ template <class V> void describe(V& v, const std::string& law, const PowerFit& f
   v.value("exponent_lsq", value_if(f.ok, f.exponent));
   v.value("exponent_mle", value_if(false, 0));
   v.value("ci95", pair_if(f.ok, f.ci_lo, f.ci_hi));
+  v.value("se", value_if(f.ok, f.se));
   v.value("prefactor", value_if(f.ok, f.prefactor));
   v.value("points", static_cast<std::int64_t>(f.points));
+  v.value("chi2_reduced", value_if(f.ok, f.chi2_reduced));
 }
 
+static_assert(aggregate_fields<BinnedAverage>() == 5, "BinnedAverage changed: update describe()");
 template <class V>
 void describe(V& v, const BinnedAverage& b, const std::string& xunit, const std::string& yunit) {
   v.array("edges", b.edges, xunit, Bulk::no);
@@ -125,6 +140,7 @@ void describe(V& v, const BinnedAverage& b, const std::string& xunit, const std:
   v.array("count", b.count, "1", Bulk::no);
 }
 
+static_assert(aggregate_fields<SpectrumFit>() == 9, "SpectrumFit changed: update its describe()");
 /// F(omega) ~ omega^-beta (exponent_lsq is beta) and the corner frequency; null without a
 /// spectrum.
 template <class V> void describe_spectrum_fit(V& v, const GroupStats& g, Window w) {
@@ -136,6 +152,7 @@ template <class V> void describe_spectrum_fit(V& v, const GroupStats& g, Window 
   v.value("exponent_lsq", value_if(ok, s.beta));
   v.value("exponent_mle", value_if(false, 0));
   v.value("ci95", pair_if(ok, s.ci_lo, s.ci_hi));
+  v.value("se", value_if(ok, s.se));
   v.value("points", static_cast<std::int64_t>(s.points));
   v.value("corner_ok", corner);
   v.value("corner_frequency", value_if(corner, s.corner)); // 1/t0
@@ -143,6 +160,8 @@ template <class V> void describe_spectrum_fit(V& v, const GroupStats& g, Window 
   v.value("segments", g.segments);
 }
 
+static_assert(aggregate_fields<MeanSe>() == 3 && aggregate_fields<BlockMean>() == 3,
+              "MeanSe or BlockMean changed: update their describe()");
 template <class V> void describe(V& v, const MeanSe& m) {
   v.value("mean", m.mean);
   v.value("se", m.se);
@@ -163,7 +182,9 @@ void describe_keyed(V& v, const Map& values, UnitOf&& unit_of) {
         k, [&](V& w) { describe(w, x); }, unit_of(k));
 }
 
-/// Stress fluctuations u = (sigma - <sigma>)/sd(sigma), stresses in m/t0^2.
+static_assert(aggregate_fields<Fluctuations>() == 16, "Fluctuations changed: update describe()");
+/// Stress fluctuations u = (sigma - <sigma>)/sd(sigma), stresses in m/t0^2 (`present` says
+/// whether the object is there).
 template <class V> void describe(V& v, const Fluctuations& f) {
   v.value("mean_sigma", f.mean_sigma);
   v.value("mean_sigma_n", f.mean_sigma_n);
@@ -182,13 +203,19 @@ template <class V> void describe(V& v, const Fluctuations& f) {
   v.array("u_t", f.u_t, "1", Bulk::yes);
 }
 
+static_assert(aggregate_fields<Snapshot>() == 18, "Snapshot changed: update its describe()");
 template <class V> void describe(V& v, const Snapshot& s) {
   v.value("strain", s.strain);
+  v.value("step", s.step);
+  v.value("time", s.time);             // t0
   v.value("box_length", s.box_length); // d0
   v.value("box_offset", s.box_offset); // d0
   v.value("has_contacts", s.has_contacts);
   v.array("x", s.x, "d0", Bulk::yes);
   v.array("y", s.y, "d0", Bulk::yes);
+  v.array("vx", s.vx, "d0/t0", Bulk::yes);
+  v.array("vy", s.vy, "d0/t0", Bulk::yes);
+  v.array("omega", s.omega, "1/t0", Bulk::yes);
   v.array("radius", s.radius, "d0", Bulk::yes);
   v.array("species", s.species, "1", Bulk::yes);
   if (s.has_contacts) {
@@ -200,6 +227,8 @@ template <class V> void describe(V& v, const Snapshot& s) {
   }
 }
 
+static_assert(aggregate_fields<GroupStats>() == 37 && aggregate_fields<BinnedSpectrum>() == 2,
+              "GroupStats changed: update its describe()");
 template <class V> void describe(V& v, const GroupStats& g, const AnalyzeOptions& opt) {
   const Units u(g.size_unit);
   v.value("id", g.id);
@@ -262,19 +291,26 @@ template <class V> void describe(V& v, const GroupStats& g, const AnalyzeOptions
   v.optional("snapshot", g.has_snapshot, [&](V& w) { describe(w, g.snapshot); });
 }
 
-/// One fitted exponent of the finite-size scaling, over the N range.
+/// One exponent of the finite-size scaling (alpha, chi or d_f, from the log-log slope of
+/// `fit` over the N range as its law says), the slope's fit beside it.
 template <class V>
-void describe_fss_exponent(V& v, const char* law, const FssResult& f, const PowerFit& fit,
-                           double x, double lo, double hi) {
+void describe_fss_exponent(V& v, const char* law, const FssResult& f, const PowerFit& fit, double x,
+                           double lo, double hi) {
   v.value("law", std::string(law));
   v.value("window", pair(f.n.front(), f.n.back()));
   v.value("fit_ok", fit.ok);
   v.value("exponent_lsq", x);
   v.value("exponent_mle", value_if(false, 0));
   v.value("ci95", pair(lo, hi));
+  v.value("slope", fit.exponent);
+  v.value("slope_ci95", pair(fit.ci_lo, fit.ci_hi));
+  v.value("slope_se", fit.se);
   v.value("prefactor", fit.prefactor);
+  v.value("points", static_cast<std::int64_t>(fit.points));
+  v.value("chi2_reduced", fit.chi2_reduced);
 }
 
+static_assert(aggregate_fields<FssResult>() == 30, "FssResult changed: update its describe()");
 template <class V> void describe(V& v, const FssResult& f) {
   const std::string su = size_units(f.size_unit);
   v.value("mu", f.mu);
@@ -316,19 +352,39 @@ inline std::string list_name(char prefix, std::size_t i) {
   return name;
 }
 
-/// The whole result: the options that shape it, one entry per group, one per FSS mu.
-template <class V> void describe(V& v, const AnalysisResult& r) {
-  const AnalyzeOptions& o = r.options;
+static_assert(aggregate_fields<AnalyzeOptions>() == 15 && aggregate_fields<MleOptions>() == 5,
+              "AnalyzeOptions changed: update describe(AnalysisResult)");
+/// The options that shaped the results (`avalanche analyze`'s flags), at the root.
+template <class V> void describe(V& v, const AnalyzeOptions& o) {
   v.value("window_S", pair(o.s.lo, o.s.hi));
   v.value("window_T", pair(o.t.lo, o.t.hi));
   v.value("window_scaling", pair(o.scaling.lo, o.scaling.hi));
   v.value("window_spectrum", pair(o.spectrum.lo, o.spectrum.hi));
+  v.value("pdf_bins_per_decade", std::int64_t{o.pdf_bins_per_decade});
+  v.value("avg_bins_per_decade", std::int64_t{o.avg_bins_per_decade});
+  v.value("spectrum_bins_per_decade", std::int64_t{o.spectrum_bins_per_decade});
   v.value("bootstrap", static_cast<std::int64_t>(o.mle.bootstrap));
   v.value("bootstrap_seed", static_cast<std::int64_t>(o.mle.seed));
+  v.value("xlo_scan", o.mle.scan_xlo);
+  v.value("xlo_scan_min_tail", static_cast<std::int64_t>(o.mle.min_tail));
+  v.value("xlo_scan_candidates", static_cast<std::int64_t>(o.mle.max_candidates));
+  v.value("ignore_keys", o.ignore_keys);
+  v.value("steady_from", o.steady_from.value_or(std::numeric_limits<double>::quiet_NaN()));
+  v.value("size_unit", o.size_unit.value_or("")); // "": each run's own
+  v.value("max_series_points", static_cast<std::int64_t>(o.max_series_points));
+  v.value("max_scatter_points", static_cast<std::int64_t>(o.max_scatter_points));
+  v.value("series_window",
+          pair(o.series_window_start, o.series_window_start + o.series_window_span));
+}
+
+static_assert(aggregate_fields<AnalysisResult>() == 4, "AnalysisResult changed: update describe()");
+/// The whole result: the options that shape it, one entry per group, one per FSS mu.
+template <class V> void describe(V& v, const AnalysisResult& r) {
+  describe(v, r.options);
   v.value("notes", r.notes);
   v.list(
       "groups", r.groups.size(), [&](std::size_t i) { return r.groups[i].id; },
-      [&](V& w, std::size_t i) { describe(w, r.groups[i], o); });
+      [&](V& w, std::size_t i) { describe(w, r.groups[i], r.options); });
   v.list(
       "across", r.fss.size(), [](std::size_t i) { return list_name('f', i); },
       [&](V& w, std::size_t i) { describe(w, r.fss[i]); });

@@ -18,31 +18,11 @@
 
 #include <hdf5.h>
 
+#include "engine/aggregate_fields.hpp"
 #include "engine/run_file.hpp"
 #include "engine/world.hpp"
 
 namespace av {
-
-namespace detail {
-struct AnyField {
-  template <class T> operator T() const; // never defined: only used in unevaluated contexts
-};
-template <class T, std::size_t... I> constexpr bool brace_initializable(std::index_sequence<I...>) {
-  return requires {
-    T{(static_cast<void>(I), AnyField{})...};
-  };
-}
-} // namespace detail
-
-/// Number of members of an aggregate (a struct without constructors): the largest n for which
-/// T{x1, ..., xn} compiles. The checkpoint's field lists static_assert against it, so a member
-/// added to a store, the box or a tracker's state cannot be left out of checkpoints silently.
-template <class T, std::size_t N = 0> constexpr std::size_t aggregate_fields() {
-  if constexpr (detail::brace_initializable<T>(std::make_index_sequence<N + 1>{}))
-    return aggregate_fields<T, N + 1>();
-  else
-    return N;
-}
 
 /// One avalanche tracker (sys::AvalancheTracker::State) plus its completed, unwritten events.
 struct TrackerData {

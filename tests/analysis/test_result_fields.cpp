@@ -152,8 +152,8 @@ void walk(const json& j, const json::json_pointer& at, std::set<std::string>& ou
 }
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("avalanche-result-fields-test-" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("avalanche-result-fields-test-" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
