@@ -4,7 +4,7 @@
 /// every field it writes, with its unit where it has one, and hands the value to a visitor. The
 /// outputs are visitors: STATS.h5 and the JSON summary (analysis/stats_output.cpp), the Python
 /// dicts of `avalanche.analyze` (python/bind_results.cpp), and the path list the tests walk. So
-/// a statistic has one name in every output (docs/ANALYSIS.md, "STATS.h5 layout").
+/// a statistic has one name in every output (docs/ANALYSIS.md, "Result fields").
 ///
 /// A visitor V provides
 ///   value(name, x)            x: double (non-finite: JSON null), std::int64_t, bool,
@@ -46,7 +46,8 @@ inline double value_if(bool ok, double v) {
 }
 
 /// Whether an array is bulk data (scatter points, series windows, raw spectra, snapshots):
-/// STATS.h5 and Python hold it, the JSON summary leaves it out (it would be megabytes).
+/// STATS.h5 and Python hold it, the JSON summary leaves it out (up to 50000 scatter events, a
+/// snapshot's every disk: megabytes of text per group).
 enum class Bulk : bool { no = false, yes = true };
 
 /// Units of S, S_n, S_t (size) and of M (rate) in a group's size unit.

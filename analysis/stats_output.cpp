@@ -140,7 +140,7 @@ private:
   std::vector<bool> skipped_{false}; ///< per open object: a bulk array was left out of it
 };
 
-// ---- the text table, from the summary's names ----------------------------------------------
+// ---- the text table, from the summary's names (.at(): a name that is not there throws) -----
 
 std::string fmt(const json& v, int prec = 3) {
   if (!v.is_number())
@@ -153,7 +153,7 @@ std::string fmt(const json& v, int prec = 3) {
 /// "[lo, hi]" of a window.
 std::string bracket(const json& w) {
   std::ostringstream os;
-  os << "[" << fmt(w[0], 2) << ", " << fmt(w[1], 2) << "]";
+  os << "[" << fmt(w.at(0), 2) << ", " << fmt(w.at(1), 2) << "]";
   return os.str();
 }
 
@@ -172,74 +172,77 @@ std::string fmt_ci(const json& v, const json& ci, bool ok = true) {
   };
   std::string out = fixed(v);
   if (ci.is_array())
-    out += " [" + fixed(ci[0]) + ", " + fixed(ci[1]) + "]";
+    out += " [" + fixed(ci.at(0)) + ", " + fixed(ci.at(1)) + "]";
   return out;
 }
 
 void print_group(const json& g, std::ostream& os) {
-  const json& ev = g["events"];
-  os << "== " << g["id"].get<std::string>() << "  mu = " << fmt(g["mu"], 4)
-     << "  N = " << g["n"].get<std::int64_t>() << "  runs = " << g["runs"].size()
-     << "  events (total/normal/tangential) = " << ev["total"] << "/" << ev["normal"] << "/"
-     << ev["tangential"] << (g["complete"].get<bool>() ? "" : "  [incomplete runs]") << "\n";
+  const json& ev = g.at("events");
+  os << "== " << g.at("id").get<std::string>() << "  mu = " << fmt(g.at("mu"), 4)
+     << "  N = " << g.at("n").get<std::int64_t>() << "  runs = " << g.at("runs").size()
+     << "  events (total/normal/tangential) = " << ev.at("total") << "/" << ev.at("normal") << "/"
+     << ev.at("tangential") << (g.at("complete").get<bool>() ? "" : "  [incomplete runs]") << "\n";
   os << std::left << std::setw(10) << "quantity" << std::setw(24) << "LSQ [95%]" << std::setw(24)
      << "MLE [95% bootstrap]" << std::setw(8) << "KS" << std::setw(20) << "window"
      << "LR vs exp / lognormal\n";
-  const json& fits = g["fits"];
+  const json& fits = g.at("fits");
   for (const char* k : {"S", "T", "S_n", "S_t"}) {
-    const json& f = fits[k];
+    const json& f = fits.at(k);
     std::string lr;
-    for (const auto& [alt, t] : f["likelihood_ratio"].items())
-      lr += (lr.empty() ? "" : " / ") + t["favoured"].get<std::string>();
-    os << std::setw(10) << k << std::setw(24) << fmt_ci(f["exponent_lsq"], f["ci95_lsq"])
-       << std::setw(24) << fmt_ci(f["exponent_mle"], f["ci95_mle"]) << std::setw(8)
-       << fmt(f["ks"], 2) << std::setw(20) << bracket(f["window"]) << (lr.empty() ? "n/a" : lr)
+    for (const auto& [alt, t] : f.at("likelihood_ratio").items())
+      lr += (lr.empty() ? "" : " / ") + t.at("favoured").get<std::string>();
+    os << std::setw(10) << k << std::setw(24) << fmt_ci(f.at("exponent_lsq"), f.at("ci95_lsq"))
+       << std::setw(24) << fmt_ci(f.at("exponent_mle"), f.at("ci95_mle")) << std::setw(8)
+       << fmt(f.at("ks"), 2) << std::setw(20) << bracket(f.at("window"))
+       << (lr.empty() ? "n/a" : lr) << "\n";
+  }
+  const json& s = fits.at("spectrum");
+  os << std::setw(10) << "spectrum" << std::setw(24) << fmt_ci(s.at("exponent_lsq"), s.at("ci95"))
+     << std::setw(24) << "-" << std::setw(8) << "-" << std::setw(20) << bracket(s.at("window"))
+     << "corner omega_c = " << fmt(s.at("corner_frequency")) << "\n";
+  for (const char* k : {"T_vs_S", "M_vs_S"}) {
+    const json& p = fits.at(k);
+    os << std::setw(10) << k << std::setw(24) << fmt_ci(p.at("exponent_lsq"), p.at("ci95"))
+       << std::setw(24) << "-" << std::setw(8) << "-" << std::setw(20) << bracket(p.at("window"))
        << "\n";
   }
-  const json& s = fits["spectrum"];
-  os << std::setw(10) << "spectrum" << std::setw(24) << fmt_ci(s["exponent_lsq"], s["ci95"])
-     << std::setw(24) << "-" << std::setw(8) << "-" << std::setw(20) << bracket(s["window"])
-     << "corner omega_c = " << fmt(s["corner_frequency"]) << "\n";
-  for (const char* k : {"T_vs_S", "M_vs_S"})
-    os << std::setw(10) << k << std::setw(24) << fmt_ci(fits[k]["exponent_lsq"], fits[k]["ci95"])
-       << std::setw(24) << "-" << std::setw(8) << "-" << std::setw(20) << bracket(fits[k]["window"])
-       << "\n";
   os << "  means: ";
-  for (const auto& [k, m] : g["means"].items())
-    os << "<" << k << ">=" << fmt(m["mean"]) << " ";
+  for (const auto& [k, m] : g.at("means").items())
+    os << "<" << k << ">=" << fmt(m.at("mean")) << " ";
   os << "\n";
-  const json& fl = g["fluctuations"];
+  const json& fl = g.at("fluctuations");
   if (fl.is_object())
-    os << "  fluctuations: corr(u,u_n) = " << fmt(fl["corr_u_un"])
-       << "  corr(u,u_t) = " << fmt(fl["corr_u_ut"])
-       << "  corr(u_n,u_t) = " << fmt(fl["corr_un_ut"])
-       << "  <sigma_t>/<sigma_n> = " << fmt(fl["ratio_sigma_t_sigma_n"]) << "\n";
+    os << "  fluctuations: corr(u,u_n) = " << fmt(fl.at("corr_u_un"))
+       << "  corr(u,u_t) = " << fmt(fl.at("corr_u_ut"))
+       << "  corr(u_n,u_t) = " << fmt(fl.at("corr_un_ut"))
+       << "  <sigma_t>/<sigma_n> = " << fmt(fl.at("ratio_sigma_t_sigma_n")) << "\n";
   else
     os << "  fluctuations: n/a\n";
-  if (!g["steady_state"].empty()) {
+  if (!g.at("steady_state").empty()) {
     os << "  steady state (block averages):";
-    for (const auto& [k, b] : g["steady_state"].items())
-      os << " " << k << " = " << fmt(b["mean"]) << " +- " << fmt(b["se"]);
+    for (const auto& [k, b] : g.at("steady_state").items())
+      os << " " << k << " = " << fmt(b.at("mean")) << " +- " << fmt(b.at("se"));
     os << "\n";
   }
-  for (const auto& n : g["notes"])
+  for (const auto& n : g.at("notes"))
     os << "  note: " << n.get<std::string>() << "\n";
 }
 
 void print_fss(const json& f, std::ostream& os) {
-  const json& n = f["n"];
-  os << "== finite-size scaling, mu = " << fmt(f["mu"], 4) << ", N = " << fmt(n.front(), 6) << ".."
-     << fmt(n.back(), 6) << " (" << n.size() << " sizes)\n";
+  const json& n = f.at("n");
+  os << "== finite-size scaling, mu = " << fmt(f.at("mu"), 4) << ", N = " << fmt(n.front(), 6)
+     << ".." << fmt(n.back(), 6) << " (" << n.size() << " sizes)\n";
   const auto exponent = [&](const char* k) {
-    const json& e = f[k];
-    return fmt_ci(e["exponent_lsq"], e["ci95"], e["fit_ok"].get<bool>());
+    const json& e = f.at(k);
+    return fmt_ci(e.at("exponent_lsq"), e.at("ci95"), e.at("fit_ok").get<bool>());
   };
   os << "  alpha = " << exponent("alpha") << "   chi = " << exponent("chi")
      << "   d_f = " << exponent("d_f") << "\n";
-  const json &tp = f["tau_pred"], &tf = f["tau_fit"];
-  os << "  tau = 2 - alpha d/d_f = " << fmt_ci(tp["value"], tp["ci95"], tp["ok"].get<bool>())
-     << "   fitted tau (N = " << tf["n"] << "): LSQ " << fmt(tf["exponent_lsq"]) << ", MLE "
-     << fmt_ci(tf["exponent_mle"], tf["ci95"]) << "\n";
+  const json &tp = f.at("tau_pred"), &tf = f.at("tau_fit");
+  os << "  tau = 2 - alpha d/d_f = "
+     << fmt_ci(tp.at("value"), tp.at("ci95"), tp.at("ok").get<bool>())
+     << "   fitted tau (N = " << tf.at("n") << "): LSQ " << fmt(tf.at("exponent_lsq")) << ", MLE "
+     << fmt_ci(tf.at("exponent_mle"), tf.at("ci95")) << "\n";
 }
 
 } // namespace
@@ -276,11 +279,11 @@ json summary_json(const AnalysisResult& r) {
 
 void print_summary(const AnalysisResult& r, std::ostream& os) {
   const json j = summary_json(r);
-  for (const auto& g : j["groups"])
+  for (const auto& g : j.at("groups"))
     print_group(g, os);
-  for (const auto& f : j["across"])
+  for (const auto& f : j.at("across"))
     print_fss(f, os);
-  for (const auto& n : j["notes"])
+  for (const auto& n : j.at("notes"))
     os << "note: " << n.get<std::string>() << "\n";
 }
 
