@@ -193,6 +193,29 @@ def test_figures_reads_version_1_stats_under_the_version_2_names(avalanche_bin, 
                  "/groups/g000/scatter/S", "/groups/g000/means/S/@mean",
                  "/across/f000/alpha/@prefactor", "/across/f000/tau_fit/@exponent_mle"):
         assert path in tree_paths(upgraded), path
+    # The renamed values where they belong: an exponent is there exactly when its fit says ok,
+    # inside its own interval (the fixture has LSQ fits that worked and MLE fits that did not,
+    # so a swap of the two names, or of an exponent and an interval, fails here).
+    def bracketed(x, ci):
+        return ci[0] <= x <= ci[1]
+
+    checked = 0
+    for _, g in figures.children(upgraded["groups"]):
+        for name, fit in figures.children(g["fits"]):
+            a = fit["attrs"]
+            if name in ("S", "T", "S_n", "S_t"):
+                assert bool(a["lsq_ok"]) == np.isfinite(a["exponent_lsq"]), name
+                assert bool(a["mle_ok"]) == np.isfinite(a["exponent_mle"]), name
+                if a["lsq_ok"]:
+                    assert bracketed(a["exponent_lsq"], a["ci95_lsq"]), name
+                    checked += 1
+            else:
+                assert bool(a["fit_ok"]) == np.isfinite(a["exponent_lsq"]), name
+    assert checked >= 3
+    for _, f in figures.children(upgraded["across"]):
+        for name in ("alpha", "chi", "d_f"):
+            assert bracketed(f[name]["attrs"]["exponent_lsq"], f[name]["attrs"]["ci95"]), name
+        assert bracketed(f["tau_pred"]["attrs"]["value"], f["tau_pred"]["attrs"]["ci95"])
     out = tmp_path / "figures"
     figures.main([old, "-o", str(out)])
     assert sorted(p.name for p in out.iterdir()) == sorted(
