@@ -104,7 +104,9 @@ def test_compressed_and_uncompressed_files_read_and_analyse_alike(run_file, tmp_
     path = str(tmp_path / "run.h5")
     shutil.copy(run_file, path)
     packed = av.RunFile(path)
-    summary = json.dumps(av.analyze([path], bootstrap=20)["groups"], default=str, sort_keys=True)
+    # Every array in full (str() of a numpy array elides the middle of a long one).
+    summary = json.dumps(av.analyze([path], bootstrap=20)["groups"], default=np.ndarray.tolist,
+                         sort_keys=True)
     strip_filters(path)
     with h5py.File(path, "r") as f:
         assert not f["series/sigma"].fletcher32 and f["series/sigma"].compression is None
@@ -115,7 +117,7 @@ def test_compressed_and_uncompressed_files_read_and_analyse_alike(run_file, tmp_
         for k, v in packed.avalanches(part).items():
             if isinstance(v, np.ndarray):
                 np.testing.assert_array_equal(v, plain.avalanches(part)[k])
-    assert json.dumps(av.analyze([path], bootstrap=20)["groups"], default=str,
+    assert json.dumps(av.analyze([path], bootstrap=20)["groups"], default=np.ndarray.tolist,
                       sort_keys=True) == summary
     status, report = verify(avalanche_bin, path)
     assert status == 0
