@@ -24,14 +24,15 @@ namespace {
 // trip when a store gains a column, so the estimate is updated with it.
 static_assert(aggregate_fields<ParticleStore>() == 13, "ParticleStore changed: update below");
 constexpr double particle_row = 11 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t);
-static_assert(aggregate_fields<ContactStore>() == 18, "ContactStore changed: update below");
+static_assert(aggregate_fields<ContactStore>() == 19, "ContactStore changed: update below");
 // i, j; shift_x, shift_y, nx, ny, overlap, dist, xi_t, fn, ft, and either the pair_force record
 // (4 doubles, the plan's pipeline) or vn, vt (a variant law's); sliding; one `incident` entry.
 // Capacity grows by a 32nd beyond the size (ContactStore::resize).
 constexpr double pair_row = (2 * sizeof(std::uint32_t) + 13 * sizeof(double) +
                              sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
                             (1.0 + 1.0 / 32);
-// Per disk: x_ref, y_ref, two `first` entries and the contact pass's record (8 doubles).
+// Per disk: x_ref, y_ref, a slot_first and an incident_first entry, and the contact pass's
+// record (8 doubles).
 constexpr double neighbor_row = 2 * sizeof(double) + 2 * sizeof(std::uint32_t) + 8 * sizeof(double);
 // The rebuild's transients: the old pairs with their histories and the new pair lists (about
 // 48 bytes per pair), and the cell list (16 per disk).
@@ -215,7 +216,8 @@ void check_resources(const SceneConfig& s, const Derived& d, const MachineResour
                      std::int64_t from_step) {
   const double n = static_cast<double>(s.particles.n);
   // Particle indices and tags are 32-bit (ContactStore::i, j; ParticleStore::tag), and so are
-  // the pair slots the per-particle incidence (ContactStore::first, incident) points at.
+  // the pair slots the per-particle incidence (ContactStore::slot_first, incident_first,
+  // incident) points at.
   constexpr double index_max = std::numeric_limits<std::uint32_t>::max();
   if (n > index_max)
     throw SceneError("particles.n", std::to_string(s.particles.n) +

@@ -32,6 +32,15 @@ template <class P, class F> void particle_columns(P& p, F&& f) {
 static_assert(aggregate_fields<ParticleStore>() == 13,
               "ParticleStore changed: update particle_columns() in engine/checkpoint.cpp");
 
+/// The incidence's two offset arrays as a checkpoint stores them: one dataset `first`, slot_first
+/// then incident_first (2n + 2 entries, none without a pair list), the layout from when they were
+/// one column, so checkpoints written before and after the split read both ways. put(), get()
+/// and bytes_of_vector() join and split them.
+template <class Col> struct JoinedOffsets {
+  Col& slot_first;
+  Col& incident_first;
+};
+
 // Every column, geometry included: neighbor_rebuild reads the previous step's overlap to decide
 // which histories to carry, and the health check and stress read geometry and forces.
 template <class C, class F> void contact_columns(C& c, F&& f) {
@@ -49,12 +58,14 @@ template <class C, class F> void contact_columns(C& c, F&& f) {
   f("fn", c.fn);
   f("ft", c.ft);
   f("sliding", c.sliding);
-  f("first", c.first);
+  JoinedOffsets<std::remove_reference_t<decltype((c.slot_first))>> first{c.slot_first,
+                                                                         c.incident_first};
+  f("first", first);
   f("incident", c.incident);
   // pair_force and records: the contact pass's outputs for the gather and its scratch, rewritten
   // by every pass, are not state.
 }
-static_assert(aggregate_fields<ContactStore>() == 18,
+static_assert(aggregate_fields<ContactStore>() == 19,
               "ContactStore changed: update contact_columns() in engine/checkpoint.cpp");
 
 template <class B, class F> void box_fields(B& b, F&& f) {
@@ -167,6 +178,25 @@ template <class V> void get(hid_t g, const char* name, V& v, ReadMode mode) {
     V().swap(v);
 }
 
+template <class Col> void put(hid_t g, const char* name, const JoinedOffsets<Col>& o) {
+  Column<std::uint32_t> joined(o.slot_first.begin(), o.slot_first.end());
+  joined.insert(joined.end(), o.incident_first.begin(), o.incident_first.end());
+  put(g, name, joined);
+}
+
+template <class Col> void get(hid_t g, const char* name, JoinedOffsets<Col>& o, ReadMode mode) {
+  Column<std::uint32_t> joined;
+  get(g, name, joined, mode);
+  if (joined.size() % 2 != 0)
+    throw h5::IoError("checkpoint damaged: dataset " + std::string(name) + " of " +
+                      h5::object_path(g) + " in " + h5::file_name(g) + " has " +
+                      std::to_string(joined.size()) +
+                      " entries, not two offset arrays of equal length");
+  const auto half = joined.begin() + static_cast<std::ptrdiff_t>(joined.size() / 2);
+  o.slot_first.assign(joined.begin(), half);
+  o.incident_first.assign(half, joined.end());
+}
+
 /// Seals a group's attributes (call once they are all written).
 void seal(hid_t g) {
   h5::write_attr(g, group_crc_attr, static_cast<std::int64_t>(h5::attributes_crc(g, unsealed)));
@@ -241,6 +271,9 @@ void get_events(hid_t g, std::vector<AvalancheRecord>& ev, ReadMode m) {
 
 template <class V> std::uint64_t bytes_of_vector(const V& v) {
   return v.size() * sizeof(typename V::value_type);
+}
+template <class Col> std::uint64_t bytes_of_vector(const JoinedOffsets<Col>& o) {
+  return bytes_of_vector(o.slot_first) + bytes_of_vector(o.incident_first);
 }
 
 void read(hid_t parent, const std::string& name, World& w, CheckpointExtras& x, bool keep) {

@@ -29,8 +29,9 @@ void ContactStore::resize(std::size_t n) {
 }
 
 std::size_t ContactStore::bytes() const {
-  std::size_t b = bytes_of(i) + bytes_of(j) + bytes_of(sliding) + bytes_of(first) +
-                  bytes_of(incident) + bytes_of(records) + bytes_of(pair_force);
+  std::size_t b = bytes_of(i) + bytes_of(j) + bytes_of(sliding) + bytes_of(slot_first) +
+                  bytes_of(incident_first) + bytes_of(incident) + bytes_of(records) +
+                  bytes_of(pair_force);
   for (const auto* c : {&shift_x, &shift_y, &nx, &ny, &overlap, &dist, &vn, &vt, &xi_t, &fn, &ft})
     b += bytes_of(*c);
   return b;

@@ -79,12 +79,13 @@ struct ContactStore {
 
   // ---- per-particle incidence (CSR), rebuilt with the pair list ----
   // Slots are in (i, j) order, so the slots where p is i are the contiguous range
-  // [first[p], first[p+1]) (first has 2n + 2 entries). The slots where p is j are
-  // incident[first[n+1+p] - first[n+1]] .. [first[n+2+p] - first[n+1]), ascending; they all
-  // precede p's own slots. Forces are gathered per particle in slot order (j slots, then own
-  // slots), without atomics.
-  Column<std::uint32_t> first;
-  Column<std::uint32_t> incident;
+  // [slot_first[p], slot_first[p+1]). The slots where p is j are incident[incident_first[p]] ..
+  // incident[incident_first[p+1] - 1], ascending; they all precede p's own slots. Forces are
+  // gathered per particle in slot order (j slots, then own slots), without atomics. Both offset
+  // arrays have n + 1 entries once there is a pair list, none before.
+  Column<std::uint32_t> slot_first;     ///< by particle: its first slot as i (per-slot index)
+  Column<std::uint32_t> incident_first; ///< by particle: its first entry of `incident`
+  Column<std::uint32_t> incident;       ///< slot indices, grouped by their particle j
 
   /// The contact pass's per-slot forces for the force gather (kern::pair_force layout, 4 doubles a
   /// slot), written when the plan asks for them (sys::ContactForceParams::pair_forces) and

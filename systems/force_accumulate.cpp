@@ -11,9 +11,8 @@ namespace {
 // Kick, then integrate_second_half's update of q (v += (dt/2) F/m, w += (dt/2) T/I).
 template <bool Frictional, bool Kick, bool Rotation>
 void gather(const ContactStore& c, ParticleStore& p, double h, std::size_t b, std::size_t e) {
-  const std::size_t n = p.size();
-  const std::uint32_t* own = c.first.data();
-  const std::uint32_t* jfirst = c.first.data() + n + 1;
+  const std::uint32_t* own = c.slot_first.data();
+  const std::uint32_t* jfirst = c.incident_first.data();
   const std::uint32_t* inc = c.incident.data();
   const double *nx = c.nx.data(), *ny = c.ny.data(), *fn = c.fn.data(), *ft = c.ft.data(),
                *ov = c.overlap.data();
@@ -56,9 +55,8 @@ void gather_records(const ContactStore& c, ParticleStore& p, double h, std::size
                     std::size_t e) {
   namespace pf = kern::pair_force;
   constexpr std::size_t W = kern::pair_force_stride;
-  const std::size_t n = p.size();
-  const std::uint32_t* own = c.first.data();
-  const std::uint32_t* jfirst = c.first.data() + n + 1;
+  const std::uint32_t* own = c.slot_first.data();
+  const std::uint32_t* jfirst = c.incident_first.data();
   const std::uint32_t* inc = c.incident.data();
   const double* rec = c.pair_force.data();
   for (std::size_t q = b; q < e; ++q) {
@@ -119,7 +117,8 @@ void gather_block(const ForceAccumulateParams& prm, const ContactStore& c, Parti
 void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   ParticleStore& p = w.particles;
   const ContactStore& c = w.contacts;
-  if (c.first.size() != 2 * p.size() + 2) { // no pair list yet: no contact forces
+  if (c.slot_first.size() != p.size() + 1 ||
+      c.incident_first.size() != p.size() + 1) { // no pair list yet: no contact forces
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
     std::fill(p.torque.begin(), p.torque.end(), 0.0);

@@ -16,12 +16,6 @@ struct OldContact {
   double xi;
 };
 
-void resize_incidence(ContactStore& c, std::size_t n) {
-  if (n > c.incident.capacity())
-    c.incident.reserve(n + n / 32);
-  c.incident.resize(n);
-}
-
 } // namespace
 
 void neighbor_configure(World& w, double skin, ParticleOrder order) {
@@ -256,14 +250,14 @@ void neighbor_rebuild(World& w) {
   std::fill(c.ft.begin(), c.ft.end(), 0.0);
   std::fill(c.sliding.begin(), c.sliding.end(), std::uint8_t{0});
 
-  // Per-particle start of its (i, .) slots, for the history search and the incidence lists.
-  if (c.first.capacity() < 2 * n + 2)
-    c.first.reserve(2 * n + 2);
-  c.first.assign(n + 1, 0);
+  // Per-particle start of its (i, .) slots, for the history search and the force gather; the
+  // incidence is the old list's until it is rebuilt below.
+  c.slot_first.assign(n + 1, 0);
   for (std::size_t k = 0; k < m; ++k)
-    ++c.first[c.i[k] + 1];
+    ++c.slot_first[c.i[k] + 1];
   for (std::size_t q = 0; q < n; ++q)
-    c.first[q + 1] += c.first[q];
+    c.slot_first[q + 1] += c.slot_first[q];
+  c.incident_first.clear();
   for (OldContact o : old) {
     if (!new_of_old.empty()) {
       o.i = new_of_old[o.i];
@@ -271,7 +265,7 @@ void neighbor_rebuild(World& w) {
       if (o.i > o.j) // the history is symmetric: xi_t along t = (-n_y, n_x) keeps its value
         std::swap(o.i, o.j);
     }
-    const auto lo = c.j.begin() + c.first[o.i], hi = c.j.begin() + c.first[o.i + 1];
+    const auto lo = c.j.begin() + c.slot_first[o.i], hi = c.j.begin() + c.slot_first[o.i + 1];
     const auto it = std::lower_bound(lo, hi, o.j);
     if (it == hi || *it != o.j)
       throw BlowUp("a touching pair moved apart by more than the skin within one step "
@@ -280,18 +274,16 @@ void neighbor_rebuild(World& w) {
     c.xi_t[static_cast<std::size_t>(it - c.j.begin())] = o.xi;
   }
 
-  // Incidence: first[0..n] already holds the own-slot ranges; append the offsets of the j
-  // slots (first[n+1+q]) and list them, ascending, in `incident`.
-  c.first.resize(2 * n + 2);
+  // Incidence: the offsets of each particle's j slots (incident_first) and the slots, ascending,
+  // in `incident`.
+  c.incident_first.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k)
+    ++c.incident_first[c.j[k] + 1];
+  for (std::size_t q = 0; q < n; ++q)
+    c.incident_first[q + 1] += c.incident_first[q];
+  resize_column(c.incident, m);
   {
-    std::uint32_t* jfirst = c.first.data() + n + 1;
-    std::fill(jfirst, jfirst + n + 1, 0u);
-    for (std::size_t k = 0; k < m; ++k)
-      ++jfirst[c.j[k] + 1];
-    for (std::size_t q = 0; q < n; ++q)
-      jfirst[q + 1] += jfirst[q];
-    resize_incidence(c, m);
-    std::vector<std::uint32_t> fill(jfirst, jfirst + n);
+    std::vector<std::uint32_t> fill(c.incident_first.begin(), c.incident_first.end() - 1);
     for (std::uint32_t k = 0; k < m; ++k)
       c.incident[fill[c.j[k]]++] = k;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -19,6 +20,7 @@
 
 #include "app/run_command.hpp"
 #include "engine/checkpoint.hpp"
+#include "engine/h5.hpp"
 #include "engine/scene.hpp"
 #include "support/run_files.hpp"
 #include "support/scene_runner.hpp"
@@ -335,4 +337,74 @@ TEST_CASE("checkpoint round trip while particles are re-sorted in cell order at 
   save(w, dir.file("a.h5"));
   save(r, dir.file("b.h5"));
   check_identical(dir.file("a.h5"), dir.file("b.h5"), {}, 60);
+}
+
+namespace {
+
+// The incidence against the pair list it indexes: p's own slots are [slot_first[p],
+// slot_first[p+1]), all with i == p, and incident[incident_first[p]] ..
+// incident[incident_first[p+1] - 1] are, ascending, slots with j == p. With both offset arrays
+// rising from 0 to the slot count, every slot is listed once in each.
+void check_incidence(const ContactStore& c, std::size_t n) {
+  REQUIRE(c.slot_first.size() == n + 1);
+  REQUIRE(c.incident_first.size() == n + 1);
+  REQUIRE(c.incident.size() == c.size());
+  CHECK(c.slot_first.front() == 0);
+  CHECK(c.slot_first.back() == c.size());
+  CHECK(c.incident_first.front() == 0);
+  CHECK(c.incident_first.back() == c.size());
+  std::size_t wrong = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    wrong += c.slot_first[p] > c.slot_first[p + 1];
+    wrong += c.incident_first[p] > c.incident_first[p + 1];
+    for (std::uint32_t k = c.slot_first[p]; k < c.slot_first[p + 1]; ++k)
+      wrong += c.i[k] != p;
+    for (std::uint32_t s = c.incident_first[p]; s < c.incident_first[p + 1]; ++s)
+      wrong += c.j[c.incident[s]] != p ||
+               (s > c.incident_first[p] && c.incident[s - 1] >= c.incident[s]);
+  }
+  CHECK(wrong == 0);
+}
+
+std::vector<std::uint32_t> stored_first(const std::string& path) {
+  h5::Handle f = h5::open_file(path);
+  return h5::read_dataset<std::uint32_t>(f.get(), usable_checkpoint(f.get()) + "/contacts/first");
+}
+
+} // namespace
+
+TEST_CASE("checkpoint: the two incidence offset arrays keep their stored layout, one dataset") {
+  // ContactStore's slot_first and incident_first were one column `first` (both, 2n + 2 entries);
+  // a checkpoint still stores them so, and a file an older engine wrote reads into both.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  TempDir dir("incidence_layout");
+  const std::string old = dir.file("old.h5");
+  const std::string fixture =
+      std::string(AVALANCHE_SOURCE_DIR) + "/tests/data/old-format-run.h5.gz";
+  REQUIRE(std::system(("gzip -dc " + fixture + " > " + old).c_str()) == 0);
+  World w;
+  CheckpointExtras x;
+  {
+    h5::Handle f = h5::open_file(old);
+    read_checkpoint(f.get(), usable_checkpoint(f.get()), w, x);
+  }
+  const std::size_t n = w.particles.size();
+  REQUIRE(n > 0);
+  REQUIRE(w.contacts.size() > 0);
+  check_incidence(w.contacts, n);
+  const std::vector<std::uint32_t> first = stored_first(old);
+  REQUIRE(first.size() == 2 * n + 2);
+  CHECK(std::equal(w.contacts.slot_first.begin(), w.contacts.slot_first.end(), first.begin()));
+  CHECK(std::equal(w.contacts.incident_first.begin(), w.contacts.incident_first.end(),
+                   first.begin() + static_cast<std::ptrdiff_t>(n + 1)));
+
+  // Written back, the dataset is the old file's, entry for entry.
+  const std::string again = dir.file("again.h5");
+  {
+    const hid_t f = H5Fcreate(again.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    write_checkpoint(f, checkpoint_group, w, x);
+    H5Fclose(f);
+  }
+  CHECK(stored_first(again) == first);
 }
