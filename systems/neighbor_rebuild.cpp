@@ -8,15 +8,6 @@
 #include "engine/parallel.hpp"
 
 namespace av::sys {
-namespace {
-
-// Key of a pair for carrying history across rebuilds.
-struct OldContact {
-  std::uint32_t i, j;
-  double xi;
-};
-
-} // namespace
 
 void neighbor_configure(World& w, double skin, ParticleOrder order) {
   w.neighbor.reorder = order == ParticleOrder::cells;
@@ -58,6 +49,152 @@ bool neighbor_needs_rebuild(const World& w) {
 
 namespace {
 
+// ---- the rebuild's steps, in the order neighbor_rebuild runs them ------------------------
+
+/// A pair whose tangential history must survive the rebuild, by particle index.
+struct OldContact {
+  std::uint32_t i, j;
+  double xi;
+};
+
+/// Reads the pair list (i, j), history (xi_t) and geometry (overlap); returns the pairs that
+/// touch or carry a history, before the list changes.
+std::vector<OldContact> capture_histories(const ContactStore& c) {
+  std::vector<OldContact> old;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
+      old.push_back({c.i[k], c.j[k], c.xi_t[k]});
+  return old;
+}
+
+/// Reads and writes positions (wrapped into the primary box) and box (the Lees-Edwards offset
+/// reduced modulo L). Binning needs finite positions: throws BlowUp on a non-finite one, which
+/// means the state has already blown up.
+void wrap_into_box(ParticleStore& p, Box& box) {
+  const std::size_t n = p.size();
+  const double L = box.length;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
+      throw BlowUp("particle " + std::to_string(k) + " has a non-finite position", box.step);
+  box.offset -= std::floor(box.offset / L) * L;
+  for (std::size_t k = 0; k < n; ++k)
+    box.wrap(p.x[k], p.y[k]);
+}
+
+/// Writes the pair list's identity columns (i, j, shift_x, shift_y): empties them for the new
+/// list, which is written straight into them, keeping their capacity from one rebuild to the
+/// next (reserved for a 32nd more than the `previous_pairs`, or 3 a particle at first).
+void start_pair_list(ContactStore& c, std::size_t previous_pairs, std::size_t n) {
+  c.i.clear();
+  c.j.clear();
+  c.shift_x.clear();
+  c.shift_y.clear();
+  const std::size_t expect = previous_pairs ? previous_pairs + previous_pairs / 32 : 3 * n;
+  if (c.i.capacity() < expect) {
+    c.i.reserve(expect);
+    c.j.reserve(expect);
+    c.shift_x.reserve(expect);
+    c.shift_y.reserve(expect);
+  }
+}
+
+/// Candidate pairs (i, j) with j's image shifts: r_ij = r_i - r_j + (sx + sy*offset, sy*L).
+struct Pairs {
+  std::vector<std::uint32_t> i, j;
+  std::vector<double> sx, sy;
+};
+
+/// Reads positions, radii and box; appends (i, j) with j's y image sy and the nearest x image
+/// to `out` when the pair is closer than r_i + r_j + skin.
+void consider(const ParticleStore& p, const Box& box, double skin, Pairs& out, std::uint32_t i,
+              std::uint32_t j, double sy) {
+  const double L = box.length;
+  double dx = p.x[i] - p.x[j] + sy * box.offset;
+  const double dy = p.y[i] - p.y[j] + sy * L;
+  const double sx = -std::round(dx / L) * L;
+  dx += sx;
+  const double cut = p.radius[i] + p.radius[j] + skin;
+  if (dx * dx + dy * dy < cut * cut) {
+    out.i.push_back(i);
+    out.j.push_back(j);
+    out.sx.push_back(sx);
+    out.sy.push_back(sy);
+  }
+}
+
+/// Writes the identity columns: appends `b` to them.
+void append_pairs(ContactStore& c, const Pairs& b) {
+  c.i.insert(c.i.end(), b.i.begin(), b.i.end());
+  c.j.insert(c.j.end(), b.j.begin(), b.j.end());
+  c.shift_x.insert(c.shift_x.end(), b.sx.begin(), b.sx.end());
+  c.shift_y.insert(c.shift_y.end(), b.sy.begin(), b.sy.end());
+}
+
+/// Reads positions, radii and box; writes the identity columns with every pair i < j within
+/// reach, in (i, j) order, by trying them all: the search of a box too small for a grid of 3
+/// cells a side.
+void search_all_pairs(const ParticleStore& p, const Box& box, double skin, ContactStore& c) {
+  const std::size_t n = p.size();
+  const double L = box.length;
+  Pairs all;
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t j = i + 1; j < n; ++j) {
+      const double dy = p.y[i] - p.y[j];
+      consider(p, box, skin, all, i, j, -std::round(dy / L));
+    }
+  append_pairs(c, all);
+}
+
+/// Writes `first` (groups + 1 entries): the starts of a counting sort of the indices 0 ..
+/// key.size() - 1 by `key` (each below groups), the indices of key g going to [first[g],
+/// first[g+1]).
+template <class Offsets, class Keys>
+void counting_offsets(Offsets& first, const Keys& key, std::size_t groups) {
+  first.assign(groups + 1, 0);
+  for (std::size_t k = 0; k < key.size(); ++k)
+    ++first[key[k] + 1];
+  for (std::size_t q = 0; q < groups; ++q)
+    first[q + 1] += first[q];
+}
+
+/// The counting sort itself: writes `first` as counting_offsets does and `sorted` (sized
+/// key.size()) with the indices grouped by key, ascending within a group.
+template <class Offsets, class Keys, class Sorted>
+void counting_sort(Offsets& first, Sorted& sorted, const Keys& key, std::size_t groups) {
+  counting_offsets(first, key, groups);
+  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+  for (std::uint32_t k = 0; k < key.size(); ++k)
+    sorted[fill[key[k]]++] = k;
+}
+
+/// The cell grid: nc x nc cells of side cw >= range + skin over the primary box, row-major;
+/// cell q holds the particles members[start[q]] .. members[start[q+1] - 1], ascending.
+struct CellGrid {
+  int nc = 0;
+  double cw = 0;
+  std::vector<std::uint32_t> cell_of, start, members; ///< particle -> cell; the cells' lists
+};
+
+/// Reads the (wrapped) positions; returns their grid of nc cells a side (nc >= 3), filled by a
+/// counting sort.
+CellGrid bin_particles(const ParticleStore& p, double L, int nc) {
+  const std::size_t n = p.size();
+  const double half = 0.5 * L;
+  CellGrid g;
+  g.nc = nc;
+  g.cw = L / nc;
+  g.cell_of.resize(n);
+  g.members.resize(n);
+  auto cell_index = [&](double v) {
+    int q = static_cast<int>(std::floor((v + half) / g.cw));
+    return std::clamp(q, 0, nc - 1);
+  };
+  for (std::size_t k = 0; k < n; ++k)
+    g.cell_of[k] = static_cast<std::uint32_t>(cell_index(p.y[k]) * nc + cell_index(p.x[k]));
+  counting_sort(g.start, g.members, g.cell_of, static_cast<std::size_t>(nc) * nc);
+  return g;
+}
+
 /// Applies `order` (new index -> old index) to one particle column.
 template <class T>
 void permute(Column<T>& col, const std::vector<std::uint32_t>& order, Column<T>& scratch) {
@@ -84,180 +221,106 @@ std::vector<std::uint32_t> reorder_particles(ParticleStore& p,
   return new_of_old;
 }
 
-} // namespace
-
-void neighbor_rebuild(World& w) {
-  ParticleStore& p = w.particles;
-  ContactStore& c = w.contacts;
-  Box& box = w.box;
-  NeighborState& ns = w.neighbor;
+/// Writes every particle column (re-sorted in cell order) and the grid (renumbered to the new
+/// indices); returns old index -> new index. Particles of a cell, and of neighbouring cells in a
+/// row, become neighbours in memory, so the pair passes' gathers hit the same few cache lines.
+std::vector<std::uint32_t> sort_into_cells(ParticleStore& p, CellGrid& g) {
   const std::size_t n = p.size();
-  const double L = box.length;
-
-  // Remember touching pairs (history) before the list changes, by particle index; if the
-  // particles are re-sorted below, the indices are mapped through the permutation (the pair's
-  // identity is its two particles, whose tags the permutation carries along).
-  std::vector<OldContact> old;
-  for (std::size_t k = 0; k < c.size(); ++k)
-    if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
-      old.push_back({c.i[k], c.j[k], c.xi_t[k]});
-  const std::size_t previous_pairs = c.size();
-
-  // Binning needs finite positions; a NaN here means the state has already blown up.
-  for (std::size_t k = 0; k < n; ++k)
-    if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
-      throw BlowUp("particle " + std::to_string(k) + " has a non-finite position", box.step);
-  box.offset -= std::floor(box.offset / L) * L;
-  for (std::size_t k = 0; k < n; ++k)
-    box.wrap(p.x[k], p.y[k]);
-
-  const double cut_max = ns.range + ns.skin;
-  const int nc = static_cast<int>(std::floor(L / cut_max));
-  const double half = 0.5 * L;
-
-  // The new list is written straight into the store's identity columns (their capacity is
-  // reused from one rebuild to the next).
-  c.i.clear();
-  c.j.clear();
-  c.shift_x.clear();
-  c.shift_y.clear();
-  const std::size_t expect = previous_pairs ? previous_pairs + previous_pairs / 32 : 3 * n;
-  if (c.i.capacity() < expect) {
-    c.i.reserve(expect);
-    c.j.reserve(expect);
-    c.shift_x.reserve(expect);
-    c.shift_y.reserve(expect);
-  }
-  // Candidate (i, j) with j's y image sy: r_ij = r_i - r_j + (sx + sy*offset, sy*L).
-  struct Pairs {
-    std::vector<std::uint32_t> i, j;
-    std::vector<double> sx, sy;
-  };
-  auto consider = [&](Pairs& out, std::uint32_t i, std::uint32_t j, double sy) {
-    double dx = p.x[i] - p.x[j] + sy * box.offset;
-    const double dy = p.y[i] - p.y[j] + sy * L;
-    const double sx = -std::round(dx / L) * L;
-    dx += sx;
-    const double cut = p.radius[i] + p.radius[j] + ns.skin;
-    if (dx * dx + dy * dy < cut * cut) {
-      out.i.push_back(i);
-      out.j.push_back(j);
-      out.sx.push_back(sx);
-      out.sy.push_back(sy);
+  std::vector<std::uint32_t> new_of_old = reorder_particles(p, g.members);
+  std::vector<std::uint32_t> cell_new(n);
+  for (std::size_t q = 0; q + 1 < g.start.size(); ++q)
+    for (std::uint32_t s = g.start[q]; s < g.start[q + 1]; ++s) {
+      cell_new[s] = static_cast<std::uint32_t>(q);
+      g.members[s] = s;
     }
-  };
-  auto append = [&](const Pairs& b) {
-    c.i.insert(c.i.end(), b.i.begin(), b.i.end());
-    c.j.insert(c.j.end(), b.j.begin(), b.j.end());
-    c.shift_x.insert(c.shift_x.end(), b.sx.begin(), b.sx.end());
-    c.shift_y.insert(c.shift_y.end(), b.sy.begin(), b.sy.end());
-  };
+  g.cell_of.swap(cell_new);
+  return new_of_old;
+}
 
-  std::vector<std::uint32_t> new_of_old; // empty: particles keep their indices
-  if (nc < 3) {
-    Pairs all;
-    for (std::uint32_t i = 0; i < n; ++i)
-      for (std::uint32_t j = i + 1; j < n; ++j) {
-        const double dy = p.y[i] - p.y[j];
-        consider(all, i, j, -std::round(dy / L));
+/// Reads positions, radii, box and the grid; appends to `out` particle i's pairs (i, j > i)
+/// within reach in the 3 rows of cells around i's, in ascending j.
+void pairs_of(const ParticleStore& p, const Box& box, const CellGrid& g, double skin,
+              double cut_max, std::uint32_t i, Pairs& out) {
+  const int nc = g.nc;
+  const double half = 0.5 * box.length;
+  const int cy = static_cast<int>(g.cell_of[i]) / nc;
+  const std::size_t group = out.i.size();
+  for (int dyc = -1; dyc <= 1; ++dyc) {
+    int row = cy + dyc;
+    double sy = 0;
+    if (row < 0) {
+      row += nc;
+      sy = 1; // j seen one box below: its image is at (x_j - offset, y_j - L)
+    } else if (row >= nc) {
+      row -= nc;
+      sy = -1;
+    }
+    // x window of j's image: x_j - sy*offset within cut_max of x_i.
+    const double xc = p.x[i] + sy * box.offset;
+    const int lo = static_cast<int>(std::floor((xc - cut_max + half) / g.cw));
+    const int hi = static_cast<int>(std::floor((xc + cut_max + half) / g.cw));
+    for (int q = lo; q <= hi; ++q) {
+      const int col = ((q % nc) + nc) % nc;
+      const std::uint32_t cell = static_cast<std::uint32_t>(row * nc + col);
+      for (std::uint32_t s = g.start[cell]; s < g.start[cell + 1]; ++s) {
+        const std::uint32_t j = g.members[s];
+        if (j > i)
+          consider(p, box, skin, out, i, j, sy);
       }
-    append(all);
-  } else {
-    const double cw = L / nc;
-    // Counting sort of particles into cells (row-major).
-    std::vector<std::uint32_t> cell_of(n), start(static_cast<std::size_t>(nc) * nc + 1, 0),
-        members(n);
-    auto cell_index = [&](double v) {
-      int q = static_cast<int>(std::floor((v + half) / cw));
-      return std::clamp(q, 0, nc - 1);
-    };
-    for (std::size_t k = 0; k < n; ++k) {
-      cell_of[k] = static_cast<std::uint32_t>(cell_index(p.y[k]) * nc + cell_index(p.x[k]));
-      ++start[cell_of[k] + 1];
     }
-    for (std::size_t q = 0; q < start.size() - 1; ++q)
-      start[q + 1] += start[q];
-    {
-      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-      for (std::uint32_t k = 0; k < n; ++k)
-        members[fill[cell_of[k]]++] = k;
-    }
-    if (ns.reorder) {
-      // Cell order: particles of a cell, and of neighbouring cells in a row, are neighbours in
-      // memory, so the pair passes' gathers hit the same few cache lines.
-      new_of_old = reorder_particles(p, members);
-      std::vector<std::uint32_t> cell_new(n);
-      for (std::size_t q = 0; q + 1 < start.size(); ++q)
-        for (std::uint32_t s = start[q]; s < start[q + 1]; ++s) {
-          cell_new[s] = static_cast<std::uint32_t>(q);
-          members[s] = s;
-        }
-      cell_of.swap(cell_new);
-    }
-    // The search is independent per particle i: blocks of i run in parallel, each into its
-    // own list, and the lists are joined in block order (the same list for any thread count).
-    const std::size_t nblocks = (n + block_size - 1) / block_size;
-    std::vector<Pairs> found(nblocks);
-    parallel_blocks(n, [&](std::size_t bb, std::size_t be) {
-      Pairs& out = found[bb / block_size];
-      out.i.reserve((be - bb) * (previous_pairs ? previous_pairs / n + 1 : 3));
-      for (std::uint32_t i = static_cast<std::uint32_t>(bb); i < be; ++i) {
-        const int cy = static_cast<int>(cell_of[i]) / nc;
-        const std::size_t group = out.i.size();
-        for (int dyc = -1; dyc <= 1; ++dyc) {
-          int row = cy + dyc;
-          double sy = 0;
-          if (row < 0) {
-            row += nc;
-            sy = 1; // j seen one box below: its image is at (x_j - offset, y_j - L)
-          } else if (row >= nc) {
-            row -= nc;
-            sy = -1;
-          }
-          // x window of j's image: x_j - sy*offset within cut_max of x_i.
-          const double xc = p.x[i] + sy * box.offset;
-          const int lo = static_cast<int>(std::floor((xc - cut_max + half) / cw));
-          const int hi = static_cast<int>(std::floor((xc + cut_max + half) / cw));
-          for (int q = lo; q <= hi; ++q) {
-            const int col = ((q % nc) + nc) % nc;
-            const std::uint32_t cell = static_cast<std::uint32_t>(row * nc + col);
-            for (std::uint32_t s = start[cell]; s < start[cell + 1]; ++s) {
-              const std::uint32_t j = members[s];
-              if (j > i)
-                consider(out, i, j, sy);
-            }
-          }
-        }
-        // Sort i's pairs by j (insertion sort: a handful each), so the list is ordered by
-        // (i, j) and histories are found by search.
-        for (std::size_t a = group + 1; a < out.i.size(); ++a)
-          for (std::size_t b = a; b > group && out.j[b - 1] > out.j[b]; --b) {
-            std::swap(out.j[b - 1], out.j[b]);
-            std::swap(out.sx[b - 1], out.sx[b]);
-            std::swap(out.sy[b - 1], out.sy[b]);
-          }
-      }
-    });
-    for (const Pairs& f : found)
-      append(f);
   }
+  // Sort i's pairs by j (insertion sort: a handful each), so the list is ordered by (i, j) and
+  // histories are found by search.
+  for (std::size_t a = group + 1; a < out.i.size(); ++a)
+    for (std::size_t b = a; b > group && out.j[b - 1] > out.j[b]; --b) {
+      std::swap(out.j[b - 1], out.j[b]);
+      std::swap(out.sx[b - 1], out.sx[b]);
+      std::swap(out.sy[b - 1], out.sy[b]);
+    }
+}
 
-  const std::size_t m = c.i.size();
-  c.resize(m);
+/// Reads positions, radii, box and the grid; writes the identity columns with every pair i < j
+/// within reach, in (i, j) order. The search is independent per particle i: blocks of i run in
+/// parallel, each into its own list, and the lists are joined in block order (the same list for
+/// any thread count).
+void search_cells(const ParticleStore& p, const Box& box, const CellGrid& g, double skin,
+                  double cut_max, std::size_t previous_pairs, ContactStore& c) {
+  const std::size_t n = p.size();
+  std::vector<Pairs> found(block_count(n));
+  parallel_blocks(n, [&](std::size_t bb, std::size_t be) {
+    Pairs& out = found[bb / block_size];
+    out.i.reserve((be - bb) * (previous_pairs ? previous_pairs / n + 1 : 3));
+    for (std::uint32_t i = static_cast<std::uint32_t>(bb); i < be; ++i)
+      pairs_of(p, box, g, skin, cut_max, i, out);
+  });
+  for (const Pairs& f : found)
+    append_pairs(c, f);
+}
+
+/// Sizes every per-slot column to the new list and zeroes history (xi_t), geometry (overlap),
+/// forces (fn, ft) and the sliding flags.
+void reset_slots(ContactStore& c) {
+  c.resize(c.i.size());
   std::fill(c.xi_t.begin(), c.xi_t.end(), 0.0);
   std::fill(c.overlap.begin(), c.overlap.end(), 0.0);
   std::fill(c.fn.begin(), c.fn.end(), 0.0);
   std::fill(c.ft.begin(), c.ft.end(), 0.0);
   std::fill(c.sliding.begin(), c.sliding.end(), std::uint8_t{0});
+}
 
-  // Per-particle start of its (i, .) slots, for the history search and the force gather; the
-  // incidence is the old list's until it is rebuilt below.
-  c.slot_first.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k)
-    ++c.slot_first[c.i[k] + 1];
-  for (std::size_t q = 0; q < n; ++q)
-    c.slot_first[q + 1] += c.slot_first[q];
+/// Reads i; writes slot_first, each particle's first own slot (the history search and the
+/// force gather use it), and empties incident_first: the incidence is the old list's until
+/// build_incidence.
+void build_slot_first(ContactStore& c, std::size_t n) {
+  counting_offsets(c.slot_first, c.i, n); // the slots are in i order already
   c.incident_first.clear();
+}
+
+/// Reads `old` (through the re-sort `new_of_old`, empty when the particles kept their indices),
+/// j and slot_first; writes each old pair's history into its new slot. Throws BlowUp when a
+/// touching pair is not in the new list.
+void restore_histories(ContactStore& c, const std::vector<OldContact>& old,
+                       const std::vector<std::uint32_t>& new_of_old, std::int64_t step) {
   for (OldContact o : old) {
     if (!new_of_old.empty()) {
       o.i = new_of_old[o.i];
@@ -270,30 +333,61 @@ void neighbor_rebuild(World& w) {
     if (it == hi || *it != o.j)
       throw BlowUp("a touching pair moved apart by more than the skin within one step "
                    "(time step too large, or the state is blowing up)",
-                   box.step);
+                   step);
     c.xi_t[static_cast<std::size_t>(it - c.j.begin())] = o.xi;
   }
+}
 
-  // Incidence: the offsets of each particle's j slots (incident_first) and the slots, ascending,
-  // in `incident`.
-  c.incident_first.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k)
-    ++c.incident_first[c.j[k] + 1];
-  for (std::size_t q = 0; q < n; ++q)
-    c.incident_first[q + 1] += c.incident_first[q];
-  resize_column(c.incident, m);
-  {
-    std::vector<std::uint32_t> fill(c.incident_first.begin(), c.incident_first.end() - 1);
-    for (std::uint32_t k = 0; k < m; ++k)
-      c.incident[fill[c.j[k]]++] = k;
-  }
+/// Reads j; writes incident_first and incident: the slots where each particle is j, ascending.
+void build_incidence(ContactStore& c, std::size_t n) {
+  resize_column(c.incident, c.size());
+  counting_sort(c.incident_first, c.incident, c.j, n);
+}
 
+/// Reads positions and box; writes the neighbor bookkeeping: the reference the next
+/// neighbor_needs_rebuild measures from, and the rebuild count.
+void set_reference(NeighborState& ns, const ParticleStore& p, const Box& box) {
   ns.x_ref.assign(p.x.begin(), p.x.end());
   ns.y_ref.assign(p.y.begin(), p.y.end());
   ns.strain_ref = box.strain;
   ns.offset_ref = box.offset;
   ns.valid = true;
   ++ns.rebuilds;
+}
+
+} // namespace
+
+void neighbor_rebuild(World& w) {
+  ParticleStore& p = w.particles;
+  ContactStore& c = w.contacts;
+  NeighborState& ns = w.neighbor;
+  const std::size_t n = p.size();
+
+  // Touching pairs are remembered by particle index before the list changes; if the particles
+  // are re-sorted, the indices are mapped through the permutation (the pair's identity is its
+  // two particles, whose tags the permutation carries along).
+  const std::vector<OldContact> old = capture_histories(c);
+  const std::size_t previous_pairs = c.size();
+  wrap_into_box(p, w.box);
+
+  const double cut_max = ns.range + ns.skin;
+  const int nc = static_cast<int>(std::floor(w.box.length / cut_max));
+  start_pair_list(c, previous_pairs, n);
+  std::vector<std::uint32_t> new_of_old; // empty: particles keep their indices
+  if (nc < 3) {
+    search_all_pairs(p, w.box, ns.skin, c);
+  } else {
+    CellGrid grid = bin_particles(p, w.box.length, nc);
+    if (ns.reorder)
+      new_of_old = sort_into_cells(p, grid);
+    search_cells(p, w.box, grid, ns.skin, cut_max, previous_pairs, c);
+  }
+
+  reset_slots(c);
+  build_slot_first(c, n);
+  restore_histories(c, old, new_of_old, w.box.step);
+  build_incidence(c, n);
+  set_reference(ns, p, w.box);
 }
 
 bool neighbor_update(World& w, double max_displacement2) {
