@@ -370,10 +370,7 @@ TEST_CASE("integrity: compressed and uncompressed files give identical analyses"
 TEST_CASE("integrity: a run file written before the checksums reads, verifies and restarts") {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   TempDir dir("integrity_old");
-  const std::string old = dir.file("old.h5");
-  const std::string fixture =
-      std::string(AVALANCHE_SOURCE_DIR) + "/tests/data/old-format-run.h5.gz";
-  REQUIRE(std::system(("gzip -dc " + fixture + " > " + old).c_str()) == 0);
+  const std::string old = unpack_old_format_run(dir, "old.h5");
 
   const Run run = read_run(old);
   CHECK(run.complete);

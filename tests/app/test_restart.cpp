@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -378,10 +377,7 @@ TEST_CASE("checkpoint: the two incidence offset arrays keep their stored layout,
   // a checkpoint still stores them so, and a file an older engine wrote reads into both.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   TempDir dir("incidence_layout");
-  const std::string old = dir.file("old.h5");
-  const std::string fixture =
-      std::string(AVALANCHE_SOURCE_DIR) + "/tests/data/old-format-run.h5.gz";
-  REQUIRE(std::system(("gzip -dc " + fixture + " > " + old).c_str()) == 0);
+  const std::string old = unpack_old_format_run(dir, "old.h5");
   World w;
   CheckpointExtras x;
   {

@@ -3,6 +3,7 @@
 // by object, and the built `avalanche` binary as a child process (AVALANCHE_BIN).
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -66,6 +67,18 @@ struct TempDir {
     return p;
   }
 };
+
+#ifdef AVALANCHE_SOURCE_DIR
+/// tests/data/old-format-run.h5.gz (a run file of run-file format 1, tests/data/README.md)
+/// unpacked into `dir` as `name`; returns its path.
+inline std::string unpack_old_format_run(const TempDir& dir, const std::string& name) {
+  const std::string out = dir.file(name);
+  const std::string fixture =
+      std::string(AVALANCHE_SOURCE_DIR) + "/tests/data/old-format-run.h5.gz";
+  REQUIRE(std::system(("gzip -dc " + fixture + " > " + out).c_str()) == 0);
+  return out;
+}
+#endif
 
 // ---- reading a run file back: every object's bytes, keyed by path ----------------------------
 
