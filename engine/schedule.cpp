@@ -1,21 +1,58 @@
 #include "engine/schedule.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <iterator>
+#include <utility>
 
 namespace av {
 
+namespace {
+
+// Each bit's name for describe(), in bit order (the bit of row k is 1 << k).
+constexpr std::pair<Data, const char*> data_names[] = {
+    {Data::positions, "positions"},
+    {Data::velocities, "velocities"},
+    {Data::spins, "spins"},
+    {Data::forces, "forces"},
+    {Data::torques, "torques"},
+    {Data::box, "box"},
+    {Data::pairs, "pairs"},
+    {Data::geometry, "geometry"},
+    {Data::history, "history"},
+    {Data::normal_force, "normal_force"},
+    {Data::tangential_force, "tangential_force"},
+    {Data::observables, "observables"},
+    {Data::avalanches, "avalanches"},
+    {Data::spectrum, "spectrum"},
+    {Data::run_file, "run_file"},
+    {Data::static_props, "static_props"},
+    {Data::last_good, "last_good"},
+    {Data::pair_forces, "pair_forces"},
+    {Data::events, "events"},
+};
+
+// Every row k names bit 1 << k, and the last row is the last bit (Data::end_of_bits is one past
+// it): every bit has a name, in order, none missing.
+constexpr bool names_every_bit_in_order() {
+  constexpr std::size_t rows = std::size(data_names);
+  for (std::size_t k = 0; k < rows; ++k)
+    if (static_cast<std::uint32_t>(data_names[k].first) != 1u << k)
+      return false;
+  return (1u << (rows - 1)) + 1 == static_cast<std::uint32_t>(Data::end_of_bits);
+}
+static_assert(names_every_bit_in_order(),
+              "engine/schedule.cpp: data_names must name every Data bit, in bit order");
+
+} // namespace
+
 std::string describe(std::uint32_t mask) {
-  static const char* names[] = {
-      "positions",  "velocities", "spins",    "forces",       "torques",          "box",
-      "pairs",      "geometry",   "history",  "normal_force", "tangential_force", "observables",
-      "avalanches", "spectrum",   "run_file", "static_props", "last_good",        "pair_forces",
-      "events"};
   std::string out;
-  for (std::uint32_t b = 0; b < std::size(names); ++b)
+  for (std::uint32_t b = 0; b < std::size(data_names); ++b)
     if (mask & (1u << b)) {
       if (!out.empty())
         out += ", ";
-      out += names[b];
+      out += data_names[b].second;
     }
   return out.empty() ? "-" : out;
 }

@@ -35,6 +35,10 @@ enum class Data : std::uint32_t {
   last_good = 1u << 16,    ///< the health check's copy of the last good state
   pair_forces = 1u << 17,  ///< per slot: the force on i and both torques (the contact pass's)
   events = 1u << 18,       ///< the event capture's frames
+  // Not a bit: one past the last bit's value. Keep it last and without a value, so that a bit
+  // added above moves it and engine/schedule.cpp's names table no longer compiles without the
+  // new bit's name.
+  end_of_bits
 };
 inline constexpr std::uint32_t operator|(Data a, Data b) {
   return static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b);

@@ -53,3 +53,11 @@ TEST_CASE("a system runs only when its condition holds") {
     s.run_step(w);
   CHECK(runs == 3);
 }
+
+TEST_CASE("describe names the bits of a mask in bit order") {
+  // The names table is checked against the bits at compile time (engine/schedule.cpp); this pins
+  // how a mask reads: the first and the last bit, one between, none.
+  CHECK(describe(Data::events | Data::positions) == "positions, events");
+  CHECK(describe(static_cast<std::uint32_t>(Data::static_props)) == "static_props");
+  CHECK(describe(0) == "-");
+}
