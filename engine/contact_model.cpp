@@ -9,8 +9,11 @@ using Law = kern::FrictionLaw;
 
 std::string choices_of(const std::vector<ModelOption>& options) {
   std::string s;
-  for (const ModelOption& o : options)
-    s += (s.empty() ? "" : "|") + std::string(o.name);
+  for (const ModelOption& o : options) {
+    if (!s.empty())
+      s += '|';
+    s += o.name;
+  }
   return s;
 }
 
@@ -196,10 +199,15 @@ kern::TangentialMode ContactModel::tangential_mode(bool frictional) const {
 std::string ContactModel::describe() const {
   std::string s;
   const auto& rows = contact_model_rows();
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    if (choice[r] != 0)
-      s += (s.empty() ? "" : ", ") + std::string(rows[r].key) + "=" +
-           rows[r].options[choice[r]].name;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (choice[r] == 0)
+      continue;
+    if (!s.empty())
+      s += ", ";
+    s += rows[r].key;
+    s += '=';
+    s += rows[r].options[choice[r]].name;
+  }
   return s.empty() ? "standard" : s;
 }
 

@@ -20,7 +20,7 @@ namespace av {
 
 /// What an option asks of the engine's contact pipeline (bits, OR-ed over the chosen options).
 enum ModelNeed : unsigned {
-  /// The Coulomb projection runs as its own pass (systems/friction_projection) after the
+  /// The Coulomb projection runs as its own pass (systems/tangential_force) after the
   /// contact pass, which then stores vt for it, instead of inside the contact pass.
   need_separate_projection = 1u << 0,
   /// That projection advances the history itself (it needs the history before the step); the
@@ -84,7 +84,7 @@ struct ModelRow {
   /// A combination this row's option k refuses: the message, or empty when the scene is fine.
   std::string (*refuse)(const SceneConfig&, std::size_t k) = nullptr;
   /// "a|b|c": the scene table's choices (string rows).
-  std::string choices;
+  std::string choices = {};
 };
 const std::vector<ModelRow>& contact_model_rows();
 /// The option index the scene chose in `row` (validate() has checked the name).

@@ -61,7 +61,7 @@ std::string describe(std::uint32_t mask) {
 // (each reads what the previous one wrote), and what is independent of it (the clock, the
 // trackers, the spectrum, the health check) costs well under a microsecond per step. A flow
 // graph bought no concurrency there and cost a task spawn and a join per node per step; the
-// levelled version that replaced it still ran e.g. advance_clock beside friction_projection as
+// levelled version that replaced it still ran e.g. advance_clock beside tangential_force as
 // two tasks every step. So a step runs the systems in plan order on the calling thread and
 // each system's own parallel loops (engine/parallel.hpp) use the threads; results are those of
 // run_step_sequential bit for bit. The dependency levels are still derived (levels()) for

@@ -66,7 +66,7 @@ struct ContactStore {
   Column<double> overlap; ///< (d_i + d_j)/2 - |r_ij| (d0); > 0 means touching
   Column<double> dist;    ///< |r_ij| (d0), used for stress
   // vn and vt are intermediates of the separate systems (contact_update -> normal_force ->
-  // friction_projection); the fused contact_force keeps vn in registers and vt only when the
+  // tangential_force); the fused contact_force keeps vn in registers and vt only when the
   // friction projection runs as its own pass, and releases them otherwise. They are sized by
   // the system that writes them; resize() keeps them sized only while they are in use.
   Column<double> vn; ///< relative normal velocity (v_i - v_j).n, > 0 separating (d0/t0)

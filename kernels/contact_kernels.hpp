@@ -160,7 +160,7 @@ struct ContactConstants {
 /// overlap, relative velocity at the predicted end-of-step velocities v + (dt/2) F/m, normal
 /// force, and per `tangential` the history (+= vt dt while touching, 0 otherwise) and the
 /// Coulomb-capped tangential force. Same results as contact_update + normal_force
-/// (+ friction_projection), operation for operation. With `c.stress` (modes none and capped,
+/// (+ tangential_force), operation for operation. With `c.stress` (modes none and capped,
 /// whose forces are final here) it also adds the slots' stress sums, as stress_pass would.
 struct contact_pass {
   template <class Arch>
@@ -172,7 +172,7 @@ struct contact_pass {
 /// rescaled when sliding (coulomb_tangential); with a variant `law`, tangential_variant, which
 /// first advances the history by vt dt when `advance_history`. Reads xi_t, vt, fn, overlap;
 /// writes ft, xi_t, sliding.
-struct friction_pass {
+struct tangential_pass {
   template <class Arch>
   void operator()(Arch, const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                   std::size_t end) const;
@@ -197,8 +197,8 @@ void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std
                          std::size_t end);
 void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t end);
 void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t end);
-void friction_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
-                          std::size_t end);
+void tangential_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                            std::size_t end);
 
 // ---- the instruction sets compiled into kernels/isa/ (widest first) ----
 using isa_avx512 = xsimd::avx512bw;        ///< -mavx512f -mavx512cd -mavx512dq -mavx512bw
@@ -212,9 +212,9 @@ using compiled_isas = xsimd::arch_list<isa_avx512, isa_avx2, isa_sse4_2>;
 AV_KERN_EXTERN(contact_pass, isa_avx512)
 AV_KERN_EXTERN(contact_pass, isa_avx2)
 AV_KERN_EXTERN(contact_pass, isa_sse4_2)
-AV_KERN_EXTERN(friction_pass, isa_avx512)
-AV_KERN_EXTERN(friction_pass, isa_avx2)
-AV_KERN_EXTERN(friction_pass, isa_sse4_2)
+AV_KERN_EXTERN(tangential_pass, isa_avx512)
+AV_KERN_EXTERN(tangential_pass, isa_avx2)
+AV_KERN_EXTERN(tangential_pass, isa_sse4_2)
 #undef AV_KERN_EXTERN
 #define AV_KERN_EXTERN_STRESS(Arch)                                                                \
   extern template void stress_pass::operator()<Arch>(Arch, const StressColumns&, std::size_t,      \

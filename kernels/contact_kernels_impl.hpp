@@ -168,7 +168,7 @@ inline void summed_range(StressLanes& acc, std::size_t b, std::size_t e, const B
 }
 
 /// Slots [s, s + L::width): the operations of contact_update, normal_force and (capped)
-/// friction_projection, in their order, under the normal law N and the tangential stiffness Ts
+/// tangential_force, in their order, under the normal law N and the tangential stiffness Ts
 /// (kernels/laws/); with `Stress` (modes none and capped) the slots' stress terms are returned
 /// as well (zeros otherwise).
 template <class L, TangentialMode M, class N, class Ts, bool Stress = false>
@@ -429,8 +429,8 @@ void kinetic_pass::operator()(Arch, const KineticColumns& c, std::size_t begin,
 }
 
 template <class Arch>
-void friction_pass::operator()(Arch, const ContactColumns& c, const ContactConstants& k,
-                               std::size_t begin, std::size_t end) const {
+void tangential_pass::operator()(Arch, const ContactColumns& c, const ContactConstants& k,
+                                 std::size_t begin, std::size_t end) const {
   detail::friction_range<detail::BatchLanes<Arch>>(c, k, begin, end);
 }
 

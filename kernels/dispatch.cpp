@@ -63,11 +63,11 @@ void run_contact_pass(const ContactColumns& c, const ContactConstants& k, std::s
   pass(c, k, begin, end);
 }
 
-void run_friction_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
-                       std::size_t end) {
+void run_tangential_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                         std::size_t end) {
   if (simd() == Simd::scalar || !any_runnable())
-    return friction_pass_scalar(c, k, begin, end);
-  static auto pass = xsimd::dispatch<compiled_isas>(friction_pass{});
+    return tangential_pass_scalar(c, k, begin, end);
+  static auto pass = xsimd::dispatch<compiled_isas>(tangential_pass{});
   pass(c, k, begin, end);
 }
 

@@ -27,8 +27,8 @@ std::vector<std::string> runnable_isas();
 /// Dispatched passes over slots [begin, end).
 void run_contact_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                       std::size_t end);
-void run_friction_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
-                       std::size_t end);
+void run_tangential_pass(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
+                         std::size_t end);
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end);
 void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t end);
 

@@ -2,7 +2,7 @@
 /// \file
 /// Fused contact pass: in one sweep over the pair slots, the geometry and relative velocities
 /// (as contact_update), the normal spring-dashpot (as normal_force) and, per mode, the history
-/// and the Coulomb-capped tangential force (as friction_projection), vectorized with the widest
+/// and the Coulomb-capped tangential force (as tangential_force), vectorized with the widest
 /// instruction set the CPU has (kernels/dispatch.hpp). The separate systems stay the reference:
 /// this one gives their results, operation for operation, without the intermediate columns
 /// (vn is never stored; vt only when the friction projection runs as its own pass).
@@ -18,7 +18,7 @@ struct ContactForceParams {
   double eta_n; ///< (m/t0)
   bool clamp_attractive = false;
   /// none (mu = 0: no spins, no history), history (advance the history and store vt for a
-  /// following friction_projection; history_peculiar: vt without the streaming part) or
+  /// following tangential_force; history_peculiar: vt without the streaming part) or
   /// capped (the Coulomb cap in this pass too).
   kern::TangentialMode tangential = kern::TangentialMode::none;
   double k_t = 0, eta_t = 0, mu = 0; ///< used by `capped` only

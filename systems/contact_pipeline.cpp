@@ -18,14 +18,14 @@ ContactSteps contact_steps(const ContactModel& m, bool frictional, bool advance)
                          .normal = m.normal,
                          .tangential_stiffness = m.tangential_stiffness,
                          .advance_history = advance && !m.needs_any(need_history_in_projection)};
-  s.friction = FrictionParams{.k_t = m.k_t,
-                              .eta_t = m.eta_t,
-                              .mu = m.mu,
-                              .law = m.friction,
-                              .k_n = m.k_n,
-                              .advance_history = advance,
-                              .normal = m.normal,
-                              .tangential_stiffness = m.tangential_stiffness};
+  s.tangential = TangentialForceParams{.k_t = m.k_t,
+                                       .eta_t = m.eta_t,
+                                       .mu = m.mu,
+                                       .law = m.friction,
+                                       .k_n = m.k_n,
+                                       .advance_history = advance,
+                                       .normal = m.normal,
+                                       .tangential_stiffness = m.tangential_stiffness};
   const std::string normal = m.normal == kern::NormalLaw::hertz ? "Hertz" : "linear";
   s.force_note =
       "geometry + " + normal + " normal spring-dashpot" +
@@ -34,8 +34,7 @@ ContactSteps contact_steps(const ContactModel& m, bool frictional, bool advance)
            ? " + tangential spring-dashpot + history + "
              "Coulomb cap"
            : " + vt (history advanced by " +
-                 std::string(s.force.advance_history ? "this pass" : "the friction projection") +
-                 ")");
+                 std::string(s.force.advance_history ? "this pass" : "tangential_force") + ")");
   s.projection_note = "tangential spring-dashpot + Coulomb cap, SIMD; law: " + m.describe();
   return s;
 }
@@ -43,7 +42,7 @@ ContactSteps contact_steps(const ContactModel& m, bool frictional, bool advance)
 void run_contact_steps(const ContactSteps& s, World& w) {
   contact_force(s.force, w);
   if (s.projection)
-    friction_projection(s.friction, w);
+    tangential_force(s.tangential, w);
 }
 
 } // namespace av::sys

@@ -2,7 +2,7 @@
 /// \file
 /// The contact steps of a model, in one place: the fused contact pass (systems/contact_force)
 /// and, when a chosen option needs it, the friction projection after it
-/// (systems/friction_projection), with their parameters taken from the ContactModel. The plan,
+/// (systems/tangential_force), with their parameters taken from the ContactModel. The plan,
 /// the initial force evaluation, the packing, the bench (through the plan) and the tests'
 /// stepper all get their contact steps here.
 #include <string>
@@ -10,14 +10,14 @@
 #include "engine/contact_model.hpp"
 #include "engine/world.hpp"
 #include "systems/contact_force.hpp"
-#include "systems/friction_projection.hpp"
+#include "systems/tangential_force.hpp"
 
 namespace av::sys {
 
 struct ContactSteps {
   ContactForceParams force;
   bool projection = false; ///< the friction projection runs after the pass
-  FrictionParams friction;
+  TangentialForceParams tangential;
   /// What the steps compute, for `avalanche plan`.
   std::string force_note, projection_note;
 };
@@ -28,7 +28,7 @@ struct ContactSteps {
 /// to `force`.
 ContactSteps contact_steps(const ContactModel& m, bool frictional, bool advance = true);
 
-/// Runs the steps on w: contact_force, then friction_projection when `s.projection`.
+/// Runs the steps on w: contact_force, then tangential_force when `s.projection`.
 void run_contact_steps(const ContactSteps& s, World& w);
 
 } // namespace av::sys

@@ -7,10 +7,10 @@
 #include "systems/contact_force.hpp"
 #include "systems/contact_pipeline.hpp"
 #include "systems/force_accumulate.hpp"
-#include "systems/friction_projection.hpp"
 #include "systems/integrate.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/stress.hpp"
+#include "systems/tangential_force.hpp"
 
 namespace av::sys {
 
@@ -45,7 +45,7 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   auto& v = plan.systems;
 
   // Geometry, history, normal force and, under the standard law, the whole tangential law in one
-  // vectorized pass (contact_force, equal to contact_update + normal_force + friction_projection,
+  // vectorized pass (contact_force, equal to contact_update + normal_force + tangential_force,
   // operation for operation), which also leaves the stress sums when stress runs every step. A
   // variant law keeps its friction projection as its own system, which advances the history
   // (history_in_projection), and the stress system sums the stored slots.
@@ -63,7 +63,7 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   ContactForceParams cf = steps.force;
   cf.stress = fused_stress ? &st->stress_partials : nullptr;
   cf.pair_forces = final_forces;
-  const FrictionParams fp = steps.friction;
+  const TangentialForceParams fp = steps.tangential;
   // The force gather and the second half kick in one sweep over the particles.
   // With stress every step it also leaves each block's kinetic energy lanes for the stress system.
   const ForceAccumulateParams fa{.frictional = e.friction,
@@ -121,8 +121,8 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
           (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"));
   if (steps.projection)
     v.push_back(entry(
-        "friction_projection", friction_projection_access(fp),
-        [fp](World& w) { friction_projection(fp, w); }, {}, steps.projection_note));
+        "tangential_force", tangential_force_access(fp),
+        [fp](World& w) { tangential_force(fp, w); }, {}, steps.projection_note));
   v.push_back(entry(
       "force_accumulate", force_accumulate_access(fa), [fa](World& w) { force_accumulate(fa, w); },
       {},

@@ -7,9 +7,9 @@ namespace av::kern {
 template void contact_pass::operator()<isa_avx512>(isa_avx512, const ContactColumns&,
                                                    const ContactConstants&, std::size_t,
                                                    std::size_t) const;
-template void friction_pass::operator()<isa_avx512>(isa_avx512, const ContactColumns&,
-                                                    const ContactConstants&, std::size_t,
-                                                    std::size_t) const;
+template void tangential_pass::operator()<isa_avx512>(isa_avx512, const ContactColumns&,
+                                                      const ContactConstants&, std::size_t,
+                                                      std::size_t) const;
 template void stress_pass::operator()<isa_avx512>(isa_avx512, const StressColumns&, std::size_t,
                                                   std::size_t) const;
 template void kinetic_pass::operator()<isa_avx512>(isa_avx512, const KineticColumns&, std::size_t,

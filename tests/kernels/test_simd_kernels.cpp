@@ -192,8 +192,8 @@ template <class Arch> void compare_isa() {
             Lab r2 = ref, v2 = vec;
             ContactConstants kl = k;
             kl.law = law;
-            friction_pass_scalar(r2.cols(), kl, 0, r2.m);
-            friction_pass{}(Arch{}, v2.cols(), kl, 0, v2.m);
+            tangential_pass_scalar(r2.cols(), kl, 0, r2.m);
+            tangential_pass{}(Arch{}, v2.cols(), kl, 0, v2.m);
             check_same(r2, v2);
           }
       }

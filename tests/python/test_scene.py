@@ -42,7 +42,9 @@ def test_keys_and_plan_are_the_cli_s(avalanche_bin):
     assert av.Scene.load(QUICK).plan() == run("plan", QUICK)
     mu0 = av.Scene.load(QUICK, set={"contact.mu": 0})
     assert mu0.plan() == run("plan", QUICK, "--set", "contact.mu=0")
-    assert "friction_projection" not in mu0.plan()
+    assert ". tangential_force  [" not in mu0.plan()  # no such system (the data name stays)
+    dynamic = av.Scene.load(QUICK, set={"contact.slide_direction": "velocity"})
+    assert ". tangential_force  [" in dynamic.plan()  # a convention with its own projection
     listed = [line.split(" = ")[0] for line in run("keys").splitlines()]
     assert listed == [k["key"] for k in av.keys()]
 

@@ -8,10 +8,10 @@
 #include "systems/contact_pipeline.hpp"
 #include "systems/contact_update.hpp"
 #include "systems/force_accumulate.hpp"
-#include "systems/friction_projection.hpp"
 #include "systems/integrate.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/normal_force.hpp"
+#include "systems/tangential_force.hpp"
 
 namespace av::test {
 

@@ -1,4 +1,4 @@
-// The fused contact_force equals the chain contact_update -> normal_force -> friction_projection
+// The fused contact_force equals the chain contact_update -> normal_force -> tangential_force
 // on a sheared packing; the skinned, re-sorted neighbor list never misses a contact along a
 // sheared run and carries every history through the re-sort.
 #include <algorithm>
@@ -13,9 +13,9 @@
 #include "support/tiny_world.hpp"
 #include "systems/contact_force.hpp"
 #include "systems/contact_update.hpp"
-#include "systems/friction_projection.hpp"
 #include "systems/normal_force.hpp"
 #include "systems/plan.hpp"
+#include "systems/tangential_force.hpp"
 
 using namespace av;
 
@@ -67,13 +67,13 @@ TEST_CASE("the fused contact_force equals the chain of separate systems") {
     sys::contact_update({.frictional = fr, .advance_history = true}, chain);
     sys::normal_force({.k_n = d.k_n, .eta_n = d.eta_n}, chain);
     if (fr)
-      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, chain);
+      sys::tangential_force({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, chain);
 
     const auto mode = fr ? kern::TangentialMode::history : kern::TangentialMode::none;
     World fused = base;
     sys::contact_force({.k_n = d.k_n, .eta_n = d.eta_n, .tangential = mode}, fused);
     if (fr)
-      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, fused);
+      sys::tangential_force({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, fused);
     compare(chain.contacts, fused.contacts, fr);
     CHECK(fused.contacts.vn.empty()); // the fused pass keeps no intermediate normal velocity
 
@@ -94,7 +94,7 @@ TEST_CASE("the fused contact_force equals the chain of separate systems") {
     World scalar = base;
     sys::contact_force({.k_n = d.k_n, .eta_n = d.eta_n, .tangential = mode}, scalar);
     if (fr)
-      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, scalar);
+      sys::tangential_force({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, scalar);
     kern::set_simd(kern::Simd::automatic);
     compare(chain.contacts, scalar.contacts, fr);
   }
@@ -118,26 +118,26 @@ TEST_CASE("with a variant law, the fused pass and the chain advance the history 
     CAPTURE(test::model(d, mu, law).describe());
     const bool deferred = sys::history_in_projection(law);
     const bool peculiar = law.velocity == Law::Velocity::peculiar;
-    const sys::FrictionParams fp{
+    const sys::TangentialForceParams fp{
         .k_t = d.k_t, .eta_t = d.eta_t, .mu = mu, .law = law, .k_n = d.k_n};
     World chain = base;
     sys::contact_update(
         {.frictional = true, .advance_history = !deferred, .peculiar_tangential = peculiar}, chain);
     sys::normal_force({.k_n = d.k_n, .eta_n = d.eta_n}, chain);
-    sys::friction_projection(fp, chain);
+    sys::tangential_force(fp, chain);
     World fused = base;
     sys::contact_force({.k_n = d.k_n,
                         .eta_n = d.eta_n,
                         .tangential = test::model(d, mu, law).tangential_mode(true),
                         .advance_history = !deferred},
                        fused);
-    sys::friction_projection(fp, fused);
+    sys::tangential_force(fp, fused);
     compare(chain.contacts, fused.contacts, true);
     // The variant differs from the standard law on this state.
     World standard = base;
     sys::contact_force(
         {.k_n = d.k_n, .eta_n = d.eta_n, .tangential = kern::TangentialMode::history}, standard);
-    sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, standard);
+    sys::tangential_force({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, standard);
     std::size_t differ = 0;
     for (std::size_t k = 0; k < base.contacts.size(); ++k)
       differ += standard.contacts.ft[k] != fused.contacts.ft[k] ||
@@ -238,7 +238,7 @@ TEST_CASE("re-sorting at a rebuild permutes particles and carries every history 
 TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives the separate "
           "passes' bits") {
   // The plan runs the standard law as one pass (TangentialMode::capped) that also leaves the
-  // stress sums; a variant law runs contact_force (history) + friction_projection, and stress
+  // stress sums; a variant law runs contact_force (history) + tangential_force, and stress
   // sums the stored slots. Forces, histories and observables must be the same bits either way,
   // on every instruction set and in the scalar reference, or trajectories would move.
   const Derived d = test::paper_constants();
@@ -253,7 +253,7 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
          .tangential = fr ? kern::TangentialMode::history : kern::TangentialMode::none},
         separate);
     if (fr)
-      sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, separate);
+      sys::tangential_force({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, separate);
     sys::stress({.frictional = fr}, separate);
 
     // The reference sums in plain slot order (another order of the same terms: round-off).

@@ -12,7 +12,7 @@ TEST_CASE("a tangentially driven contact sticks, then slides at exactly mu f_n")
   World w = test::tiny_world(10.0, {{0.0, 0.98, 0.5}, {0.0, 0.0, 0.5}});
   const double k = 0.02, mu = 0.3, v = 1e-3;
   const sys::NormalForceParams nf{.k_n = k, .eta_n = 0.0};
-  const sys::FrictionParams fp{.k_t = k, .eta_t = 0.0, .mu = mu};
+  const sys::TangentialForceParams fp{.k_t = k, .eta_t = 0.0, .mu = mu};
   w.particles.vx[0] = v; // i moves in +x, so vt = v.t = -v
   bool slid = false;
   int stick_steps = 0;
@@ -20,7 +20,7 @@ TEST_CASE("a tangentially driven contact sticks, then slides at exactly mu f_n")
     w.particles.x[0] += v * w.dt;
     sys::contact_update({.frictional = true, .advance_history = true}, w);
     sys::normal_force(nf, w);
-    sys::friction_projection(fp, w);
+    sys::tangential_force(fp, w);
     const ContactStore& c = w.contacts;
     REQUIRE(c.size() == 1);
     const double fn = c.fn[0], ft = c.ft[0];
@@ -47,7 +47,7 @@ TEST_CASE("a tangentially driven contact sticks, then slides at exactly mu f_n")
   w.particles.y[0] = 1.2;
   sys::contact_update({.frictional = true, .advance_history = true}, w);
   sys::normal_force(nf, w);
-  sys::friction_projection(fp, w);
+  sys::tangential_force(fp, w);
   CHECK(w.contacts.overlap[0] < 0);
   CHECK(w.contacts.xi_t[0] == 0.0);
   CHECK(w.contacts.ft[0] == 0.0);
@@ -63,12 +63,12 @@ TEST_CASE("a stuck contact under pure affine shear gains d * strain_step per ste
   w.strain_step = strain_step;
   w.box.shear_rate = strain_step / w.dt;
   const sys::NormalForceParams nf{.k_n = 0.02, .eta_n = 0.02};
-  const sys::FrictionParams fp{.k_t = 0.02, .eta_t = 0.02, .mu = 10.0};
+  const sys::TangentialForceParams fp{.k_t = 0.02, .eta_t = 0.02, .mu = 10.0};
   double prev = 0;
   for (int s = 0; s < 5; ++s) {
     sys::contact_update({.frictional = true, .advance_history = true}, w);
     sys::normal_force(nf, w);
-    sys::friction_projection(fp, w);
+    sys::tangential_force(fp, w);
     const double gained = w.contacts.xi_t[0] - prev;
     CHECK(gained == doctest::Approx(-d * strain_step).epsilon(1e-12).scale(0));
     CHECK(w.contacts.sliding[0] == 0);

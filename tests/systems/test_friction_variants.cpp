@@ -122,7 +122,7 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
     // the normal dashpot push (|f_n| > k_n xi), which tells the elastic cap from the full one.
     World w = test::tiny_world(10.0, {{0.0, 0.98, 0.5}, {0.0, 0.0, 0.5}});
     w.particles.vy[0] = -2e-3;
-    const sys::FrictionParams fp{
+    const sys::TangentialForceParams fp{
         .k_t = k, .eta_t = eta, .mu = mu, .law = law, .k_n = k, .advance_history = true};
     const bool deferred = sys::history_in_projection(law);
     const bool peculiar = law.velocity == Law::Velocity::peculiar;
@@ -136,7 +136,7 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
       sys::contact_update(
           {.frictional = true, .advance_history = !deferred, .peculiar_tangential = peculiar}, w);
       sys::normal_force(nf, w);
-      sys::friction_projection(fp, w);
+      sys::tangential_force(fp, w);
       const ContactStore& c = w.contacts;
       REQUIRE(c.size() == 1);
       REQUIRE(c.overlap[0] > 0);
@@ -202,7 +202,7 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
     sys::contact_update(
         {.frictional = true, .advance_history = !deferred, .peculiar_tangential = peculiar}, w);
     sys::normal_force(nf, w);
-    sys::friction_projection(fp, w);
+    sys::tangential_force(fp, w);
     CHECK(w.contacts.overlap[0] < 0);
     CHECK(w.contacts.xi_t[0] == 0.0);
     CHECK(w.contacts.ft[0] == 0.0);
@@ -274,13 +274,13 @@ TEST_CASE("peculiar loading: pure affine shear loads no tangential spring") {
     World w = test::tiny_world(10.0, {{0.0, d, 0.5, vx}, {0.0, 0.0, 0.5}});
     w.strain_step = strain_step;
     w.box.shear_rate = strain_step / w.dt;
-    const sys::FrictionParams fp{.k_t = 0.02, .eta_t = 0.02, .mu = 10.0, .law = law};
+    const sys::TangentialForceParams fp{.k_t = 0.02, .eta_t = 0.02, .mu = 10.0, .law = law};
     double prev = 0;
     for (int s = 0; s < 5; ++s) {
       sys::contact_update(
           {.frictional = true, .advance_history = true, .peculiar_tangential = true}, w);
       sys::normal_force({.k_n = 0.02, .eta_n = 0.02}, w);
-      sys::friction_projection(fp, w);
+      sys::tangential_force(fp, w);
       CHECK(w.contacts.xi_t[0] - prev == doctest::Approx(-vx * w.dt).epsilon(1e-12).scale(1e-300));
       CHECK(w.contacts.vt[0] == doctest::Approx(-vx).scale(1e-300));
       prev = w.contacts.xi_t[0];
@@ -338,7 +338,7 @@ TEST_CASE("law keys: named choices, clear errors, the plan names the variant") {
   const sys::Plan plan = sys::make_plan(s, derive(s), nullptr);
   const std::string text = sys::describe_plan(plan);
   CHECK(text.find("law: slip_test=elastic, slide_direction=velocity") != std::string::npos);
-  CHECK(text.find("history advanced by the friction projection") != std::string::npos);
+  CHECK(text.find("history advanced by tangential_force") != std::string::npos);
 
   SceneConfig bad;
   bad.contact.cap = "elastc";

@@ -9,11 +9,11 @@
 #include "systems/affine_shear.hpp"
 #include "systems/contact_force.hpp"
 #include "systems/force_accumulate.hpp"
-#include "systems/friction_projection.hpp"
 #include "systems/integrate.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/spectrum_accumulator.hpp"
 #include "systems/stress.hpp"
+#include "systems/tangential_force.hpp"
 
 using namespace av;
 
@@ -47,7 +47,7 @@ World run(const SceneConfig& s, int steps) {
 TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   const SceneConfig s0 = small_scene(0.0);
   const sys::Plan p0 = sys::make_plan(s0, derive(s0), nullptr);
-  CHECK_FALSE(has(p0, "friction_projection"));
+  CHECK_FALSE(has(p0, "tangential_force"));
   CHECK_FALSE(p0.effects.rotation);
   CHECK((get(p0, "kick_drift_shear").writes & static_cast<std::uint32_t>(Data::spins)) == 0);
   CHECK((get(p0, "force_accumulate").writes & static_cast<std::uint32_t>(Data::torques)) == 0);
@@ -61,14 +61,14 @@ TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   // sums); a variant law keeps its friction projection as a system of its own.
   const SceneConfig s1 = small_scene(0.1);
   const sys::Plan p1 = sys::make_plan(s1, derive(s1), nullptr);
-  CHECK_FALSE(has(p1, "friction_projection"));
+  CHECK_FALSE(has(p1, "tangential_force"));
   CHECK((get(p1, "contact_force").writes & static_cast<std::uint32_t>(Data::tangential_force)) !=
         0);
   CHECK(p1.effects.rotation);
   SceneConfig variant = s1;
   variant.contact.slide_direction = "velocity";
   const sys::Plan pv = sys::make_plan(variant, derive(variant), nullptr);
-  CHECK(has(pv, "friction_projection"));
+  CHECK(has(pv, "tangential_force"));
   CHECK((get(pv, "contact_force").writes & static_cast<std::uint32_t>(Data::tangential_force)) ==
         0);
 
@@ -183,7 +183,7 @@ TEST_CASE("the online spectrum takes -d sigma/dt per step over the steady state,
 
 TEST_CASE("the plan's fused sweeps follow the separate systems' trajectory bit for bit") {
   // The plan runs kick_drift_shear (integrate_first_half + affine_shear + the rebuild measure),
-  // one contact pass (contact_force capped + friction_projection, with the stress sums) and
+  // one contact pass (contact_force capped + tangential_force, with the stress sums) and
   // force_accumulate with the second half kick. The separate systems, stepped in the order the
   // plan had before, must give the same bits: positions, velocities, spins, histories, stress.
   for (double mu : {0.0, 0.1}) {
@@ -207,7 +207,7 @@ TEST_CASE("the plan's fused sweeps follow the separate systems' trajectory bit f
            .tangential = fr ? kern::TangentialMode::history : kern::TangentialMode::none},
           separate);
       if (fr)
-        sys::friction_projection({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, separate);
+        sys::tangential_force({.k_t = d.k_t, .eta_t = d.eta_t, .mu = mu}, separate);
       sys::force_accumulate({.frictional = fr}, separate);
       sys::integrate_second_half({.rotation = fr}, separate);
       ++separate.box.step;

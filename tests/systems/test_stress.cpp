@@ -28,7 +28,7 @@ Observables three_disks(double theta) {
   }
   sys::contact_update({.frictional = true, .advance_history = false}, w);
   sys::normal_force({.k_n = 1.0, .eta_n = 0.0}, w);
-  sys::friction_projection({.k_t = 1.0, .eta_t = 0.0, .mu = 1.0}, w);
+  sys::tangential_force({.k_t = 1.0, .eta_t = 0.0, .mu = 1.0}, w);
   sys::stress({.frictional = true}, w);
   return w.obs;
 }

@@ -8,7 +8,7 @@
 
 namespace av::sys {
 
-struct FrictionParams {
+struct TangentialForceParams {
   double k_t;   ///< (m/t0^2)
   double eta_t; ///< (m/t0)
   double mu;    ///< Coulomb coefficient
@@ -36,9 +36,9 @@ inline bool history_in_projection(const kern::FrictionLaw& law) {
 /// Reads geometry, normal_force (and, with a variant law, vt and the history before the
 /// step). Writes tangential_force, history (rescaled when sliding, or per the variant).
 /// Standard law: idempotent, a second call finds |f_t| = mu |f_n| and changes nothing.
-void friction_projection(const FrictionParams& prm, World& w);
+void tangential_force(const TangentialForceParams& prm, World& w);
 /// With a law part whose constants depend on the contact, the radii (static_props) as well.
-inline Access friction_projection_access(const FrictionParams& p) {
+inline Access tangential_force_access(const TangentialForceParams& p) {
   using D = Data;
   const bool radii = p.normal != kern::NormalLaw::linear ||
                      p.tangential_stiffness != kern::TangentialStiffness::constant;

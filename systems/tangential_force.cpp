@@ -1,4 +1,4 @@
-#include "systems/friction_projection.hpp"
+#include "systems/tangential_force.hpp"
 
 #include "engine/parallel.hpp"
 #include "kernels/dispatch.hpp"
@@ -7,7 +7,7 @@ namespace av::sys {
 
 // coulomb_tangential over the slots, vectorized (kernels/dispatch.hpp); the scalar pass is the
 // same formula with T = double, and both give the same bits.
-void friction_projection(const FrictionParams& prm, World& w) {
+void tangential_force(const TangentialForceParams& prm, World& w) {
   ContactStore& c = w.contacts;
   kern::ContactColumns cols;
   cols.xi_t = c.xi_t.data();
@@ -33,7 +33,7 @@ void friction_projection(const FrictionParams& prm, World& w) {
     cols.radius = w.particles.radius.data();
   }
   parallel_blocks(c.size(),
-                  [&](std::size_t b, std::size_t e) { kern::run_friction_pass(cols, k, b, e); });
+                  [&](std::size_t b, std::size_t e) { kern::run_tangential_pass(cols, k, b, e); });
 }
 
 } // namespace av::sys
