@@ -51,27 +51,27 @@ template <class Arch> struct BatchLanes {
   using T = xsimd::batch<double, Arch>;
   using Index = const std::uint32_t*;
   static constexpr std::size_t width = T::size;
-  static Index index(const std::uint32_t* p) { return p; }
+  AV_KERN_INLINE static Index index(const std::uint32_t* p) { return p; }
   template <std::size_t F, std::size_t... L>
-  static T field_lanes(const double* rec, Index i, std::index_sequence<L...>) {
+  AV_KERN_INLINE static T field_lanes(const double* rec, Index i, std::index_sequence<L...>) {
     return T{rec[std::size_t{i[L]} * record::stride + F]...};
   }
   /// Field F of the records of particles i[0..width).
-  template <std::size_t F> static T field(const double* rec, Index i) {
+  template <std::size_t F> AV_KERN_INLINE static T field(const double* rec, Index i) {
     return field_lanes<F>(rec, i, std::make_index_sequence<width>{});
   }
   template <std::size_t... L>
-  static T column_lanes(const double* col, Index i, std::index_sequence<L...>) {
+  AV_KERN_INLINE static T column_lanes(const double* col, Index i, std::index_sequence<L...>) {
     return T{col[i[L]]...};
   }
   /// Elements i[0..width) of a particle column.
-  static T column(const double* col, Index i) {
+  AV_KERN_INLINE static T column(const double* col, Index i) {
     return column_lanes(col, i, std::make_index_sequence<width>{});
   }
-  static T load(const double* p) { return T::load_unaligned(p); }
-  static void store(double* p, const T& v) { v.store_unaligned(p); }
+  AV_KERN_INLINE static T load(const double* p) { return T::load_unaligned(p); }
+  AV_KERN_INLINE static void store(double* p, const T& v) { v.store_unaligned(p); }
   /// Four values per lane, interleaved: lane l's at p[4 l .. 4 l + 3].
-  static void store_quad(double* p, const T& a, const T& b, const T& c, const T& d) {
+  AV_KERN_INLINE static void store_quad(double* p, const T& a, const T& b, const T& c, const T& d) {
     alignas(64) double t[4][width];
     a.store_aligned(t[0]);
     b.store_aligned(t[1]);
@@ -81,17 +81,17 @@ template <class Arch> struct BatchLanes {
       for (std::size_t q = 0; q < 4; ++q)
         p[4 * l + q] = t[q][l];
   }
-  static void store_flag(std::uint8_t* p, const T& v) {
+  AV_KERN_INLINE static void store_flag(std::uint8_t* p, const T& v) {
     alignas(64) double t[width];
     v.store_aligned(t);
     for (std::size_t l = 0; l < width; ++l)
       p[l] = t[l] > 0.5 ? 1 : 0;
   }
   template <std::size_t... L>
-  static T load_flag_lanes(const std::uint8_t* p, std::index_sequence<L...>) {
+  AV_KERN_INLINE static T load_flag_lanes(const std::uint8_t* p, std::index_sequence<L...>) {
     return T{static_cast<double>(p[L])...};
   }
-  static T load_flag(const std::uint8_t* p) {
+  AV_KERN_INLINE static T load_flag(const std::uint8_t* p) {
     return load_flag_lanes(p, std::make_index_sequence<width>{});
   }
 };

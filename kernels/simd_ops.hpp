@@ -7,6 +7,11 @@
 
 #include <xsimd/xsimd.hpp>
 
+/// Forces the lane accessors into the slot loops: with every combination of law parts
+/// instantiated in one translation unit, GCC's inliner otherwise outlines the per-lane gathers
+/// (measured: the linear pass 9% slower on one thread).
+#define AV_KERN_INLINE [[gnu::always_inline]] inline
+
 namespace av::kern {
 
 inline double choose(bool c, double a, double b) {
