@@ -449,7 +449,7 @@ def run_ab(a, log):
              para(f"Interleaved A B A B: {a.repeat} pairs per case, each run a separate process "
                   f"with the same packing ({packing})."), "",
              "| N | mu | threads | simd | A particle-steps/s (median) | B (median) | B / A of the "
-             "medians | B / A within a pair, min - max | load A | load B |",
+             "medians | B / A within a pair: median (min - max) | load A | load B |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     by = {label: group([r for r in rows if r["ab"] == label]) for label, _, _ in bins}
     for k in sorted(by["A"], key=key_order):
@@ -460,7 +460,8 @@ def run_ab(a, log):
         ratios = [rb["particle_steps_per_second"] / ra["particle_steps_per_second"]
                   for ra in ga for rb in gb if ra["pair"] == rb["pair"]]
         page.append(f"| {k[0]} | {k[1]:g} | {k[2]} | {k[3]} | {ma:.3g} | {mb:.3g} | "
-                    f"{mb / ma:.3f} | {min(ratios):.3f} - {max(ratios):.3f} | {load_cell(ga)} | "
+                    f"{mb / ma:.3f} | {statistics.median(ratios):.3f} ({min(ratios):.3f} - "
+                    f"{max(ratios):.3f}) | {load_cell(ga)} | "
                     f"{load_cell(gb)} |")
     page += ["", "Every run in order:", "",
              "| pair | binary | N | mu | threads | simd | particle-steps/s | other processes, "
