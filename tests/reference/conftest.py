@@ -11,12 +11,17 @@ SOURCE_DIR = os.environ.get("AVALANCHE_SOURCE_DIR",
 QUICK = os.path.join(SOURCE_DIR, "scenes", "quick.toml")
 
 
-@pytest.fixture(scope="session")
-def avalanche_bin():
+def program():
+    """The avalanche program: AVALANCHE_BIN, or the release build's."""
     path = os.environ.get("AVALANCHE_BIN",
                           os.path.join(SOURCE_DIR, "build", "release", "app", "avalanche"))
     assert os.path.exists(path), f"{path}: the avalanche program is not built (AVALANCHE_BIN)"
     return path
+
+
+@pytest.fixture(scope="session")
+def avalanche_bin():
+    return program()
 
 
 def cli_sets(values):

@@ -23,6 +23,9 @@ import h5py
 import numpy as np
 import pytest
 
+sys.path.insert(0, os.path.dirname(__file__))
+from conftest import program  # noqa: E402  (the one place that finds the program)
+
 SOURCE_DIR = os.environ.get("AVALANCHE_SOURCE_DIR",
                             os.path.join(os.path.dirname(__file__), "..", ".."))
 PINS = os.path.join(SOURCE_DIR, "tests", "data", "law-pins.json")
@@ -53,13 +56,6 @@ CASES = {
 }
 
 
-def binary():
-    path = os.environ.get("AVALANCHE_BIN",
-                          os.path.join(SOURCE_DIR, "build", "release", "app", "avalanche"))
-    assert os.path.exists(path), f"{path}: the avalanche program is not built (AVALANCHE_BIN)"
-    return path
-
-
 def digest(path):
     """sha256 over every dataset: its name, shape, dtype and bytes, in name order."""
     h = hashlib.sha256()
@@ -75,7 +71,7 @@ def digest(path):
 
 def run_case(sets, folder):
     out = os.path.join(folder, "run.h5")
-    args = [binary(), "run", QUICK, "-o", out, "--quiet", "--overwrite", "--threads", "1",
+    args = [program(), "run", QUICK, "-o", out, "--quiet", "--overwrite", "--threads", "1",
             "--set", f"shear.strain_end={STRAIN}"]
     for s in sets:
         args += ["--set", s]
