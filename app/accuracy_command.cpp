@@ -51,7 +51,7 @@ World prepare(SceneConfig s, const AccuracyOptions& opt) {
   const Derived d = derive(s);
   World w;
   sys::make_packing(s, d, w);
-  sys::prepare_shear(s, d, w);
+  sys::prepare_shear(s, w);
   sys::Plan plan = sys::make_plan(s, d, nullptr);
   Schedule sched(plan.systems);
   for (std::int64_t k = 0; k < s.shear.steps; ++k)
@@ -72,7 +72,7 @@ Outcome run_rung(const Rung& r, const World& start, const AccuracyOptions& opt) 
   s.shear.steps = std::max<std::int64_t>(1, std::llround(opt.window / s.shear.strain_step));
   validate(s);
   const Derived d = derive(s);
-  sys::prepare_shear(s, d, w);
+  sys::prepare_shear(s, w);
   std::unique_ptr<RunFile> file;
   if (r.series_file) {
     file = std::make_unique<RunFile>((fs::path(opt.out_dir) / "effects-series.h5").string(), true);

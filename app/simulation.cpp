@@ -339,7 +339,7 @@ void Simulation::start(const SimulationOptions& opt) {
                  static_cast<long long>(st.pack.steps), st.packing_seconds,
                  st.pack.max_overlap_ratio, st.pack.final_overlap_ratio);
 
-  sys::prepare_shear(scene, d, w);
+  sys::prepare_shear(scene, w);
 
   st.plan = sys::make_plan(scene, d, &out);
   sys::Plan& plan = st.plan;
@@ -653,7 +653,7 @@ void Simulation::refresh() {
       c.xi_t[k] = c.overlap[k] = 0.0;
   }
   w.neighbor.valid = false; // a rebuild whatever the displacements
-  sys::initial_forces(s_->scene, s_->d, w);
+  sys::initial_forces(s_->scene, w);
   sys::stress({.frictional = s_->plan.effects.friction}, w);
 }
 

@@ -251,7 +251,7 @@ int main(int argc, char** argv) {
     w.strain_step = s.shear.strain_step;
     w.box.shear_rate = s.shear.strain_step / s.shear.dt;
     av::sys::neighbor_configure(w, s.neighbor.skin, av::sys::ParticleOrder::cells);
-    av::sys::initial_forces(s, d, w);
+    av::sys::initial_forces(s, w);
     av::sys::Plan plan = av::sys::make_plan(s, d, nullptr);
     av::Schedule sched(plan.systems);
     for (std::int64_t k = 0; k < warmup; ++k)

@@ -112,11 +112,42 @@ std::vector<ModelRow> make_rows() {
   return rows;
 }
 
-ContactModel model_of(const SceneConfig& scene) {
+/// The option the scene (a copy the row's accessor may bind to) chose in `row`.
+std::size_t option_in(const ModelRow& row, SceneConfig& s) {
+  if (row.flag)
+    return row.flag(s) ? 0 : 1;
+  const std::string& v = row.text(s);
+  for (std::size_t k = 0; k < row.options.size(); ++k)
+    if (v == row.options[k].name)
+      return k;
+  throw SceneError(std::string("contact.") + row.key, "unknown option \"" + v + "\"");
+}
+
+} // namespace
+
+const std::vector<ModelRow>& contact_model_rows() {
+  static const std::vector<ModelRow> rows = make_rows();
+  return rows;
+}
+
+std::size_t chosen_option(const ModelRow& row, const SceneConfig& scene) {
+  SceneConfig s = scene;
+  return option_in(row, s);
+}
+
+void validate_contact_model(const SceneConfig& scene) {
+  SceneConfig s = scene;
+  for (const ModelRow& r : contact_model_rows())
+    if (r.refuse)
+      if (const std::string why = r.refuse(scene, option_in(r, s)); !why.empty())
+        throw SceneError(std::string("contact.") + r.key, why);
+}
+
+ContactModel contact_model(const SceneConfig& scene) {
   ContactModel m;
-  const auto& rows = contact_model_rows();
-  for (const ModelRow& r : rows) {
-    const std::size_t k = chosen_option(r, scene);
+  SceneConfig s = scene;
+  for (const ModelRow& r : contact_model_rows()) {
+    const std::size_t k = option_in(r, s);
     r.set(m, k);
     m.needs |= r.options[k].needs;
     m.choice.push_back(k);
@@ -131,37 +162,8 @@ ContactModel model_of(const SceneConfig& scene) {
   return m;
 }
 
-} // namespace
-
-const std::vector<ModelRow>& contact_model_rows() {
-  static const std::vector<ModelRow> rows = make_rows();
-  return rows;
-}
-
-std::size_t chosen_option(const ModelRow& row, const SceneConfig& scene) {
-  SceneConfig s = scene;
-  if (row.flag)
-    return row.flag(s) ? 0 : 1;
-  const std::string& v = row.text(s);
-  for (std::size_t k = 0; k < row.options.size(); ++k)
-    if (v == row.options[k].name)
-      return k;
-  throw SceneError(std::string("contact.") + row.key, "unknown option \"" + v + "\"");
-}
-
-void validate_contact_model(const SceneConfig& scene) {
-  for (const ModelRow& r : contact_model_rows())
-    if (r.refuse)
-      if (const std::string why = r.refuse(scene, chosen_option(r, scene)); !why.empty())
-        throw SceneError(std::string("contact.") + r.key, why);
-}
-
-ContactModel contact_model(const SceneConfig& scene) {
-  return model_of(scene);
-}
-
 ContactModel packing_model(const SceneConfig& scene) {
-  ContactModel m = model_of(scene);
+  ContactModel m = contact_model(scene);
   m.mu = 0.0;
   m.clamp_attractive = true;
   return m;

@@ -194,9 +194,7 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   const T rj = L::template field<record::radius>(rec, j);
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
       dx, dy, ri, rj, dvx, dvy, wi, wj, T(k.shear_rate));
-  T normal_factor(1.0);
-  if constexpr (!N::constant)
-    normal_factor = N::factor(g.overlap, ri, rj);
+  const T normal_factor = N::factor(g.overlap, ri, rj); // 1, unused, for a constant part
   const T fn = normal_force(g.overlap, g.vn, scaled<N>(k.k_n, normal_factor),
                             scaled<N>(k.eta_n, normal_factor), T(k.clamp));
   L::store(c.nx + s, g.nx);
@@ -217,9 +215,7 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
       L::store(c.vt + s, g.vt);
       L::store(c.xi_t + s, history);
     } else {
-      T tangential_factor(1.0);
-      if constexpr (!Ts::constant)
-        tangential_factor = Ts::factor(g.overlap, ri, rj);
+      const T tangential_factor = Ts::factor(g.overlap, ri, rj);
       const Tangential<T> t =
           coulomb_tangential(history, g.vt, fn, g.overlap, scaled<Ts>(k.k_t, tangential_factor),
                              scaled<Ts>(k.eta_t, tangential_factor), T(k.mu));

@@ -26,7 +26,7 @@ struct ContactForceParams {
   kern::NormalLaw normal = kern::NormalLaw::linear;
   kern::TangentialStiffness tangential_stiffness = kern::TangentialStiffness::constant;
   /// false for a force evaluation that is not a time step, and with a variant law, whose
-  /// friction projection advances the history itself (sys::history_in_projection)
+  /// tangential_force advances the history itself (need_history_in_projection)
   bool advance_history = true;
   /// Where to leave the stress sums of the slots (modes none and capped, whose forces are final
   /// here; the stress system then only adds them up). Null: no sums.

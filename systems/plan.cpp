@@ -47,8 +47,9 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
   // Geometry, history, normal force and, under the standard law, the whole tangential law in one
   // vectorized pass (contact_force, equal to contact_update + normal_force + tangential_force,
   // operation for operation), which also leaves the stress sums when stress runs every step. A
-  // variant law keeps its friction projection as its own system, which advances the history
-  // (history_in_projection), and the stress system sums the stored slots.
+  // convention that needs the separate projection keeps tangential_force as its own system (which
+  // advances the history itself under need_history_in_projection), and the stress system sums
+  // the stored slots.
   const ContactSteps steps = contact_steps(model, e.friction);
   const kern::TangentialMode mode = steps.force.tangential;
   // Forces final in the pass: it also leaves the stress sums (when stress runs every step) and
@@ -139,10 +140,11 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
                {},
                "step, time"});
 
-  v.push_back({"health_check", health_check_access().reads, health_check_access().writes,
-               [st](World& w) { health_check(HealthParams{}, w, st->last_good); },
-               [](const World& w) { return w.box.step % health_every == 0; },
-               "every " + std::to_string(health_every) + " steps: blow-up detection"});
+  v.push_back(entry(
+      "health_check", health_check_access(),
+      [st](World& w) { health_check(HealthParams{}, w, st->last_good); },
+      [](const World& w) { return w.box.step % health_every == 0; },
+      "every " + std::to_string(health_every) + " steps: blow-up detection"));
 
   const std::int64_t every = scene.output.series_every;
   const double snap_every = scene.output.snapshot_every;
@@ -154,19 +156,17 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
     stress_when = [output_step, snapshot_step](const World& w) {
       return output_step(w) || snapshot_step(w);
     };
-  v.push_back({"stress", stress_access(sp).reads, stress_access(sp).writes,
-               [sp](World& w) { stress(sp, w); }, stress_when,
-               e.stress_every_step ? "every step" : "at output steps"});
+  v.push_back(entry(
+      "stress", stress_access(sp), [sp](World& w) { stress(sp, w); }, stress_when,
+      e.stress_every_step ? "every step" : "at output steps"));
   if (e.avalanches) {
     st->trackers =
         std::make_unique<AvalancheTrackers>(d.box_length * d.box_length, scene.shear.strain_step,
                                             scene.shear.dt, scene.shear.steady_from);
-    v.push_back({"avalanche_tracker",
-                 track_avalanches_access().reads,
-                 track_avalanches_access().writes,
-                 [st](World& w) { track_avalanches(*st->trackers, w); },
-                 {},
-                 "sigma, sigma_n, sigma_t every step"});
+    v.push_back(entry(
+        "avalanche_tracker", track_avalanches_access(),
+        [st](World& w) { track_avalanches(*st->trackers, w); }, {},
+        "sigma, sigma_n, sigma_t every step"));
   }
   if (e.capture) {
     const auto& a = scene.analysis;
@@ -188,12 +188,9 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
          << "in the steady state (" << 40 * scene.particles.n << " bytes of disks + 9 bytes per "
          << "pair slot); caps " << a.capture_events_per_strain << " events and "
          << a.capture_mib_per_strain << " MiB per strain (0 = none)";
-    v.push_back({"event_capture",
-                 capture_events_access().reads,
-                 capture_events_access().writes,
-                 [st](World& w) { capture_events(*st->capture, st->trackers->total, w); },
-                 {},
-                 note.str()});
+    v.push_back(entry(
+        "event_capture", capture_events_access(),
+        [st](World& w) { capture_events(*st->capture, st->trackers->total, w); }, {}, note.str()));
   }
   if (e.spectrum) {
     const auto seg = static_cast<std::size_t>(scene.analysis.spectrum_segment);
@@ -287,17 +284,16 @@ void set_shear_rate(const SceneConfig& scene, World& w) {
   }
 }
 
-void prepare_shear(const SceneConfig& scene, const Derived& d, World& w) {
+void prepare_shear(const SceneConfig& scene, World& w) {
   w.dt = scene.shear.dt;
   set_shear_rate(scene, w);
   // Cell-order re-sorting at rebuilds keeps neighbours close in memory (histories follow by
   // identity; snapshots are written in tag order).
   neighbor_configure(w, scene.neighbor.skin, ParticleOrder::cells);
-  initial_forces(scene, d, w);
+  initial_forces(scene, w);
 }
 
-void initial_forces(const SceneConfig& scene, const Derived& d, World& w) {
-  (void)d; // the model derives its constants from the scene
+void initial_forces(const SceneConfig& scene, World& w) {
   const Effects e = effects_of(scene);
   neighbor_update(w);
   run_contact_steps(contact_steps(contact_model(scene), e.friction, false), w);

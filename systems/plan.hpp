@@ -77,10 +77,10 @@ std::string describe_plan(const Plan& plan);
 /// Readies a packed world for the scene's shear: time step, strain step of the current phase
 /// and streaming rate (set_shear_rate), the
 /// neighbor list at the scene's skin, and the forces of the current state.
-void prepare_shear(const SceneConfig& scene, const Derived& d, World& w);
+void prepare_shear(const SceneConfig& scene, World& w);
 
 /// A force evaluation without advancing the history: call once before the first step.
-void initial_forces(const SceneConfig& scene, const Derived& d, World& w);
+void initial_forces(const SceneConfig& scene, World& w);
 
 /// Moves the trackers' completed events into the run file (cheap: called as events complete).
 void flush_events(PlanState& st, RunFile& out);

@@ -18,20 +18,13 @@ struct TangentialForceParams {
   double k_n = 0; ///< (m/t0^2), for the elastic cap mu k_n xi (FrictionLaw::Cap::elastic)
   /// Variant laws only: advance the history by vt dt here (a time step) or not (a force
   /// evaluation that is not a step). The standard law's history is advanced by contact_update
-  /// or contact_force instead; see history_in_projection().
+  /// or contact_force instead (the model's need_history_in_projection, engine/contact_model.hpp).
   bool advance_history = true;
   /// The law parts (kernels/laws/): a part whose constants depend on the contact (Hertz's k_n
   /// in the elastic cap, Mindlin's k_t and eta_t) makes the pass read the disks' radii.
   kern::NormalLaw normal = kern::NormalLaw::linear;
   kern::TangentialStiffness tangential_stiffness = kern::TangentialStiffness::constant;
 };
-
-/// Whether `law` advances the history inside the friction projection (every law whose
-/// projection is not the standard one: the frozen variant needs the history before the step)
-/// rather than in contact_update / contact_force (the standard law, unchanged).
-inline bool history_in_projection(const kern::FrictionLaw& law) {
-  return !law.standard_projection();
-}
 
 /// Reads geometry, normal_force (and, with a variant law, vt and the history before the
 /// step). Writes tangential_force, history (rescaled when sliding, or per the variant).

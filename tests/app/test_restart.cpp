@@ -301,9 +301,9 @@ TEST_CASE("checkpoint round trip while particles are re-sorted in cell order at 
   const Derived d = derive(s);
   World w;
   sys::make_packing(s, d, w);
-  sys::prepare_shear(s, d, w);
+  sys::prepare_shear(s, w);
   sys::neighbor_configure(w, s.neighbor.skin, sys::ParticleOrder::cells);
-  sys::initial_forces(s, d, w);
+  sys::initial_forces(s, w);
   sys::Plan plan = sys::make_plan(s, d, nullptr);
   Schedule steps(plan.systems);
   for (int k = 0; k < 1500; ++k)

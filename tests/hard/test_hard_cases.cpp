@@ -168,7 +168,7 @@ TEST_CASE("no damping: an unsheared packing conserves energy over 10^6 steps") {
   undamped.contact.k_n = d.k_n;
   undamped.contact.eta_n = 0.0;
   validate(undamped);
-  sys::initial_forces(undamped, derive(undamped), w);
+  sys::initial_forces(undamped, w);
   const double e0 = total_energy(w, d.k_n);
   double worst = 0, first = 0, last = 0;
   std::int64_t k = 0;
@@ -218,7 +218,7 @@ TEST_CASE("packing near jamming (0.845) and very dense (0.95)") {
     w.dt = s.shear.dt;
     w.strain_step = s.shear.strain_step;
     w.box.shear_rate = s.shear.strain_step / s.shear.dt;
-    sys::initial_forces(s, d, w);
+    sys::initial_forces(s, w);
     CHECK_NOTHROW(test::advance(s, w, 1000));
     CHECK(all_finite(w));
     if (phi < 0.85) { // near jamming some disks carry no load: rattlers

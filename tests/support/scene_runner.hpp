@@ -14,7 +14,7 @@ inline World packed(const SceneConfig& s) {
   const Derived d = derive(s);
   World w;
   sys::make_packing(s, d, w);
-  sys::prepare_shear(s, d, w);
+  sys::prepare_shear(s, w);
   return w;
 }
 

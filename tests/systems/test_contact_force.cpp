@@ -115,8 +115,9 @@ TEST_CASE("with a variant law, the fused pass and the chain advance the history 
   laws[2].slip_test = Law::SlipTest::elastic;
   laws[2].cap = Law::Cap::elastic;
   for (const Law& law : laws) {
-    CAPTURE(test::model(d, mu, law).describe());
-    const bool deferred = sys::history_in_projection(law);
+    const ContactModel m = test::model(d, mu, law);
+    CAPTURE(m.describe());
+    const bool deferred = m.needs_any(need_history_in_projection);
     const bool peculiar = law.velocity == Law::Velocity::peculiar;
     const sys::TangentialForceParams fp{
         .k_t = d.k_t, .eta_t = d.eta_t, .mu = mu, .law = law, .k_n = d.k_n};

@@ -124,7 +124,8 @@ TEST_CASE("each law variant drives one contact through stick, slip, unloading an
     w.particles.vy[0] = -2e-3;
     const sys::TangentialForceParams fp{
         .k_t = k, .eta_t = eta, .mu = mu, .law = law, .k_n = k, .advance_history = true};
-    const bool deferred = sys::history_in_projection(law);
+    const bool deferred =
+        test::model(test::paper_constants(), mu, law).needs_any(need_history_in_projection);
     const bool peculiar = law.velocity == Law::Velocity::peculiar;
     double xi_before = 0;
     int stick_steps = -1, step_no = 0;
