@@ -24,20 +24,16 @@ namespace {
 // trip when a store gains a column, so the estimate is updated with it.
 static_assert(aggregate_fields<ParticleStore>() == 13, "ParticleStore changed: update below");
 constexpr double particle_row = 11 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t);
-static_assert(aggregate_fields<ContactStore>() == 21, "ContactStore changed: update below");
+static_assert(aggregate_fields<ContactStore>() == 19, "ContactStore changed: update below");
 // i, j; shift_x, shift_y, nx, ny, overlap, dist, xi_t, fn, ft, and either the pair_force record
-// (4 doubles, the plan's pipeline) or vn, vt (a variant law's); sliding; one `incident` entry;
-// the gather table's two entries (as i and as j) and its padding, which takes a group of
-// kern::gather_lanes disks to its busiest disk's count (measured at N = 8192: about a fifth more).
+// (4 doubles, the plan's pipeline) or vn, vt (a variant law's); sliding; one `incident` entry.
 // Capacity grows by a 32nd beyond the size (ContactStore::resize).
-constexpr double gather_padding = 1.25;
-constexpr double pair_row =
-    (2 * sizeof(std::uint32_t) + 13 * sizeof(double) + sizeof(std::uint8_t) +
-     sizeof(std::uint32_t) + 2 * gather_padding * sizeof(std::uint32_t)) *
-    (1.0 + 1.0 / 32);
-// Per disk: x_ref, y_ref, a slot_first and an incident_first entry, the contact pass's record
-// (8 doubles) and the gather table's row offset (one per 8 disks, counted as one).
-constexpr double neighbor_row = 2 * sizeof(double) + 3 * sizeof(std::uint32_t) + 8 * sizeof(double);
+constexpr double pair_row = (2 * sizeof(std::uint32_t) + 13 * sizeof(double) +
+                             sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
+                            (1.0 + 1.0 / 32);
+// Per disk: x_ref, y_ref, a slot_first and an incident_first entry, and the contact pass's
+// record (8 doubles).
+constexpr double neighbor_row = 2 * sizeof(double) + 2 * sizeof(std::uint32_t) + 8 * sizeof(double);
 // The rebuild's transients: the old pairs with their histories and the new pair lists (about
 // 48 bytes per pair), and the cell list (16 per disk).
 constexpr double rebuild_pair = 48, rebuild_particle = 16;
@@ -221,9 +217,8 @@ void check_resources(const SceneConfig& s, const Derived& d, const MachineResour
   const double n = static_cast<double>(s.particles.n);
   // Particle indices and tags are 32-bit (ContactStore::i, j; ParticleStore::tag), and so are
   // the pair slots the per-particle incidence (ContactStore::slot_first, incident_first,
-  // incident) points at; the force gather's table (ContactStore::gather) holds 2 slot + 1.
+  // incident) points at.
   constexpr double index_max = std::numeric_limits<std::uint32_t>::max();
-  constexpr double slot_max = (index_max - 1) / 2;
   if (n > index_max)
     throw SceneError("particles.n", std::to_string(s.particles.n) +
                                         " disks overflow the engine's 32-bit particle index "
@@ -231,10 +226,10 @@ void check_resources(const SceneConfig& s, const Derived& d, const MachineResour
   const ResourceEstimate e = estimate_resources(s, d, from_step);
   char pairs[64];
   std::snprintf(pairs, sizeof pairs, "%.3g", e.pairs_per_particle * n);
-  if (e.pairs_per_particle * n > slot_max)
+  if (e.pairs_per_particle * n > index_max)
     throw SceneError("particles.n", "about " + std::string(pairs) +
                                         " candidate pairs overflow the engine's 32-bit pair "
-                                        "index (at most 2147483647 pairs); use fewer disks");
+                                        "index (at most 4294967295); use fewer disks");
   if (e.memory_bytes > m.memory_bytes)
     throw SceneError("particles.n", "needs about " + h5::human_bytes(e.memory_bytes) +
                                         " of memory, " + m.memory_source + " has " +

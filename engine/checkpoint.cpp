@@ -63,10 +63,9 @@ template <class C, class F> void contact_columns(C& c, F&& f) {
   f("first", first);
   f("incident", c.incident);
   // pair_force and records: the contact pass's outputs for the gather and its scratch, rewritten
-  // by every pass, are not state; gather_first and gather are made from the incidence when it
-  // is read (build_gather_table).
+  // by every pass, are not state.
 }
-static_assert(aggregate_fields<ContactStore>() == 21,
+static_assert(aggregate_fields<ContactStore>() == 19,
               "ContactStore changed: update contact_columns() in engine/checkpoint.cpp");
 
 template <class B, class F> void box_fields(B& b, F&& f) {
@@ -314,7 +313,6 @@ void read(hid_t parent, const std::string& name, World& w, CheckpointExtras& x, 
     get_particles(pg.get(), w.particles, m);
     h5::Handle cg = h5::open_group(c, "contacts");
     contact_columns(w.contacts, [&](const char* n, auto& col) { get(cg.get(), n, col, m); });
-    build_gather_table(w.contacts, w.particles.size());
     h5::Handle ng = h5::open_group(c, "neighbor");
     get(ng.get(), "x_ref", w.neighbor.x_ref, m);
     get(ng.get(), "y_ref", w.neighbor.y_ref, m);

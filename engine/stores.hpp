@@ -86,17 +86,10 @@ struct ContactStore {
   Column<std::uint32_t> slot_first;     ///< by particle: its first slot as i (per-slot index)
   Column<std::uint32_t> incident_first; ///< by particle: its first entry of `incident`
   Column<std::uint32_t> incident;       ///< slot indices, grouped by their particle j
-  /// The force gather's table, derived from the incidence by build_gather_table wherever the
-  /// incidence is made (neighbor rebuild, checkpoint read); not part of the state. Per group of
-  /// kern::gather_lanes particles, rows of one kern::gather_entry per particle: particle p's
-  /// column lists its j slots, then its own, in the order above, then padding.
-  Column<std::uint32_t> gather_first; ///< by particle group: its first row (groups + 1 entries)
-  Column<std::uint32_t> gather;       ///< the rows, kern::gather_lanes entries each
 
   /// The contact pass's per-slot forces for the force gather (kern::pair_force layout, 4 doubles a
-  /// slot, then a zero record: the gather table's padding), written when the plan asks for them
-  /// (sys::ContactForceParams::pair_forces) and released otherwise; derived every step, not
-  /// part of the state.
+  /// slot), written when the plan asks for them (sys::ContactForceParams::pair_forces) and
+  /// released otherwise; derived every step, not part of the state.
   Column<double> pair_force;
 
   /// Scratch of the contact pass: its per-particle records (kern::fill_records, 8 doubles a
@@ -111,9 +104,5 @@ struct ContactStore {
   /// Heap bytes held by the columns (capacities), incidence included.
   std::size_t bytes() const;
 };
-
-/// Builds c.gather_first and c.gather from the incidence of n particles (slot_first,
-/// incident_first and incident); empties them when there is no incidence.
-void build_gather_table(ContactStore& c, std::size_t n);
 
 } // namespace av

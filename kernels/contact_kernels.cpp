@@ -30,10 +30,6 @@ void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t
   detail::kinetic_spins<detail::ScalarLanes>(c, begin, end);
 }
 
-void force_gather_pass_scalar(const GatherColumns& c, std::size_t begin, std::size_t end) {
-  detail::gather_range<detail::ScalarLanes>(c, begin, end);
-}
-
 void tangential_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                             std::size_t end) {
   detail::friction_range<detail::ScalarLanes>(c, k, begin, end);

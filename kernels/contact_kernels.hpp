@@ -136,37 +136,6 @@ struct KineticColumns {
   double* lanes = nullptr; ///< stress_lanes doubles, 64-byte aligned
 };
 
-/// Particles per group of the force gather's table (ContactStore::gather): the vector gather
-/// sums the particles of a group side by side, particle q in lane q % gather_lanes.
-inline constexpr std::size_t gather_lanes = 8;
-
-/// An entry of the force gather's table: `2 s + 1` when the particle is j of slot s (it takes
-/// the record's force with the opposite sign, and l_j f_t), `2 s` when it is i (the force, and
-/// l_i f_t). A group's table has as many rows as its particle with the most slots has slots;
-/// the rest of a shorter particle's column is padding, `2 m + 1` with m the slot count: the
-/// zero record after the last slot, whose subtraction leaves every sum as it is, bit for bit.
-constexpr std::uint32_t gather_entry(std::uint32_t slot, bool as_j) {
-  return 2 * slot + (as_j ? 1u : 0u);
-}
-
-/// What force_gather_pass reads and writes.
-struct GatherColumns {
-  /// Per particle group g (particles [8 g, 8 g + 8)): its table's rows are
-  /// [group_first[g], group_first[g + 1]), entry (row r, lane l) at entries[gather_lanes r + l].
-  const std::uint32_t* group_first = nullptr;
-  const std::uint32_t* entries = nullptr;
-  /// The contact pass's records (pair_force_stride doubles a slot) and one zero record after
-  /// the last slot, the padding's.
-  const double* pair_force = nullptr;
-  bool frictional = false; ///< sum the torques (otherwise torque, when not null, is set to 0)
-  double *fx = nullptr, *fy = nullptr, *torque = nullptr; ///< written: the sums
-  /// With `vx` not null, the second half kick after the sums (h = dt/2): v += h F / m, and with
-  /// `omega` not null, omega += h T / I (sys::half_kick's operations).
-  double h = 0;
-  double *vx = nullptr, *vy = nullptr, *omega = nullptr;
-  const double *inv_mass = nullptr, *inv_inertia = nullptr;
-};
-
 /// Constants of a contact pass.
 struct ContactConstants {
   double offset = 0, length = 0; ///< Lees-Edwards offset and box side (d0)
@@ -223,21 +192,11 @@ struct kinetic_pass {
   void operator()(Arch, const KineticColumns& c, std::size_t begin, std::size_t end) const;
 };
 
-/// Force gather over particles [begin, end): each particle's sums of its slots' records in its
-/// table column's order (the slots where it is j, then its own, as sys::force_accumulate
-/// describes), then the kick. One particle per lane, so the vector pass gives the scalar
-/// reference's bits.
-struct force_gather_pass {
-  template <class Arch>
-  void operator()(Arch, const GatherColumns& c, std::size_t begin, std::size_t end) const;
-};
-
 /// The scalar references (T = double throughout), compiled for the baseline target.
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                          std::size_t end);
 void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t end);
 void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t end);
-void force_gather_pass_scalar(const GatherColumns& c, std::size_t begin, std::size_t end);
 void tangential_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                             std::size_t end);
 
@@ -271,12 +230,5 @@ AV_KERN_EXTERN_KINETIC(isa_avx512)
 AV_KERN_EXTERN_KINETIC(isa_avx2)
 AV_KERN_EXTERN_KINETIC(isa_sse4_2)
 #undef AV_KERN_EXTERN_KINETIC
-#define AV_KERN_EXTERN_GATHER(Arch)                                                                \
-  extern template void force_gather_pass::operator()<Arch>(Arch, const GatherColumns&,             \
-                                                           std::size_t, std::size_t) const;
-AV_KERN_EXTERN_GATHER(isa_avx512)
-AV_KERN_EXTERN_GATHER(isa_avx2)
-AV_KERN_EXTERN_GATHER(isa_sse4_2)
-#undef AV_KERN_EXTERN_GATHER
 
 } // namespace av::kern

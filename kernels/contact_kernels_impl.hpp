@@ -7,7 +7,6 @@
 /// Vector and scalar code give the same bits: the formulas use only +, -, *, /, sqrt, min/max,
 /// abs, copysign and selects, all exactly rounded, and the instruction-set units are compiled
 /// with -ffp-contract=off so no multiply-add is fused differently from the scalar build.
-#include <bit>
 #include <utility>
 
 #include "kernels/contact_kernels.hpp"
@@ -42,8 +41,6 @@ struct ScalarLanes {
     p[3] = d;
   }
   static T load_flag(const std::uint8_t* p) { return static_cast<double>(*p); }
-  /// The value f(0) of the one lane.
-  template <class F> static T make(const F& f) { return f(std::size_t{0}); }
 };
 
 /// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle records are gathered lane
@@ -96,14 +93,6 @@ template <class Arch> struct BatchLanes {
   }
   AV_KERN_INLINE static T load_flag(const std::uint8_t* p) {
     return load_flag_lanes(p, std::make_index_sequence<width>{});
-  }
-  template <class F, std::size_t... L>
-  AV_KERN_INLINE static T make_lanes(const F& f, std::index_sequence<L...>) {
-    return T{f(L)...};
-  }
-  /// The lanes f(0), ..., f(width - 1).
-  template <class F> AV_KERN_INLINE static T make(const F& f) {
-    return make_lanes(f, std::make_index_sequence<width>{});
   }
 };
 
@@ -413,77 +402,6 @@ template <class L> void kinetic_spins(const KineticColumns& c, std::size_t b, st
     kinetic_range<L, false>(c, b, e);
 }
 
-/// -x when `flip`, else x: the sign bit toggled, which is IEEE negation exactly.
-AV_KERN_INLINE double negated_if(double x, std::uint32_t flip) {
-  return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ (std::uint64_t{flip} << 63));
-}
-
-/// Particles [q, q + L::width), all of one group (q % L::width == 0): the sums over the rows of
-/// their table columns, F = sum of +-f (the record's force, negated for an entry as j) and
-/// T = -sum l f_t, in row order; then the kick. fx + (-f) is fx - f exactly, so each particle's
-/// sums are the bits of force_accumulate's loops over its j slots and its own.
-template <class L, bool Frictional, bool Kick, bool Rotation>
-AV_KERN_INLINE void gather_particles(const GatherColumns& c, std::size_t q) {
-  using T = typename L::T;
-  constexpr std::size_t W = pair_force_stride;
-  const std::size_t g = q / gather_lanes;
-  const double* pf = c.pair_force;
-  T fx(0.0), fy(0.0), tq(0.0);
-  for (std::uint32_t r = c.group_first[g]; r < c.group_first[g + 1]; ++r) {
-    const std::uint32_t* e = c.entries + std::size_t{r} * gather_lanes + q % gather_lanes;
-    fx += L::make(
-        [&](std::size_t l) { return negated_if(pf[W * (e[l] >> 1) + pair_force::fx], e[l] & 1u); });
-    fy += L::make(
-        [&](std::size_t l) { return negated_if(pf[W * (e[l] >> 1) + pair_force::fy], e[l] & 1u); });
-    if constexpr (Frictional) // torque_j follows torque_i in the record
-      tq -= L::make(
-          [&](std::size_t l) { return pf[W * (e[l] >> 1) + pair_force::torque_i + (e[l] & 1u)]; });
-  }
-  L::store(c.fx + q, fx);
-  L::store(c.fy + q, fy);
-  if (c.torque)
-    L::store(c.torque + q, tq);
-  if constexpr (Kick) {
-    const T h(c.h);
-    L::store(c.vx + q, L::load(c.vx + q) + h * fx * L::load(c.inv_mass + q));
-    L::store(c.vy + q, L::load(c.vy + q) + h * fy * L::load(c.inv_mass + q));
-    if constexpr (Rotation)
-      L::store(c.omega + q, L::load(c.omega + q) + h * tq * L::load(c.inv_inertia + q));
-  }
-}
-
-template <class L, bool Frictional, bool Kick, bool Rotation>
-void gather_range_mode(const GatherColumns& c, std::size_t b, std::size_t e) {
-  static_assert(gather_lanes % L::width == 0);
-  std::size_t q = b;
-  for (; q < e && q % L::width != 0; ++q)
-    gather_particles<ScalarLanes, Frictional, Kick, Rotation>(c, q);
-  if constexpr (L::width > 1)
-    for (; q + L::width <= e; q += L::width)
-      gather_particles<L, Frictional, Kick, Rotation>(c, q);
-  for (; q < e; ++q)
-    gather_particles<ScalarLanes, Frictional, Kick, Rotation>(c, q);
-}
-
-template <class L> void gather_range(const GatherColumns& c, std::size_t b, std::size_t e) {
-  const bool kick = c.vx != nullptr, rotation = kick && c.omega != nullptr;
-  if (c.frictional) {
-    if (rotation)
-      gather_range_mode<L, true, true, true>(c, b, e);
-    else if (kick)
-      gather_range_mode<L, true, true, false>(c, b, e);
-    else
-      gather_range_mode<L, true, false, false>(c, b, e);
-  } else {
-    if (rotation)
-      gather_range_mode<L, false, true, true>(c, b, e);
-    else if (kick)
-      gather_range_mode<L, false, true, false>(c, b, e);
-    else
-      gather_range_mode<L, false, false, false>(c, b, e);
-  }
-}
-
 } // namespace av::kern::detail
 
 namespace av::kern {
@@ -504,12 +422,6 @@ template <class Arch>
 void kinetic_pass::operator()(Arch, const KineticColumns& c, std::size_t begin,
                               std::size_t end) const {
   detail::kinetic_spins<detail::BatchLanes<Arch>>(c, begin, end);
-}
-
-template <class Arch>
-void force_gather_pass::operator()(Arch, const GatherColumns& c, std::size_t begin,
-                                   std::size_t end) const {
-  detail::gather_range<detail::BatchLanes<Arch>>(c, begin, end);
 }
 
 template <class Arch>

@@ -78,13 +78,6 @@ void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t en
   pass(c, begin, end);
 }
 
-void run_force_gather_pass(const GatherColumns& c, std::size_t begin, std::size_t end) {
-  if (simd() == Simd::scalar || !any_runnable())
-    return force_gather_pass_scalar(c, begin, end);
-  static auto pass = xsimd::dispatch<compiled_isas>(force_gather_pass{});
-  pass(c, begin, end);
-}
-
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end) {
   if (simd() == Simd::scalar || !any_runnable())
     return stress_pass_scalar(c, begin, end);

@@ -31,7 +31,5 @@ void run_tangential_pass(const ContactColumns& c, const ContactConstants& k, std
                          std::size_t end);
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end);
 void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t end);
-/// Dispatched force gather over particles [begin, end).
-void run_force_gather_pass(const GatherColumns& c, std::size_t begin, std::size_t end);
 
 } // namespace av::kern

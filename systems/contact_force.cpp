@@ -1,7 +1,5 @@
 #include "systems/contact_force.hpp"
 
-#include <algorithm>
-
 #include "engine/parallel.hpp"
 #include "kernels/dispatch.hpp"
 
@@ -65,9 +63,7 @@ void contact_force(const ContactForceParams& prm, World& w) {
   cols.sliding = c.sliding.data();
   if (prm.pair_forces &&
       (prm.tangential == TangentialMode::none || prm.tangential == TangentialMode::capped)) {
-    // and after the last slot the zero record the force gather's padding points at
-    resize_column(c.pair_force, kern::pair_force_stride * (c.size() + 1));
-    std::fill(c.pair_force.end() - kern::pair_force_stride, c.pair_force.end(), 0.0);
+    resize_column(c.pair_force, kern::pair_force_stride * c.size());
     cols.pair_force = c.pair_force.data();
   } else {
     release(c.pair_force);

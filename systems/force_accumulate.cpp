@@ -2,7 +2,6 @@
 
 #include "engine/parallel.hpp"
 #include "kernels/contact_kernels.hpp"
-#include "kernels/dispatch.hpp"
 #include "systems/integrate.hpp"
 
 namespace av::sys {
@@ -49,41 +48,68 @@ void gather(const ContactStore& c, ParticleStore& p, double h, std::size_t b, st
   }
 }
 
-template <bool Frictional>
+// The same sums from the pass's records: f = (fn nx - ft ny, fn ny + ft nx) and l f_t formed
+// there with these operations, so each += and -= adds the same values in the same order.
+template <bool Frictional, bool Kick, bool Rotation>
+void gather_records(const ContactStore& c, ParticleStore& p, double h, std::size_t b,
+                    std::size_t e) {
+  namespace pf = kern::pair_force;
+  constexpr std::size_t W = kern::pair_force_stride;
+  const std::uint32_t* own = c.slot_first.data();
+  const std::uint32_t* jfirst = c.incident_first.data();
+  const std::uint32_t* inc = c.incident.data();
+  const double* rec = c.pair_force.data();
+  for (std::size_t q = b; q < e; ++q) {
+    double fx = 0, fy = 0, tq = 0;
+    for (std::uint32_t s = jfirst[q]; s < jfirst[q + 1]; ++s) {
+      const double* f = rec + W * inc[s];
+      fx -= f[pf::fx];
+      fy -= f[pf::fy];
+      if constexpr (Frictional)
+        tq -= f[pf::torque_j];
+    }
+    for (std::uint32_t k = own[q]; k < own[q + 1]; ++k) {
+      const double* f = rec + W * k;
+      fx += f[pf::fx];
+      fy += f[pf::fy];
+      if constexpr (Frictional)
+        tq -= f[pf::torque_i];
+    }
+    p.fx[q] = fx;
+    p.fy[q] = fy;
+    p.torque[q] = tq;
+    if constexpr (Kick)
+      half_kick(p, q, h, Rotation);
+  }
+}
+
+template <bool Frictional, bool Records, bool Kick, bool Rotation>
+void gather_from(const ContactStore& c, ParticleStore& p, double h, std::size_t b, std::size_t e) {
+  if constexpr (Records)
+    gather_records<Frictional, Kick, Rotation>(c, p, h, b, e);
+  else
+    gather<Frictional, Kick, Rotation>(c, p, h, b, e);
+}
+
+template <bool Frictional, bool Records>
 void gather_kick(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
                  double h, std::size_t b, std::size_t e) {
   if (!prm.kick)
-    gather<Frictional, false, false>(c, p, h, b, e);
+    gather_from<Frictional, Records, false, false>(c, p, h, b, e);
   else if (prm.rotation)
-    gather<Frictional, true, true>(c, p, h, b, e);
+    gather_from<Frictional, Records, true, true>(c, p, h, b, e);
   else
-    gather<Frictional, true, false>(c, p, h, b, e);
+    gather_from<Frictional, Records, true, false>(c, p, h, b, e);
 }
 
-// The same sums from the contact pass's records through the gather table (kern::
-// force_gather_pass): f = (fn nx - ft ny, fn ny + ft nx) and l f_t formed in the pass with
-// these operations, added per particle in the same order, so the same bits.
-kern::GatherColumns gather_columns(const ForceAccumulateParams& prm, const ContactStore& c,
-                                   ParticleStore& p, double h) {
-  kern::GatherColumns g;
-  g.group_first = c.gather_first.data();
-  g.entries = c.gather.data();
-  g.pair_force = c.pair_force.data();
-  g.frictional = prm.frictional;
-  g.fx = p.fx.data();
-  g.fy = p.fy.data();
-  g.torque = p.torque.data();
-  if (prm.kick) {
-    g.h = h;
-    g.vx = p.vx.data();
-    g.vy = p.vy.data();
-    g.inv_mass = p.inv_mass.data();
-    if (prm.rotation) {
-      g.omega = p.omega.data();
-      g.inv_inertia = p.inv_inertia.data();
-    }
-  }
-  return g;
+void gather_block(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
+                  double h, bool records, std::size_t b, std::size_t e) {
+  if (prm.frictional)
+    records ? gather_kick<true, true>(prm, c, p, h, b, e)
+            : gather_kick<true, false>(prm, c, p, h, b, e);
+  else
+    records ? gather_kick<false, true>(prm, c, p, h, b, e)
+            : gather_kick<false, false>(prm, c, p, h, b, e);
 }
 
 } // namespace
@@ -101,21 +127,12 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   const double h = 0.5 * w.dt;
   // fx -= a is fx += (-1) * a exactly, so these are the sums s (f_n n + f_t t), s = -1 for
   // the slots where the particle is j, in the same order as a single signed loop.
-  constexpr std::size_t G = kern::gather_lanes;
-  const bool records = prm.pair_forces &&
-                       c.pair_force.size() == kern::pair_force_stride * (c.size() + 1) &&
-                       c.gather_first.size() == (p.size() + G - 1) / G + 1;
+  const bool records = prm.pair_forces && c.pair_force.size() == kern::pair_force_stride * c.size();
   KineticPartials* ke = prm.kick ? prm.kinetic : nullptr;
   if (ke)
     ke->blocks.resize(block_count(p.size()));
-  const kern::GatherColumns g = gather_columns(prm, c, p, h);
   parallel_blocks(p.size(), [&](std::size_t b, std::size_t e) {
-    if (records)
-      kern::run_force_gather_pass(g, b, e);
-    else if (prm.frictional)
-      gather_kick<true>(prm, c, p, h, b, e);
-    else
-      gather_kick<false>(prm, c, p, h, b, e);
+    gather_block(prm, c, p, h, records, b, e);
     if (ke) // the block's final velocities, still in cache
       kinetic_block(w, prm.frictional, ke->blocks, b, e);
   });

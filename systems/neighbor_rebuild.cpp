@@ -314,7 +314,6 @@ void reset_slots(ContactStore& c) {
 void build_slot_first(ContactStore& c, std::size_t n) {
   counting_offsets(c.slot_first, c.i, n); // the slots are in i order already
   c.incident_first.clear();
-  build_gather_table(c, n); // empty until build_incidence
 }
 
 /// Reads `old` (through the re-sort `new_of_old`, empty when the particles kept their indices),
@@ -339,12 +338,10 @@ void restore_histories(ContactStore& c, const std::vector<OldContact>& old,
   }
 }
 
-/// Reads j; writes incident_first and incident: the slots where each particle is j, ascending;
-/// and the force gather's table made from them.
+/// Reads j; writes incident_first and incident: the slots where each particle is j, ascending.
 void build_incidence(ContactStore& c, std::size_t n) {
   resize_column(c.incident, c.size());
   counting_sort(c.incident_first, c.incident, c.j, n);
-  build_gather_table(c, n);
 }
 
 /// Reads positions and box; writes the neighbor bookkeeping: the reference the next

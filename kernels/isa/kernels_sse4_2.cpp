@@ -14,7 +14,5 @@ template void stress_pass::operator()<isa_sse4_2>(isa_sse4_2, const StressColumn
                                                   std::size_t) const;
 template void kinetic_pass::operator()<isa_sse4_2>(isa_sse4_2, const KineticColumns&, std::size_t,
                                                    std::size_t) const;
-template void force_gather_pass::operator()<isa_sse4_2>(isa_sse4_2, const GatherColumns&,
-                                                        std::size_t, std::size_t) const;
 
 } // namespace av::kern

@@ -69,7 +69,7 @@ TEST_CASE("every CLI error exits with its documented status and a one-line messa
       {"--restart with --overwrite", {"run", "--restart", done, "--overwrite"}, 2, "--overwrite"},
       {"unknown key", run({"--set", "particles.colour=1"}), 2, "particles.colour"},
       {"malformed TOML", {"run", bad_toml, "-o", out}, 2, "line 1"},
-      {"memory", run({"--set", "particles.n=400000000"}), 2, "of memory"},
+      {"memory", run({"--set", "particles.n=1000000000"}), 2, "of memory"},
       {"index overflow", run({"--set", "particles.n=5000000000"}), 2, "32-bit particle index"},
       {"bad analyze option",
        {"analyze", done, "-o", dir.file("s.h5"), "--pdf-bins", "0"},

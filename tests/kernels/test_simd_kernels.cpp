@@ -3,7 +3,6 @@
 // is reported as skipped (simd_main.cpp), not passed.
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -233,127 +232,6 @@ template <class Arch> void compare_kinetic() {
     }
 }
 
-/// Particles with a few to a dozen slots each (n not a multiple of the group), their pair_force
-/// records (random, a zero record after the last) and the gather table built from its definition.
-struct GatherLab {
-  std::size_t n = 0, m = 0;
-  std::vector<std::uint32_t> i, j, first, entries;
-  std::vector<double> pf, fx, fy, tq, vx, vy, om, im, ii;
-
-  explicit GatherLab(unsigned seed) : n(203) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::uniform_int_distribution<std::uint32_t> other(0, static_cast<std::uint32_t>(n) - 1),
-        count(0, 8);
-    for (std::uint32_t a = 0; a < n; ++a) { // slots in (i, j) order, as the rebuild makes them
-      std::vector<std::uint32_t> js;
-      for (std::uint32_t k = count(rng); k > 0; --k)
-        if (const std::uint32_t b = other(rng); b > a)
-          js.push_back(b);
-      std::sort(js.begin(), js.end());
-      js.erase(std::unique(js.begin(), js.end()), js.end());
-      for (std::uint32_t b : js)
-        i.push_back(a), j.push_back(b);
-    }
-    m = i.size();
-    pf.resize(pair_force_stride * (m + 1), 0.0);
-    for (std::size_t k = 0; k < pair_force_stride * m; ++k)
-      pf[k] = u(rng) * std::pow(10.0, 3 * u(rng)); // magnitudes 1e-3 to 1e3: rounding matters
-    std::vector<std::vector<std::uint32_t>> col(n);
-    for (std::uint32_t s = 0; s < m; ++s)
-      col[j[s]].push_back(gather_entry(s, true));
-    for (std::uint32_t s = 0; s < m; ++s)
-      col[i[s]].push_back(gather_entry(s, false));
-    constexpr std::size_t G = gather_lanes;
-    first.push_back(0);
-    for (std::size_t g = 0; g * G < n; ++g) {
-      std::size_t rows = 0;
-      for (std::size_t q = g * G; q < std::min(n, g * G + G); ++q)
-        rows = std::max(rows, col[q].size());
-      for (std::size_t r = 0; r < rows; ++r)
-        for (std::size_t q = g * G; q < g * G + G; ++q)
-          entries.push_back(q < n && r < col[q].size()
-                                ? col[q][r]
-                                : gather_entry(static_cast<std::uint32_t>(m), true));
-      first.push_back(static_cast<std::uint32_t>(first.back() + rows));
-    }
-    for (auto* v : {&fx, &fy, &tq})
-      v->assign(n, -7.0);
-    for (auto* v : {&vx, &vy, &om, &im, &ii})
-      v->resize(n);
-    for (std::size_t q = 0; q < n; ++q)
-      vx[q] = u(rng), vy[q] = u(rng), om[q] = u(rng), im[q] = 1 + 0.5 * u(rng), ii[q] = 8 + u(rng);
-  }
-  GatherColumns cols(bool frictional, bool kick, bool rotation) {
-    GatherColumns c;
-    c.group_first = first.data(), c.entries = entries.data(), c.pair_force = pf.data();
-    c.frictional = frictional, c.fx = fx.data(), c.fy = fy.data(), c.torque = tq.data();
-    if (kick) {
-      c.h = 0.025, c.vx = vx.data(), c.vy = vy.data(), c.inv_mass = im.data();
-      if (rotation)
-        c.omega = om.data(), c.inv_inertia = ii.data();
-    }
-    return c;
-  }
-  /// sys::force_accumulate's definition, particle by particle: its j slots (-f, l_j f_t), then
-  /// its own (+f, l_i f_t), then the kick.
-  void reference(bool frictional, bool kick, bool rotation, std::size_t begin) {
-    namespace P = pair_force;
-    for (std::size_t q = begin; q < n; ++q) {
-      double sx = 0, sy = 0, st = 0;
-      for (std::size_t s = 0; s < m; ++s)
-        if (j[s] == q) {
-          sx -= pf[4 * s + P::fx], sy -= pf[4 * s + P::fy];
-          if (frictional)
-            st -= pf[4 * s + P::torque_j];
-        }
-      for (std::size_t s = 0; s < m; ++s)
-        if (i[s] == q) {
-          sx += pf[4 * s + P::fx], sy += pf[4 * s + P::fy];
-          if (frictional)
-            st -= pf[4 * s + P::torque_i];
-        }
-      fx[q] = sx, fy[q] = sy, tq[q] = st;
-      if (kick) {
-        vx[q] += 0.025 * sx * im[q];
-        vy[q] += 0.025 * sy * im[q];
-        if (rotation)
-          om[q] += 0.025 * st * ii[q];
-      }
-    }
-  }
-};
-
-/// The force gather: the vector pass, the scalar pass and the definition give the same bits,
-/// from a group's start and from inside one.
-template <class Arch> void compare_gather() {
-  for (const bool frictional : {false, true})
-    for (const int kick : {0, 1, 2}) // none, translation, and spins as well
-      for (const std::size_t begin : {std::size_t{0}, std::size_t{5}, std::size_t{16}}) {
-        CAPTURE(frictional);
-        CAPTURE(kick);
-        CAPTURE(begin);
-        GatherLab ref(11), scalar(11), vec(11);
-        REQUIRE(ref.m > 300);
-        ref.reference(frictional, kick > 0, kick > 1, begin);
-        force_gather_pass_scalar(scalar.cols(frictional, kick > 0, kick > 1), begin, scalar.n);
-        force_gather_pass{}(Arch{}, vec.cols(frictional, kick > 0, kick > 1), begin, vec.n);
-        std::size_t wrong = 0;
-        for (GatherLab* got : {&scalar, &vec})
-          for (std::size_t q = 0; q < ref.n; ++q) {
-            for (auto f :
-                 {&GatherLab::fx, &GatherLab::fy, &GatherLab::vx, &GatherLab::vy, &GatherLab::om})
-              wrong += std::memcmp(&((*got).*f)[q], &(ref.*f)[q], sizeof(double)) != 0;
-            // without friction the torque is written as 0 (the kernels) or left (the reference)
-            if (frictional || q < begin)
-              wrong += std::memcmp(&got->tq[q], &ref.tq[q], sizeof(double)) != 0;
-            else
-              wrong += got->tq[q] != 0.0;
-          }
-        CHECK(wrong == 0);
-      }
-}
-
 } // namespace
 
 // One test case per instruction set, named after it (Arch::name()), so that ctest can run each
@@ -361,17 +239,14 @@ template <class Arch> void compare_gather() {
 TEST_CASE("vector contact passes equal the scalar reference: avx512bw") {
   compare_isa<isa_avx512>();
   compare_kinetic<isa_avx512>();
-  compare_gather<isa_avx512>();
 }
 TEST_CASE("vector contact passes equal the scalar reference: fma3+avx2") {
   compare_isa<isa_avx2>();
   compare_kinetic<isa_avx2>();
-  compare_gather<isa_avx2>();
 }
 TEST_CASE("vector contact passes equal the scalar reference: sse4.2") {
   compare_isa<isa_sse4_2>();
   compare_kinetic<isa_sse4_2>();
-  compare_gather<isa_sse4_2>();
 }
 
 TEST_CASE("dispatch names the instruction set in use; scalar on request") {

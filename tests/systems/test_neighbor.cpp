@@ -3,11 +3,9 @@
 #include <cmath>
 #include <random>
 #include <set>
-#include <vector>
 
 #include <doctest/doctest.h>
 
-#include "kernels/contact_kernels.hpp"
 #include "support/tiny_world.hpp"
 
 using namespace av;
@@ -28,37 +26,6 @@ PairSet brute_force(const World& w) {
         out.insert({i, j});
     }
   return out;
-}
-
-/// The force gather's table from its definition (ContactStore::gather), built from the pair list
-/// alone: particle q's column lists the slots where it is j, then those where it is i, each
-/// ascending, then padding; a group has as many rows as its busiest particle has slots.
-void check_gather_table(const ContactStore& c, std::size_t n) {
-  constexpr std::size_t G = kern::gather_lanes;
-  std::vector<std::vector<std::uint32_t>> column(n);
-  for (std::uint32_t s = 0; s < c.size(); ++s)
-    column[c.j[s]].push_back(kern::gather_entry(s, true));
-  for (std::uint32_t s = 0; s < c.size(); ++s)
-    column[c.i[s]].push_back(kern::gather_entry(s, false));
-  const std::uint32_t padding = kern::gather_entry(static_cast<std::uint32_t>(c.size()), true);
-  const std::size_t groups = (n + G - 1) / G;
-  REQUIRE(c.gather_first.size() == groups + 1);
-  CHECK(c.gather_first[0] == 0);
-  std::size_t wrong = 0;
-  for (std::size_t g = 0; g < groups; ++g) {
-    std::size_t rows = 0;
-    for (std::size_t q = g * G; q < std::min(n, (g + 1) * G); ++q)
-      rows = std::max(rows, column[q].size());
-    wrong += c.gather_first[g + 1] - c.gather_first[g] != rows;
-    for (std::size_t l = 0; l < G; ++l)
-      for (std::size_t r = 0; r < rows; ++r) {
-        const std::size_t q = g * G + l;
-        const std::uint32_t want = q < n && r < column[q].size() ? column[q][r] : padding;
-        wrong += c.gather[(c.gather_first[g] + r) * G + l] != want;
-      }
-  }
-  CHECK(wrong == 0);
-  CHECK(c.gather.size() == std::size_t{c.gather_first[groups]} * G);
 }
 
 void check_against_brute_force(World& w) {
@@ -82,7 +49,6 @@ void check_against_brute_force(World& w) {
   }
   CHECK(got.size() == c.size()); // no duplicates
   CHECK(got == expected);
-  check_gather_table(c, p.size());
 }
 
 } // namespace
