@@ -150,6 +150,7 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["rebuilds"] = rebuilds;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
+  j["skin"] = w.neighbor.skin;
   if (capture) { // the timed steps' captures (the profiled steps' are counted below)
     double bytes = 0;
     for (const av::CapturedEvent& e : capture->ready)
@@ -220,6 +221,10 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
+  double skin = av::SceneConfig{}.neighbor.skin;
+  app.add_option("--skin", skin,
+                 "neighbor.skin (d0): the Verlet skin, pairs listed within r_i + r_j + skin")
+      ->check(CLI::PositiveNumber);
   double capture = 0;
   app.add_option("--capture-min-size", capture,
                  "capture events with S >= this (analysis.capture_min_size; 0 = off): the "
@@ -231,6 +236,7 @@ int main(int argc, char** argv) {
   s.particles.n = n;
   s.contact.mu = mu;
   s.shear.strain_step = strain_step;
+  s.neighbor.skin = skin;
   s.shear.steps = warmup + steps;
   s.shear.steady_from = 0.0;
   s.output.series_every = 0;
