@@ -20,9 +20,9 @@ std::size_t ParticleStore::bytes() const {
 void ContactStore::resize(std::size_t n) {
   resize_column(i, n);
   resize_column(j, n);
-  for (auto* c : {&shift_x, &shift_y, &nx, &ny, &overlap, &dist, &xi_t, &fn, &ft})
+  for (auto* c : {&shift_x, &shift_y, &overlap, &xi_t, &fn, &ft})
     resize_column(*c, n);
-  for (auto* c : {&vn, &vt})
+  for (auto* c : {&nx, &ny, &dist, &vn, &vt})
     if (!c->empty())
       resize_column(*c, n);
   resize_column(sliding, n);

@@ -62,6 +62,10 @@ struct ContactStore {
   Column<double> shift_x; ///< periodic x shift, a multiple of L (d0)
   Column<double> shift_y; ///< -1, 0 or +1: which y image of j (stored as double for SIMD)
   // ---- geometry (written by contact update) ----
+  // nx, ny and dist are kept only while a system reads them: the plan's fused pass, whose
+  // forces go to the gather as pair_force records, releases them, and sys::store_geometry
+  // makes them for a reader between steps. Like vn and vt, resize() keeps them sized only
+  // while they are in use.
   Column<double> nx, ny;  ///< unit normal from j to i
   Column<double> overlap; ///< (d_i + d_j)/2 - |r_ij| (d0); > 0 means touching
   Column<double> dist;    ///< |r_ij| (d0), used for stress

@@ -90,6 +90,7 @@ struct ContactColumns {
   /// particles: fill_records' records (the spin read only by the frictional modes)
   const double* particles = nullptr;
   // per slot results
+  /// nx, ny and dist null: not stored (the contact pass with final forces in pair_force)
   double *nx = nullptr, *ny = nullptr, *dist = nullptr, *overlap = nullptr, *fn = nullptr;
   double* vt = nullptr;   ///< TangentialMode::history[_peculiar] (read by the friction pass)
   double* xi_t = nullptr; ///< history: read, advanced, written (frictional modes)

@@ -178,11 +178,10 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   const auto i = L::index(c.i + s);
   const auto j = L::index(c.j + s);
   const double* rec = c.particles;
-  const T sy = L::load(c.shift_y + s);
-  const T dx = L::template field<record::x>(rec, i) - L::template field<record::x>(rec, j) +
-               L::load(c.shift_x + s) + sy * T(k.offset);
-  const T dy = L::template field<record::y>(rec, i) - L::template field<record::y>(rec, j) +
-               sy * T(k.length);
+  const Separation<T> r =
+      separation(L::template field<record::x>(rec, i), L::template field<record::x>(rec, j),
+                 L::template field<record::y>(rec, i), L::template field<record::y>(rec, j),
+                 L::load(c.shift_x + s), L::load(c.shift_y + s), T(k.offset), T(k.length));
   const T dvx = L::template field<record::vx>(rec, i) - L::template field<record::vx>(rec, j);
   const T dvy = L::template field<record::vy>(rec, i) - L::template field<record::vy>(rec, j);
   T wi(0.0), wj(0.0);
@@ -193,13 +192,15 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   const T ri = L::template field<record::radius>(rec, i);
   const T rj = L::template field<record::radius>(rec, j);
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
-      dx, dy, ri, rj, dvx, dvy, wi, wj, T(k.shear_rate));
+      r.dx, r.dy, ri, rj, dvx, dvy, wi, wj, T(k.shear_rate));
   const T normal_factor = N::factor(g.overlap, ri, rj); // 1, unused, for a constant part
   const T fn = normal_force(g.overlap, g.vn, scaled<N>(k.k_n, normal_factor),
                             scaled<N>(k.eta_n, normal_factor), T(k.clamp));
-  L::store(c.nx + s, g.nx);
-  L::store(c.ny + s, g.ny);
-  L::store(c.dist + s, g.dist);
+  if (c.nx) { // null: the forces are final and go to pair_force; no one reads these
+    L::store(c.nx + s, g.nx);
+    L::store(c.ny + s, g.ny);
+    L::store(c.dist + s, g.dist);
+  }
   L::store(c.overlap + s, g.overlap);
   L::store(c.fn + s, fn);
   if constexpr (M == TangentialMode::none)

@@ -16,6 +16,7 @@
 #include "app/simulation.hpp"
 #include "engine/run_reader.hpp"
 #include "python/bindings.hpp"
+#include "systems/contact_force.hpp"
 
 namespace av::python {
 namespace {
@@ -203,6 +204,21 @@ ColumnDef column(const char* name, Store World::*store, Column<T> Store::*col, b
       [=](World& w) { return reinterpret_cast<std::uintptr_t>((w.*store.*col).data()); }};
 }
 
+/// A geometry column (nx, ny, dist): the plan's fused pass does not store these, so the view
+/// makes them first from the positions (sys::store_geometry, the pass's bits).
+ColumnDef geometry_column(const char* name, Column<double> ContactStore::*col, const char* doc) {
+  ColumnDef d = column(name, &World::contacts, col, false, doc);
+  d.view = [col](const std::shared_ptr<Engine>& e, World& w) {
+    sys::store_geometry(w);
+    return view(e, w.contacts.*col, false);
+  };
+  d.address = [col](World& w) {
+    sys::store_geometry(w);
+    return reinterpret_cast<std::uintptr_t>((w.contacts.*col).data());
+  };
+  return d;
+}
+
 const std::vector<ColumnDef>& particle_columns() {
   using P = ParticleStore;
   static const std::vector<ColumnDef> defs = {
@@ -230,11 +246,11 @@ const std::vector<ColumnDef>& contact_columns() {
       column("j", &World::contacts, &C::j, false, "particle index"),
       column("shift_x", &World::contacts, &C::shift_x, false, "periodic x shift of j (d0)"),
       column("shift_y", &World::contacts, &C::shift_y, false, "y image of j (-1, 0, 1)"),
-      column("nx", &World::contacts, &C::nx, false, "unit normal from j to i, x"),
-      column("ny", &World::contacts, &C::ny, false, "unit normal from j to i, y"),
+      geometry_column("nx", &C::nx, "unit normal from j to i, x"),
+      geometry_column("ny", &C::ny, "unit normal from j to i, y"),
       column("overlap", &World::contacts, &C::overlap, false,
              "(d_i + d_j)/2 - |r_ij| (d0); > 0 touching"),
-      column("dist", &World::contacts, &C::dist, false, "|r_ij| (d0)"),
+      geometry_column("dist", &C::dist, "|r_ij| (d0)"),
       column("xi_t", &World::contacts, &C::xi_t, false, "tangential spring history (d0)"),
       column("fn", &World::contacts, &C::fn, false, "normal force on i along n (m d0/t0^2)"),
       column("ft", &World::contacts, &C::ft, false, "tangential force on i along t (m d0/t0^2)"),

@@ -1,6 +1,7 @@
 #include "systems/contact_force.hpp"
 
 #include "engine/parallel.hpp"
+#include "kernels/contact_law.hpp"
 #include "kernels/dispatch.hpp"
 
 namespace av::sys {
@@ -21,6 +22,32 @@ kern::ParticleColumns particle_columns(const ParticleStore& p, bool spins) {
     pc.inv_inertia = p.inv_inertia.data();
   }
   return pc;
+}
+
+void slot_geometry(const World& w, Column<double>& nx, Column<double>& ny, Column<double>& dist) {
+  const ParticleStore& p = w.particles;
+  const ContactStore& c = w.contacts;
+  for (Column<double>* col : {&nx, &ny, &dist})
+    resize_column(*col, c.size());
+  const double off = w.box.offset, L = w.box.length;
+  parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const std::uint32_t i = c.i[k], j = c.j[k];
+      const auto [dx, dy] =
+          kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], c.shift_x[k], c.shift_y[k], off, L);
+      // the geometry does not depend on the velocities: zeros
+      const auto g = kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], 0.0, 0.0, 0.0, 0.0, 0.0);
+      nx[k] = g.nx;
+      ny[k] = g.ny;
+      dist[k] = g.dist;
+    }
+  });
+}
+
+void store_geometry(World& w) {
+  ContactStore& c = w.contacts;
+  if (!geometry_stored(c))
+    slot_geometry(w, c.nx, c.ny, c.dist);
 }
 
 void contact_force(const ContactForceParams& prm, World& w) {
@@ -53,9 +80,6 @@ void contact_force(const ContactForceParams& prm, World& w) {
   cols.particles = rec;
   if (frictional)
     cols.xi_t = c.xi_t.data();
-  cols.nx = c.nx.data();
-  cols.ny = c.ny.data();
-  cols.dist = c.dist.data();
   cols.overlap = c.overlap.data();
   cols.fn = c.fn.data();
   cols.vt = c.vt.data();
@@ -67,6 +91,19 @@ void contact_force(const ContactForceParams& prm, World& w) {
     cols.pair_force = c.pair_force.data();
   } else {
     release(c.pair_force);
+  }
+  // With the forces final and in pair_force, no system of the step reads nx, ny and dist (the
+  // gather reads the records, the stress sums are the pass's): they are not stored.
+  if (cols.pair_force) {
+    release(c.nx);
+    release(c.ny);
+    release(c.dist);
+  } else {
+    for (Column<double>* col : {&c.nx, &c.ny, &c.dist})
+      resize_column(*col, c.size());
+    cols.nx = c.nx.data();
+    cols.ny = c.ny.data();
+    cols.dist = c.dist.data();
   }
 
   kern::ContactConstants k;

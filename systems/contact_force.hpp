@@ -41,9 +41,12 @@ struct ContactForceParams {
 };
 
 /// Reads positions, velocities, forces, static props, box, pairs; spins and torques unless
-/// `none`. Writes geometry (nx, ny, overlap, dist; vt with the history modes), normal_force;
-/// history unless `none`; tangential_force with `capped`. Releases the columns it does not
-/// refresh (vn always, vt but in the history modes) so that nothing reads stale values.
+/// `none`. Writes geometry (overlap; nx, ny and dist unless the forces are final and go to
+/// `pair_forces`, where no later system of the step reads them; vt with the history modes),
+/// normal_force; history unless `none`; tangential_force with `capped`. Releases the columns it
+/// does not refresh (vn always, vt but in the history modes, nx, ny and dist when not stored)
+/// so that nothing reads stale values: store_geometry recomputes them for a reader outside the
+/// step.
 void contact_force(const ContactForceParams& prm, World& w);
 inline Access contact_force_access(const ContactForceParams& p) {
   using D = Data;
@@ -57,6 +60,18 @@ inline Access contact_force_access(const ContactForceParams& p) {
               (p.tangential == M::capped ? bits(D::tangential_force) : 0u) |
               (final_forces && p.pair_forces ? bits(D::pair_forces) : 0u)};
 }
+
+/// Whether ContactStore::nx, ny and dist hold every slot's current geometry.
+inline bool geometry_stored(const ContactStore& c) {
+  return c.nx.size() == c.size() && c.ny.size() == c.size() && c.dist.size() == c.size();
+}
+/// Every slot's nx, ny and dist from the positions and the box, with the contact pass's
+/// operations: the same bits as a pass at these positions. Reads positions, static props, box,
+/// pairs.
+void slot_geometry(const World& w, Column<double>& nx, Column<double>& ny, Column<double>& dist);
+/// ContactStore::nx, ny and dist made by slot_geometry unless they are stored already, for a
+/// reader of the geometry between steps (the Python view). Writes geometry.
+void store_geometry(World& w);
 
 /// The particle columns the records are filled from (kern::fill_records); the spin columns only
 /// with `spins`.

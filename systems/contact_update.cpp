@@ -10,13 +10,13 @@ void contact_update(const ContactUpdateParams& prm, World& w) {
   ContactStore& c = w.contacts;
   const double off = w.box.offset, L = w.box.length, rate = w.box.shear_rate;
   const double h = 0.5 * w.dt, dt = w.dt;
-  c.vn.resize(c.size());
-  c.vt.resize(c.size());
+  for (Column<double>* col : {&c.nx, &c.ny, &c.dist, &c.vn, &c.vt})
+    resize_column(*col, c.size());
   parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = c.i[k], j = c.j[k];
-      const double dx = p.x[i] - p.x[j] + c.shift_x[k] + c.shift_y[k] * off;
-      const double dy = p.y[i] - p.y[j] + c.shift_y[k] * L;
+      const auto [dx, dy] =
+          kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], c.shift_x[k], c.shift_y[k], off, L);
       const double dvx =
           (p.vx[i] + h * p.fx[i] * p.inv_mass[i]) - (p.vx[j] + h * p.fx[j] * p.inv_mass[j]);
       const double dvy =

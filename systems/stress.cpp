@@ -4,6 +4,7 @@
 
 #include "engine/parallel.hpp"
 #include "kernels/dispatch.hpp"
+#include "systems/contact_force.hpp"
 
 namespace av::sys {
 namespace {
@@ -46,9 +47,13 @@ void stress(const StressParams& prm, World& w) {
     blocks = &prm.partials->blocks;
   } else {
     kern::StressColumns cols;
-    cols.nx = c.nx.data();
-    cols.ny = c.ny.data();
-    cols.dist = c.dist.data();
+    thread_local Column<double> nx, ny, dist; // when the pass did not store them
+    if (!geometry_stored(c))
+      slot_geometry(w, nx, ny, dist);
+    const bool stored = geometry_stored(c);
+    cols.nx = stored ? c.nx.data() : nx.data();
+    cols.ny = stored ? c.ny.data() : ny.data();
+    cols.dist = stored ? c.dist.data() : dist.data();
     cols.fn = c.fn.data();
     cols.overlap = c.overlap.data();
     if (prm.frictional) {

@@ -47,13 +47,14 @@ struct StressParams {
 /// pressure P = -(sxx + syy)/2 under compression). sigma = (sxy + syx)/2 = sigma_n + sigma_t.
 /// Each block's sums in kern::StressLanes lanes, the lanes and then the blocks added in a fixed
 /// order: bitwise identical for any thread count and instruction set, fused or not.
-/// Reads geometry, normal_force, tangential_force, velocities, spins, static props, box.
-/// Writes observables.
+/// Reads geometry, normal_force, tangential_force, velocities, spins, static props, box; and
+/// positions and pairs, to form nx, ny and dist (slot_geometry) where the contact pass did not
+/// store them and left no sums. Writes observables.
 void stress(const StressParams& prm, World& w);
 inline Access stress_access(const StressParams& p) {
   using D = Data;
-  return {D::geometry | D::normal_force | D::velocities | D::static_props | D::box |
-              (p.frictional ? D::tangential_force | D::spins : 0u),
+  return {D::geometry | D::normal_force | D::velocities | D::static_props | D::box | D::positions |
+              D::pairs | (p.frictional ? D::tangential_force | D::spins : 0u),
           bits(D::observables)};
 }
 

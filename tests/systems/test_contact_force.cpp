@@ -317,6 +317,38 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
       World stale = one;
       sys::stress({.frictional = fr, .partials = &partials}, stale);
       CHECK(stale.obs.sigma == separate.obs.sigma);
+
+      // The plan's pass (forces to pair_force) stores no nx, ny, dist; the stress over the
+      // slots then forms them from the positions (slot_geometry), and so does store_geometry:
+      // the pass's bits either way.
+      World fused = base;
+      sys::StressPartials none;
+      sys::contact_force({.k_n = d.k_n,
+                          .eta_n = d.eta_n,
+                          .tangential = test::model(d, mu).tangential_mode(fr),
+                          .k_t = d.k_t,
+                          .eta_t = d.eta_t,
+                          .mu = mu,
+                          .stress = &none,
+                          .pair_forces = true},
+                         fused);
+      CHECK_FALSE(sys::geometry_stored(fused.contacts));
+      CHECK(fused.contacts.nx.capacity() == 0);
+      none.rebuilds = -7;
+      sys::stress({.frictional = fr, .partials = &none}, fused);
+      CHECK(fused.obs.sxx == separate.obs.sxx);
+      CHECK(fused.obs.sxy == separate.obs.sxy);
+      CHECK(fused.obs.syx == separate.obs.syx);
+      CHECK(fused.obs.syy == separate.obs.syy);
+      CHECK(fused.obs.sigma_n == separate.obs.sigma_n);
+      CHECK(fused.obs.sigma_t == separate.obs.sigma_t);
+      CHECK(fused.obs.contacts == separate.obs.contacts);
+      sys::store_geometry(fused);
+      REQUIRE(sys::geometry_stored(fused.contacts));
+      CHECK(fused.contacts.nx == c.nx);
+      CHECK(fused.contacts.ny == c.ny);
+      CHECK(fused.contacts.dist == c.dist);
+      CHECK(fused.contacts.overlap == c.overlap);
     }
     kern::set_simd(kern::Simd::automatic);
   }
