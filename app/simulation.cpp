@@ -24,6 +24,7 @@
 #include "engine/blow_up.hpp"
 #include "engine/checkpoint.hpp"
 #include "engine/schedule.hpp"
+#include "kernels/contact_law.hpp"
 #include "systems/avalanche_tracker.hpp"
 #include "systems/health_check.hpp"
 #include "systems/neighbor_rebuild.hpp"
@@ -647,8 +648,8 @@ void Simulation::refresh() {
   ContactStore& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t i = c.i[k], j = c.j[k];
-    const double dx = p.x[i] - p.x[j] + c.shift_x[k] + c.shift_y[k] * w.box.offset;
-    const double dy = p.y[i] - p.y[j] + c.shift_y[k] * w.box.length;
+    const auto [dx, dy] = kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], c.shift_x[k],
+                                           c.shift_y[k], w.box.offset, w.box.length);
     if (std::hypot(dx, dy) > p.radius[i] + p.radius[j] + w.neighbor.skin)
       c.xi_t[k] = c.overlap[k] = 0.0;
   }
