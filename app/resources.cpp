@@ -25,11 +25,11 @@ namespace {
 static_assert(aggregate_fields<ParticleStore>() == 13, "ParticleStore changed: update below");
 constexpr double particle_row = 11 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t);
 static_assert(aggregate_fields<ContactStore>() == 19, "ContactStore changed: update below");
-// i, j; shift_x, shift_y, overlap, xi_t, fn, ft, and either the pair_force record (4 doubles,
-// the plan's pipeline) or nx, ny, dist, vn, vt (a variant law's); sliding; one `incident` entry.
-// Capacity grows by a 32nd beyond the size (ContactStore::resize).
-constexpr double pair_row = (2 * sizeof(std::uint32_t) + 11 * sizeof(double) +
-                             sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
+// i, j; image_x, image_y (a byte each); overlap, xi_t, fn, ft, and either the pair_force record
+// (4 doubles, the plan's pipeline) or nx, ny, dist, vn, vt (a variant law's); sliding; one
+// `incident` entry. Capacity grows by a 32nd beyond the size (ContactStore::resize).
+constexpr double pair_row = (2 * sizeof(std::uint32_t) + 2 * sizeof(std::int8_t) +
+                             9 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
                             (1.0 + 1.0 / 32);
 // Per disk: x_ref, y_ref, a slot_first and an incident_first entry, and the contact pass's
 // record (8 doubles).

@@ -1,5 +1,6 @@
 #include "engine/checkpoint.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -41,13 +42,23 @@ template <class Col> struct JoinedOffsets {
   Col& incident_first;
 };
 
+/// The pair images as a checkpoint stores them: shift_x = image_x L and shift_y = image_y, as
+/// doubles (d0), the layout from before the images were bytes, so checkpoints written before
+/// and after read both ways. put(), get() and bytes_of_vector() convert; a stored shift that is
+/// not a whole number of `scale` is refused as damage.
+template <class Col> struct ImageShifts {
+  Col& image;
+  double scale; ///< L for x, 1 for y
+};
+
 // Every column, geometry included: neighbor_rebuild reads the previous step's overlap to decide
-// which histories to carry, and the health check and stress read geometry and forces.
-template <class C, class F> void contact_columns(C& c, F&& f) {
+// which histories to carry, and the health check and stress read geometry and forces. `length`
+// is the box's (the images are stored in d0).
+template <class C, class F> void contact_columns(C& c, double length, F&& f) {
   f("i", c.i);
   f("j", c.j);
-  f("shift_x", c.shift_x);
-  f("shift_y", c.shift_y);
+  f("shift_x", ImageShifts<std::remove_reference_t<decltype((c.image_x))>>{c.image_x, length});
+  f("shift_y", ImageShifts<std::remove_reference_t<decltype((c.image_y))>>{c.image_y, 1.0});
   f("nx", c.nx);
   f("ny", c.ny);
   f("overlap", c.overlap);
@@ -197,6 +208,30 @@ template <class Col> void get(hid_t g, const char* name, JoinedOffsets<Col>& o, 
   o.incident_first.assign(half, joined.end());
 }
 
+template <class Col> void put(hid_t g, const char* name, const ImageShifts<Col>& s) {
+  Column<double> shift(s.image.size());
+  for (std::size_t k = 0; k < shift.size(); ++k)
+    shift[k] = static_cast<double>(s.image[k]) * s.scale;
+  put(g, name, shift);
+}
+
+template <class Col> void get(hid_t g, const char* name, ImageShifts<Col>& s, ReadMode mode) {
+  Column<double> shift;
+  get(g, name, shift, {mode.verify, true});
+  if (!mode.keep)
+    return;
+  s.image.resize(shift.size());
+  for (std::size_t k = 0; k < shift.size(); ++k) {
+    const double q = shift[k] / s.scale;
+    if (!(std::nearbyint(q) == q && std::abs(q) <= 127))
+      throw h5::IoError("checkpoint damaged: dataset " + std::string(name) + " of " +
+                        h5::object_path(g) + " in " + h5::file_name(g) + " holds " +
+                        std::to_string(shift[k]) + " at " + std::to_string(k) +
+                        ", not a whole number of box images");
+    s.image[k] = static_cast<std::int8_t>(q);
+  }
+}
+
 /// Seals a group's attributes (call once they are all written).
 void seal(hid_t g) {
   h5::write_attr(g, group_crc_attr, static_cast<std::int64_t>(h5::attributes_crc(g, unsealed)));
@@ -275,6 +310,9 @@ template <class V> std::uint64_t bytes_of_vector(const V& v) {
 template <class Col> std::uint64_t bytes_of_vector(const JoinedOffsets<Col>& o) {
   return bytes_of_vector(o.slot_first) + bytes_of_vector(o.incident_first);
 }
+template <class Col> std::uint64_t bytes_of_vector(const ImageShifts<Col>& s) {
+  return s.image.size() * sizeof(double);
+}
 
 void read(hid_t parent, const std::string& name, World& w, CheckpointExtras& x, bool keep) {
   if (!checkpoint_complete(parent, name))
@@ -312,7 +350,8 @@ void read(hid_t parent, const std::string& name, World& w, CheckpointExtras& x, 
     h5::Handle pg = h5::open_group(c, "particles");
     get_particles(pg.get(), w.particles, m);
     h5::Handle cg = h5::open_group(c, "contacts");
-    contact_columns(w.contacts, [&](const char* n, auto& col) { get(cg.get(), n, col, m); });
+    contact_columns(w.contacts, w.box.length,
+                    [&](const char* n, auto&& col) { get(cg.get(), n, col, m); });
     h5::Handle ng = h5::open_group(c, "neighbor");
     get(ng.get(), "x_ref", w.neighbor.x_ref, m);
     get(ng.get(), "y_ref", w.neighbor.y_ref, m);
@@ -380,7 +419,8 @@ void write_checkpoint(hid_t parent, const std::string& name, const World& w,
     h5::Handle pg = h5::create_group(c, "particles");
     put_particles(pg.get(), w.particles);
     h5::Handle cg = h5::create_group(c, "contacts");
-    contact_columns(w.contacts, [&](const char* n, const auto& col) { put(cg.get(), n, col); });
+    contact_columns(w.contacts, w.box.length,
+                    [&](const char* n, const auto& col) { put(cg.get(), n, col); });
     h5::Handle ng = h5::create_group(c, "neighbor");
     put(ng.get(), "x_ref", w.neighbor.x_ref);
     put(ng.get(), "y_ref", w.neighbor.y_ref);
@@ -418,7 +458,8 @@ void write_checkpoint(hid_t parent, const std::string& name, const World& w,
 std::uint64_t checkpoint_bytes(const World& w, const CheckpointExtras& x) {
   std::uint64_t b = 0;
   particle_columns(w.particles, [&](const char*, const auto& col) { b += bytes_of_vector(col); });
-  contact_columns(w.contacts, [&](const char*, const auto& col) { b += bytes_of_vector(col); });
+  contact_columns(w.contacts, w.box.length,
+                  [&](const char*, const auto& col) { b += bytes_of_vector(col); });
   b += bytes_of_vector(w.neighbor.x_ref) + bytes_of_vector(w.neighbor.y_ref);
   if (x.has_last_good)
     particle_columns(x.last_good_particles,

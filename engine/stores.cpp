@@ -20,7 +20,9 @@ std::size_t ParticleStore::bytes() const {
 void ContactStore::resize(std::size_t n) {
   resize_column(i, n);
   resize_column(j, n);
-  for (auto* c : {&shift_x, &shift_y, &overlap, &xi_t, &fn, &ft})
+  resize_column(image_x, n);
+  resize_column(image_y, n);
+  for (auto* c : {&overlap, &xi_t, &fn, &ft})
     resize_column(*c, n);
   for (auto* c : {&nx, &ny, &dist, &vn, &vt})
     if (!c->empty())
@@ -29,10 +31,10 @@ void ContactStore::resize(std::size_t n) {
 }
 
 std::size_t ContactStore::bytes() const {
-  std::size_t b = bytes_of(i) + bytes_of(j) + bytes_of(sliding) + bytes_of(slot_first) +
-                  bytes_of(incident_first) + bytes_of(incident) + bytes_of(records) +
-                  bytes_of(pair_force);
-  for (const auto* c : {&shift_x, &shift_y, &nx, &ny, &overlap, &dist, &vn, &vt, &xi_t, &fn, &ft})
+  std::size_t b = bytes_of(i) + bytes_of(j) + bytes_of(image_x) + bytes_of(image_y) +
+                  bytes_of(sliding) + bytes_of(slot_first) + bytes_of(incident_first) +
+                  bytes_of(incident) + bytes_of(records) + bytes_of(pair_force);
+  for (const auto* c : {&nx, &ny, &overlap, &dist, &vn, &vt, &xi_t, &fn, &ft})
     b += bytes_of(*c);
   return b;
 }

@@ -57,10 +57,12 @@ struct ParticleStore {
 struct ContactStore {
   // ---- identity (written by neighbor rebuild) ----
   Column<std::uint32_t> i, j; ///< particle indices, i < j
-  // r_ij = r_i - r_j + (shift_x + shift_y * offset, shift_y * L): the image of j nearest to i
-  // at the last rebuild, with offset the current Lees-Edwards offset.
-  Column<double> shift_x; ///< periodic x shift, a multiple of L (d0)
-  Column<double> shift_y; ///< -1, 0 or +1: which y image of j (stored as double for SIMD)
+  // r_ij = r_i - r_j + (image_x * L + image_y * offset, image_y * L): the image of j nearest to
+  // i at the last rebuild, with offset the current Lees-Edwards offset (kern::separation).
+  // Whole numbers of boxes, one byte each: a checkpoint stores them as the shifts in d0
+  // (shift_x = image_x L, shift_y = image_y), as before they were bytes.
+  Column<std::int8_t> image_x; ///< periodic x image of j, in box lengths
+  Column<std::int8_t> image_y; ///< -1, 0 or +1: which y image of j
   // ---- geometry (written by contact update) ----
   // nx, ny and dist are kept only while a system reads them: the plan's fused pass, whose
   // forces go to the gather as pair_force records, releases them, and sys::store_geometry

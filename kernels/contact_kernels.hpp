@@ -85,8 +85,8 @@ struct ContactColumns {
   // pair slots
   const std::uint32_t* i = nullptr;
   const std::uint32_t* j = nullptr;
-  const double* shift_x = nullptr; ///< periodic x shift, a multiple of L (d0)
-  const double* shift_y = nullptr; ///< -1, 0, +1: which y image of j
+  const std::int8_t* image_x = nullptr; ///< periodic x image of j, in box lengths
+  const std::int8_t* image_y = nullptr; ///< -1, 0, +1: which y image of j
   /// particles: fill_records' records (the spin read only by the frictional modes)
   const double* particles = nullptr;
   // per slot results

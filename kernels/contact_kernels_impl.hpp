@@ -41,6 +41,7 @@ struct ScalarLanes {
     p[3] = d;
   }
   static T load_flag(const std::uint8_t* p) { return static_cast<double>(*p); }
+  static T load_image(const std::int8_t* p) { return static_cast<double>(*p); }
 };
 
 /// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle records are gathered lane
@@ -93,6 +94,14 @@ template <class Arch> struct BatchLanes {
   }
   AV_KERN_INLINE static T load_flag(const std::uint8_t* p) {
     return load_flag_lanes(p, std::make_index_sequence<width>{});
+  }
+  template <std::size_t... L>
+  AV_KERN_INLINE static T load_image_lanes(const std::int8_t* p, std::index_sequence<L...>) {
+    return T{static_cast<double>(p[L])...};
+  }
+  /// Image counts (-1, 0, 1, ...) of width slots, as doubles.
+  AV_KERN_INLINE static T load_image(const std::int8_t* p) {
+    return load_image_lanes(p, std::make_index_sequence<width>{});
   }
 };
 
@@ -178,10 +187,10 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   const auto i = L::index(c.i + s);
   const auto j = L::index(c.j + s);
   const double* rec = c.particles;
-  const Separation<T> r =
-      separation(L::template field<record::x>(rec, i), L::template field<record::x>(rec, j),
-                 L::template field<record::y>(rec, i), L::template field<record::y>(rec, j),
-                 L::load(c.shift_x + s), L::load(c.shift_y + s), T(k.offset), T(k.length));
+  const Separation<T> r = separation(
+      L::template field<record::x>(rec, i), L::template field<record::x>(rec, j),
+      L::template field<record::y>(rec, i), L::template field<record::y>(rec, j),
+      L::load_image(c.image_x + s), L::load_image(c.image_y + s), T(k.offset), T(k.length));
   const T dvx = L::template field<record::vx>(rec, i) - L::template field<record::vx>(rec, j);
   const T dvy = L::template field<record::vy>(rec, i) - L::template field<record::vy>(rec, j);
   T wi(0.0), wj(0.0);

@@ -18,13 +18,14 @@ template <class T> struct PairGeometry {
   T vt;      ///< tangential velocity of i's contact point relative to j's, along t (d0/t0)
 };
 
-/// The separation r_ij = r_i - r_j + (shift_x + shift_y offset, shift_y L) of a slot: j's image
-/// nearest to i at the last rebuild under the current Lees-Edwards offset. Every pass that
-/// forms it does so here, so that they all get the same bits.
+/// The separation r_ij = r_i - r_j + (image_x L + image_y offset, image_y L) of a slot: j's
+/// image nearest to i at the last rebuild (ContactStore::image_x, image_y, whole numbers) under
+/// the current Lees-Edwards offset. Every pass that forms it does so here, so that they all get
+/// the same bits.
 template <class T> struct Separation { T dx, dy; };
 template <class T>
-Separation<T> separation(T xi, T xj, T yi, T yj, T shift_x, T shift_y, T offset, T length) {
-  return {xi - xj + shift_x + shift_y * offset, yi - yj + shift_y * length};
+Separation<T> separation(T xi, T xj, T yi, T yj, T image_x, T image_y, T offset, T length) {
+  return {xi - xj + image_x * length + image_y * offset, yi - yj + image_y * length};
 }
 
 /// dvx, dvy: peculiar relative velocity v_i - v_j; the streaming part shear_rate * dy is added

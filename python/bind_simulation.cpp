@@ -244,8 +244,10 @@ const std::vector<ColumnDef>& contact_columns() {
   static const std::vector<ColumnDef> defs = {
       column("i", &World::contacts, &C::i, false, "particle index (i < j)"),
       column("j", &World::contacts, &C::j, false, "particle index"),
-      column("shift_x", &World::contacts, &C::shift_x, false, "periodic x shift of j (d0)"),
-      column("shift_y", &World::contacts, &C::shift_y, false, "y image of j (-1, 0, 1)"),
+      column("image_x", &World::contacts, &C::image_x, false,
+             "periodic x image of j, in box lengths: r_ij = r_i - r_j + (image_x L + image_y "
+             "offset, image_y L)"),
+      column("image_y", &World::contacts, &C::image_y, false, "y image of j (-1, 0, 1)"),
       geometry_column("nx", &C::nx, "unit normal from j to i, x"),
       geometry_column("ny", &C::ny, "unit normal from j to i, y"),
       column("overlap", &World::contacts, &C::overlap, false,
@@ -294,6 +296,8 @@ const ColumnDef& find_column(const std::vector<ColumnDef>& defs, const std::stri
 const char* array_type(const std::string& name) {
   if (name == "species" || name == "sliding")
     return "npt.NDArray[np.uint8]";
+  if (name == "image_x" || name == "image_y")
+    return "npt.NDArray[np.int8]";
   if (name == "tag" || name == "i" || name == "j")
     return "npt.NDArray[np.uint32]";
   return "npt.NDArray[np.float64]";

@@ -33,8 +33,8 @@ void slot_geometry(const World& w, Column<double>& nx, Column<double>& ny, Colum
   parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = c.i[k], j = c.j[k];
-      const auto [dx, dy] =
-          kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], c.shift_x[k], c.shift_y[k], off, L);
+      const auto [dx, dy] = kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], double{c.image_x[k]},
+                                             double{c.image_y[k]}, off, L);
       // the geometry does not depend on the velocities: zeros
       const auto g = kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], 0.0, 0.0, 0.0, 0.0, 0.0);
       nx[k] = g.nx;
@@ -75,8 +75,8 @@ void contact_force(const ContactForceParams& prm, World& w) {
   kern::ContactColumns cols;
   cols.i = c.i.data();
   cols.j = c.j.data();
-  cols.shift_x = c.shift_x.data();
-  cols.shift_y = c.shift_y.data();
+  cols.image_x = c.image_x.data();
+  cols.image_y = c.image_y.data();
   cols.particles = rec;
   if (frictional)
     cols.xi_t = c.xi_t.data();

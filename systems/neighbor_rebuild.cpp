@@ -81,27 +81,27 @@ void wrap_into_box(ParticleStore& p, Box& box) {
     box.wrap(p.x[k], p.y[k]);
 }
 
-/// Writes the pair list's identity columns (i, j, shift_x, shift_y): empties them for the new
+/// Writes the pair list's identity columns (i, j, image_x, image_y): empties them for the new
 /// list, which is written straight into them, keeping their capacity from one rebuild to the
 /// next (reserved for a 32nd more than the `previous_pairs`, or 3 a particle at first).
 void start_pair_list(ContactStore& c, std::size_t previous_pairs, std::size_t n) {
   c.i.clear();
   c.j.clear();
-  c.shift_x.clear();
-  c.shift_y.clear();
+  c.image_x.clear();
+  c.image_y.clear();
   const std::size_t expect = previous_pairs ? previous_pairs + previous_pairs / 32 : 3 * n;
   if (c.i.capacity() < expect) {
     c.i.reserve(expect);
     c.j.reserve(expect);
-    c.shift_x.reserve(expect);
-    c.shift_y.reserve(expect);
+    c.image_x.reserve(expect);
+    c.image_y.reserve(expect);
   }
 }
 
-/// Candidate pairs (i, j) with j's image shifts: r_ij = r_i - r_j + (sx + sy*offset, sy*L).
+/// Candidate pairs (i, j) with j's images: r_ij = r_i - r_j + (sx L + sy offset, sy L).
 struct Pairs {
   std::vector<std::uint32_t> i, j;
-  std::vector<double> sx, sy;
+  std::vector<std::int8_t> sx, sy;
 };
 
 /// Reads positions, radii and box; appends (i, j) with j's y image sy and the nearest x image
@@ -111,14 +111,15 @@ void consider(const ParticleStore& p, const Box& box, double skin, Pairs& out, s
   const double L = box.length;
   double dx = p.x[i] - p.x[j] + sy * box.offset;
   const double dy = p.y[i] - p.y[j] + sy * L;
-  const double sx = -std::round(dx / L) * L;
-  dx += sx;
+  // positions are in the box at a rebuild and |offset| < L: the image is -2 ... 2 boxes away
+  const double sx = -std::round(dx / L);
+  dx += sx * L;
   const double cut = p.radius[i] + p.radius[j] + skin;
   if (dx * dx + dy * dy < cut * cut) {
     out.i.push_back(i);
     out.j.push_back(j);
-    out.sx.push_back(sx);
-    out.sy.push_back(sy);
+    out.sx.push_back(static_cast<std::int8_t>(sx));
+    out.sy.push_back(static_cast<std::int8_t>(sy));
   }
 }
 
@@ -126,8 +127,8 @@ void consider(const ParticleStore& p, const Box& box, double skin, Pairs& out, s
 void append_pairs(ContactStore& c, const Pairs& b) {
   c.i.insert(c.i.end(), b.i.begin(), b.i.end());
   c.j.insert(c.j.end(), b.j.begin(), b.j.end());
-  c.shift_x.insert(c.shift_x.end(), b.sx.begin(), b.sx.end());
-  c.shift_y.insert(c.shift_y.end(), b.sy.begin(), b.sy.end());
+  c.image_x.insert(c.image_x.end(), b.sx.begin(), b.sx.end());
+  c.image_y.insert(c.image_y.end(), b.sy.begin(), b.sy.end());
 }
 
 /// Reads positions, radii and box; writes the identity columns with every pair i < j within

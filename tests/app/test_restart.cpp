@@ -404,3 +404,68 @@ TEST_CASE("checkpoint: the two incidence offset arrays keep their stored layout,
   }
   CHECK(stored_first(again) == first);
 }
+
+TEST_CASE("checkpoint: the pair images are stored as the shifts in d0, as before they were bytes") {
+  // ContactStore::image_x, image_y (whole boxes, one byte each) were the doubles shift_x =
+  // image_x L and shift_y; a checkpoint still stores those, and an older engine's file reads.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  TempDir dir("image_layout");
+  const std::string old = unpack_old_format_run(dir, "old.h5");
+  auto stored = [](const std::string& path, const char* name) {
+    h5::Handle f = h5::open_file(path);
+    return h5::read_dataset<double>(f.get(),
+                                    usable_checkpoint(f.get()) + "/contacts/" + std::string(name));
+  };
+  World w;
+  CheckpointExtras x;
+  {
+    h5::Handle f = h5::open_file(old);
+    read_checkpoint(f.get(), usable_checkpoint(f.get()), w, x);
+  }
+  const std::vector<double> sx = stored(old, "shift_x"), sy = stored(old, "shift_y");
+  REQUIRE(sx.size() == w.contacts.size());
+  REQUIRE(sy.size() == w.contacts.size());
+  std::size_t wrong = 0, wrapped = 0;
+  for (std::size_t k = 0; k < sx.size(); ++k) {
+    wrong += static_cast<double>(w.contacts.image_x[k]) * w.box.length != sx[k] ||
+             static_cast<double>(w.contacts.image_y[k]) != sy[k];
+    wrapped += w.contacts.image_x[k] != 0 || w.contacts.image_y[k] != 0;
+  }
+  CHECK(wrong == 0);
+  CHECK(wrapped > 0); // pairs across the periodic boundaries are in the file
+
+  // Written back, the datasets hold the old file's values (a zero's sign aside).
+  const std::string again = dir.file("again.h5");
+  {
+    const hid_t f = H5Fcreate(again.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    write_checkpoint(f, checkpoint_group, w, x);
+    H5Fclose(f);
+  }
+  CHECK(stored(again, "shift_x") == sx);
+  CHECK(stored(again, "shift_y") == sy);
+
+  // A shift that is not a whole number of boxes is damage, named as such (the dataset
+  // rewritten with its checksum, so that only the value is wrong).
+  {
+    h5::Handle f = h5::open_file(again, true);
+    const std::string path = std::string(checkpoint_group) + "/contacts/shift_x";
+    std::vector<double> bad = sx;
+    bad[0] = 0.5 * w.box.length;
+    const hid_t ds = H5Dopen2(f.get(), path.c_str(), H5P_DEFAULT);
+    REQUIRE(ds >= 0);
+    REQUIRE(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, bad.data()) >= 0);
+    H5Adelete(ds, "crc32");
+    h5::write_attr(ds, "crc32",
+                   static_cast<std::int64_t>(h5::crc32(bad.data(), bad.size() * sizeof(double))));
+    H5Dclose(ds);
+  }
+  World broken;
+  h5::Handle f = h5::open_file(again);
+  try {
+    read_checkpoint(f.get(), checkpoint_group, broken, x);
+    FAIL("a half-box shift was read");
+  } catch (const std::exception& e) {
+    CHECK(std::string(e.what()).find("not a whole number of box images") != std::string::npos);
+  }
+}

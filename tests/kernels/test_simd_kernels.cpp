@@ -20,7 +20,8 @@ namespace {
 struct Lab {
   std::size_t n = 0, m = 0;
   std::vector<std::uint32_t> i, j;
-  std::vector<double> sx, sy, x, y, vx, vy, fx, fy, im, r, om, tq, ii;
+  std::vector<std::int8_t> sx, sy; ///< the images of j (box lengths)
+  std::vector<double> x, y, vx, vy, fx, fy, im, r, om, tq, ii;
   std::vector<double> rec; ///< the particles' records (fill_records)
   std::vector<double> pf;  ///< per-slot force records (modes none and capped)
   std::vector<double> nx, ny, dist, ov, fn, vt, xi, ft;
@@ -49,10 +50,10 @@ struct Lab {
       // Place j's image at a distance around contact, so that about half of the pairs overlap.
       const double gap = 0.95 + 0.15 * u(rng);
       const double ang = 3.14159 * u(rng);
-      sy.push_back(static_cast<double>(static_cast<int>(3 * u(rng)) % 2)); // -1, 0, +1
-      sx.push_back(12.0 * static_cast<double>(static_cast<int>(2 * u(rng))));
-      // r_ij = r_i - r_j + (sx + sy * offset, sy * L) = gap (cos, sin).
-      x[j.back()] = x[i.back()] - gap * std::cos(ang) + sx.back() + sy.back() * 3.7;
+      sy.push_back(static_cast<std::int8_t>(static_cast<int>(3 * u(rng)) % 2)); // -1, 0, +1
+      sx.push_back(static_cast<std::int8_t>(2 * u(rng)));                       // -1, 0, +1
+      // r_ij = r_i - r_j + (sx L + sy offset, sy L) = gap (cos, sin), L = 12, offset = 3.7.
+      x[j.back()] = x[i.back()] - gap * std::cos(ang) + sx.back() * 12.0 + sy.back() * 3.7;
       y[j.back()] = y[i.back()] - gap * std::sin(ang) + sy.back() * 12.0;
     }
     for (auto* v : {&nx, &ny, &dist, &ov, &fn, &vt, &ft})
@@ -73,7 +74,7 @@ struct Lab {
     rec.assign(n * record::stride, 0.0);
     fill_records(rec.data(), p, 0.5 * 0.1, 0, n);
     ContactColumns c;
-    c.i = i.data(), c.j = j.data(), c.shift_x = sx.data(), c.shift_y = sy.data();
+    c.i = i.data(), c.j = j.data(), c.image_x = sx.data(), c.image_y = sy.data();
     c.particles = rec.data();
     c.nx = nx.data(), c.ny = ny.data(), c.dist = dist.data(), c.overlap = ov.data();
     c.fn = fn.data(), c.vt = vt.data(), c.xi_t = xi.data(), c.ft = ft.data();

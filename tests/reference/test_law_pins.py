@@ -5,10 +5,11 @@ with one option changed, and digests every dataset of the run file (names, shape
 bytes, in name order; attributes are left out: they hold the output path and the version). The
 digests in tests/data/law-pins.json were written by main before the contact model became a
 registry of named parts (issue 19), the Hertz cases when those parts were added; a refactor of
-the contact code must leave every one of them unchanged. Re-pinned once since, when the fused
-pass stopped storing nx, ny and dist (issue 22): the seven cases that run it changed only in
-checkpoint/contacts/{nx, ny, dist}, now empty (every other dataset compared equal, byte for
-byte, against the build before). A change of a trajectory on purpose re-pins them, in its own commit, with
+the contact code must leave every one of them unchanged. Re-pinned twice since, each time with
+every other dataset compared equal, byte for byte, against the build before (issue 22): when
+the fused pass stopped storing nx, ny and dist (the seven cases that run it changed only in
+checkpoint/contacts/{nx, ny, dist}, now empty), and when the pair images became bytes (every
+case changed only in checkpoint/contacts/shift_x, whose zeros were -0.0 and are now +0.0). A change of a trajectory on purpose re-pins them, in its own commit, with
 
     /usr/bin/python3 tests/reference/test_law_pins.py --update
 
