@@ -282,19 +282,35 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
     if (fr)
       CHECK(sliding > 0);
 
-    for (const auto simd : {kern::Simd::automatic, kern::Simd::scalar}) {
-      kern::set_simd(simd);
-      CAPTURE(kern::simd_name());
-      sys::StressPartials partials;
-      World one = base;
+    // The standard law's one pass, with its stress sums, and its forces to pair_force or not.
+    auto capped_pass = [&](World& w, sys::StressPartials& sums, bool pair_forces) {
       sys::contact_force({.k_n = d.k_n,
                           .eta_n = d.eta_n,
                           .tangential = test::model(d, mu).tangential_mode(fr),
                           .k_t = d.k_t,
                           .eta_t = d.eta_t,
                           .mu = mu,
-                          .stress = &partials},
-                         one);
+                          .stress = &sums,
+                          .pair_forces = pair_forces},
+                         w);
+    };
+    // The separate systems' observables, bit for bit.
+    auto same_stress = [&](const Observables& o) {
+      CHECK(o.sxx == separate.obs.sxx);
+      CHECK(o.sxy == separate.obs.sxy);
+      CHECK(o.syx == separate.obs.syx);
+      CHECK(o.syy == separate.obs.syy);
+      CHECK(o.sigma_n == separate.obs.sigma_n);
+      CHECK(o.sigma_t == separate.obs.sigma_t);
+      CHECK(o.contacts == separate.obs.contacts);
+      CHECK(o.sliding == separate.obs.sliding);
+    };
+    for (const auto simd : {kern::Simd::automatic, kern::Simd::scalar}) {
+      kern::set_simd(simd);
+      CAPTURE(kern::simd_name());
+      sys::StressPartials partials;
+      World one = base;
+      capped_pass(one, partials, false);
       sys::stress({.frictional = fr, .partials = &partials}, one);
       const ContactStore& o = one.contacts;
       bool same = o.size() == c.size();
@@ -304,14 +320,7 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
             o.dist[k] == c.dist[k] && o.overlap[k] == c.overlap[k] &&
             (!fr || (o.ft[k] == c.ft[k] && o.xi_t[k] == c.xi_t[k] && o.sliding[k] == c.sliding[k]));
       CHECK(same);
-      CHECK(one.obs.sxx == separate.obs.sxx);
-      CHECK(one.obs.sxy == separate.obs.sxy);
-      CHECK(one.obs.syx == separate.obs.syx);
-      CHECK(one.obs.syy == separate.obs.syy);
-      CHECK(one.obs.sigma_n == separate.obs.sigma_n);
-      CHECK(one.obs.sigma_t == separate.obs.sigma_t);
-      CHECK(one.obs.contacts == separate.obs.contacts);
-      CHECK(one.obs.sliding == separate.obs.sliding);
+      same_stress(one.obs);
       // Stale sums (another pair list) are not used: the stress system sums the slots.
       partials.rebuilds = -7;
       World stale = one;
@@ -323,26 +332,12 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
       // the pass's bits either way.
       World fused = base;
       sys::StressPartials none;
-      sys::contact_force({.k_n = d.k_n,
-                          .eta_n = d.eta_n,
-                          .tangential = test::model(d, mu).tangential_mode(fr),
-                          .k_t = d.k_t,
-                          .eta_t = d.eta_t,
-                          .mu = mu,
-                          .stress = &none,
-                          .pair_forces = true},
-                         fused);
+      capped_pass(fused, none, true);
       CHECK_FALSE(sys::geometry_stored(fused.contacts));
       CHECK(fused.contacts.nx.capacity() == 0);
       none.rebuilds = -7;
       sys::stress({.frictional = fr, .partials = &none}, fused);
-      CHECK(fused.obs.sxx == separate.obs.sxx);
-      CHECK(fused.obs.sxy == separate.obs.sxy);
-      CHECK(fused.obs.syx == separate.obs.syx);
-      CHECK(fused.obs.syy == separate.obs.syy);
-      CHECK(fused.obs.sigma_n == separate.obs.sigma_n);
-      CHECK(fused.obs.sigma_t == separate.obs.sigma_t);
-      CHECK(fused.obs.contacts == separate.obs.contacts);
+      same_stress(fused.obs);
       sys::store_geometry(fused);
       REQUIRE(sys::geometry_stored(fused.contacts));
       CHECK(fused.contacts.nx == c.nx);
