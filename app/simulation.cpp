@@ -648,8 +648,9 @@ void Simulation::refresh() {
   ContactStore& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t i = c.i[k], j = c.j[k];
-    const auto [dx, dy] = kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], double{c.image_x[k]},
-                                           double{c.image_y[k]}, w.box.offset, w.box.length);
+    const auto [dx, dy] =
+        kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[k]),
+                         static_cast<double>(c.image_y[k]), w.box.offset, w.box.length);
     if (std::hypot(dx, dy) > p.radius[i] + p.radius[j] + w.neighbor.skin)
       c.xi_t[k] = c.overlap[k] = 0.0;
   }

@@ -15,8 +15,9 @@ void contact_update(const ContactUpdateParams& prm, World& w) {
   parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = c.i[k], j = c.j[k];
-      const auto [dx, dy] = kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], double{c.image_x[k]},
-                                             double{c.image_y[k]}, off, L);
+      const auto [dx, dy] =
+          kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[k]),
+                           static_cast<double>(c.image_y[k]), off, L);
       const double dvx =
           (p.vx[i] + h * p.fx[i] * p.inv_mass[i]) - (p.vx[j] + h * p.fx[j] * p.inv_mass[j]);
       const double dvy =
