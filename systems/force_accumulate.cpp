@@ -1,7 +1,10 @@
 #include "systems/force_accumulate.hpp"
 
+#include <stdexcept>
+
 #include "engine/parallel.hpp"
 #include "kernels/contact_kernels.hpp"
+#include "systems/contact_force.hpp"
 #include "systems/integrate.hpp"
 
 namespace av::sys {
@@ -128,6 +131,11 @@ void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   // fx -= a is fx += (-1) * a exactly, so these are the sums s (f_n n + f_t t), s = -1 for
   // the slots where the particle is j, in the same order as a single signed loop.
   const bool records = prm.pair_forces && c.pair_force.size() == kern::pair_force_stride * c.size();
+  // The gather over the columns reads n: the contact pass stores it unless its forces went to
+  // pair_force records (contact_force), which this gather was then asked not to read.
+  if (!records && !geometry_stored(c))
+    throw std::logic_error("force_accumulate: the contact pass left pair_force records, not nx, "
+                           "ny, dist; gather with pair_forces set (as the plan does)");
   KineticPartials* ke = prm.kick ? prm.kinetic : nullptr;
   if (ke)
     ke->blocks.resize(block_count(p.size()));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <utility>
 
 #include <doctest/doctest.h>
@@ -13,6 +14,7 @@
 #include "support/tiny_world.hpp"
 #include "systems/contact_force.hpp"
 #include "systems/contact_update.hpp"
+#include "systems/force_accumulate.hpp"
 #include "systems/normal_force.hpp"
 #include "systems/plan.hpp"
 #include "systems/tangential_force.hpp"
@@ -335,6 +337,10 @@ TEST_CASE("the plan's one contact pass (tangential law and stress sums) gives th
       capped_pass(fused, none, true);
       CHECK_FALSE(sys::geometry_stored(fused.contacts));
       CHECK(fused.contacts.nx.capacity() == 0);
+      { // a gather over the columns has nothing to read: refused, not read out of bounds
+        World copy = fused;
+        CHECK_THROWS_AS(sys::force_accumulate({.frictional = fr}, copy), std::logic_error);
+      }
       none.rebuilds = -7;
       sys::stress({.frictional = fr, .partials = &none}, fused);
       same_stress(fused.obs);
