@@ -24,8 +24,8 @@
 #include "engine/blow_up.hpp"
 #include "engine/checkpoint.hpp"
 #include "engine/schedule.hpp"
-#include "kernels/contact_law.hpp"
 #include "systems/avalanche_tracker.hpp"
+#include "systems/contact_force.hpp"
 #include "systems/health_check.hpp"
 #include "systems/neighbor_rebuild.hpp"
 #include "systems/stress.hpp"
@@ -648,9 +648,7 @@ void Simulation::refresh() {
   ContactStore& c = w.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t i = c.i[k], j = c.j[k];
-    const auto [dx, dy] =
-        kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[k]),
-                         static_cast<double>(c.image_y[k]), w.box.offset, w.box.length);
+    const auto [dx, dy] = sys::slot_separation(w, k);
     if (std::hypot(dx, dy) > p.radius[i] + p.radius[j] + w.neighbor.skin)
       c.xi_t[k] = c.overlap[k] = 0.0;
   }

@@ -29,13 +29,10 @@ void slot_geometry(const World& w, Column<double>& nx, Column<double>& ny, Colum
   const ContactStore& c = w.contacts;
   for (Column<double>* col : {&nx, &ny, &dist})
     resize_column(*col, c.size());
-  const double off = w.box.offset, L = w.box.length;
   parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = c.i[k], j = c.j[k];
-      const auto [dx, dy] =
-          kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[k]),
-                           static_cast<double>(c.image_y[k]), off, L);
+      const auto [dx, dy] = slot_separation(w, k);
       // the geometry does not depend on the velocities: zeros
       const auto g = kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], 0.0, 0.0, 0.0, 0.0, 0.0);
       nx[k] = g.nx;

@@ -9,6 +9,7 @@
 #include "engine/schedule.hpp"
 #include "engine/world.hpp"
 #include "kernels/contact_kernels.hpp"
+#include "kernels/contact_law.hpp"
 #include "systems/stress.hpp"
 
 namespace av::sys {
@@ -59,6 +60,16 @@ inline Access contact_force_access(const ContactForceParams& p) {
           D::geometry | D::normal_force | history |
               (p.tangential == M::capped ? bits(D::tangential_force) : 0u) |
               (final_forces && p.pair_forces ? bits(D::pair_forces) : 0u)};
+}
+
+/// Slot k's separation r_ij from the particles' positions, its images and the box
+/// (kern::separation, as the contact pass forms it).
+inline kern::Separation<double> slot_separation(const World& w, std::size_t k) {
+  const ParticleStore& p = w.particles;
+  const ContactStore& c = w.contacts;
+  const std::uint32_t i = c.i[k], j = c.j[k];
+  return kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[k]),
+                          static_cast<double>(c.image_y[k]), w.box.offset, w.box.length);
 }
 
 /// Whether ContactStore::nx, ny and dist hold every slot's current geometry.

@@ -2,22 +2,21 @@
 
 #include "engine/parallel.hpp"
 #include "kernels/contact_law.hpp"
+#include "systems/contact_force.hpp"
 
 namespace av::sys {
 
 void contact_update(const ContactUpdateParams& prm, World& w) {
   const ParticleStore& p = w.particles;
   ContactStore& c = w.contacts;
-  const double off = w.box.offset, L = w.box.length, rate = w.box.shear_rate;
+  const double rate = w.box.shear_rate;
   const double h = 0.5 * w.dt, dt = w.dt;
   for (Column<double>* col : {&c.nx, &c.ny, &c.dist, &c.vn, &c.vt})
     resize_column(*col, c.size());
   parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = c.i[k], j = c.j[k];
-      const auto [dx, dy] =
-          kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[k]),
-                           static_cast<double>(c.image_y[k]), off, L);
+      const auto [dx, dy] = slot_separation(w, k);
       const double dvx =
           (p.vx[i] + h * p.fx[i] * p.inv_mass[i]) - (p.vx[j] + h * p.fx[j] * p.inv_mass[j]);
       const double dvy =

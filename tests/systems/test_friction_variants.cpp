@@ -11,6 +11,7 @@
 #include <doctest/doctest.h>
 
 #include "support/tiny_world.hpp"
+#include "systems/contact_force.hpp"
 #include "systems/packing.hpp"
 #include "systems/plan.hpp"
 
@@ -243,9 +244,7 @@ TEST_CASE("a sliding oblique collision: the tangential impulse is the sum of the
         // no vt; the separate projection's vt is the one predicted to the step's end).
         const ParticleStore& p = w.particles;
         const std::uint32_t i = c.i[0], j = c.j[0];
-        const auto [dx, dy] =
-            kern::separation(p.x[i], p.x[j], p.y[i], p.y[j], static_cast<double>(c.image_x[0]),
-                             static_cast<double>(c.image_y[0]), w.box.offset, w.box.length);
+        const auto [dx, dy] = sys::slot_separation(w, 0);
         const double vt = kern::pair_geometry(dx, dy, p.radius[i], p.radius[j], p.vx[i] - p.vx[j],
                                               p.vy[i] - p.vy[j], p.omega[i], p.omega[j], 0.0)
                               .vt;

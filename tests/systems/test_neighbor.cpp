@@ -6,8 +6,8 @@
 
 #include <doctest/doctest.h>
 
-#include "kernels/contact_law.hpp"
 #include "support/tiny_world.hpp"
+#include "systems/contact_force.hpp"
 
 using namespace av;
 
@@ -40,9 +40,7 @@ void check_against_brute_force(World& w) {
   for (std::size_t k = 0; k < c.size(); ++k) {
     got.insert({c.i[k], c.j[k]});
     // The stored image is the minimum image.
-    const auto [dx, dy] = kern::separation(
-        p.x[c.i[k]], p.x[c.j[k]], p.y[c.i[k]], p.y[c.j[k]], static_cast<double>(c.image_x[k]),
-        static_cast<double>(c.image_y[k]), w.box.offset, w.box.length);
+    const auto [dx, dy] = sys::slot_separation(w, k);
     double mx = p.x[c.i[k]] - p.x[c.j[k]], my = p.y[c.i[k]] - p.y[c.j[k]];
     w.box.minimum_image(mx, my);
     // Absolute, in units of the box: both are sums of coordinates of size L, rounded at ~1e-16 L.
