@@ -217,8 +217,8 @@ template <class Col> void put(hid_t g, const char* name, const ImageShifts<Col>&
 
 template <class Col> void get(hid_t g, const char* name, ImageShifts<Col>& s, ReadMode mode) {
   Column<double> shift;
-  get(g, name, shift, {mode.verify, true});
-  if (!mode.keep)
+  get(g, name, shift, mode);
+  if (!mode.keep) // verified, and freed
     return;
   s.image.resize(shift.size());
   for (std::size_t k = 0; k < shift.size(); ++k) {

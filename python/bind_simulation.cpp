@@ -208,13 +208,13 @@ ColumnDef column(const char* name, Store World::*store, Column<T> Store::*col, b
 /// makes them first from the positions (sys::store_geometry, the pass's bits).
 ColumnDef geometry_column(const char* name, Column<double> ContactStore::*col, const char* doc) {
   ColumnDef d = column(name, &World::contacts, col, false, doc);
-  d.view = [col](const std::shared_ptr<Engine>& e, World& w) {
+  d.view = [v = d.view](const std::shared_ptr<Engine>& e, World& w) {
     sys::store_geometry(w);
-    return view(e, w.contacts.*col, false);
+    return v(e, w);
   };
-  d.address = [col](World& w) {
+  d.address = [a = d.address](World& w) {
     sys::store_geometry(w);
-    return reinterpret_cast<std::uintptr_t>((w.contacts.*col).data());
+    return a(w);
   };
   return d;
 }

@@ -48,9 +48,9 @@ void stress(const StressParams& prm, World& w) {
   } else {
     kern::StressColumns cols;
     thread_local Column<double> nx, ny, dist; // when the pass did not store them
-    if (!geometry_stored(c))
-      slot_geometry(w, nx, ny, dist);
     const bool stored = geometry_stored(c);
+    if (!stored)
+      slot_geometry(w, nx, ny, dist);
     cols.nx = stored ? c.nx.data() : nx.data();
     cols.ny = stored ? c.ny.data() : ny.data();
     cols.dist = stored ? c.dist.data() : dist.data();
