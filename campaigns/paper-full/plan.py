@@ -226,9 +226,9 @@ def status(run_dir, config):
                 except BlockingIOError:  # HDF5's lock: its `avalanche run` has it open
                     state = f"running (its writer holds {os.path.basename(path)})"
                     break
-                with f:
-                    s = f["series/strain"]
-                    reached = float(s[-1]) if s.shape[0] else 0.0
+                with f:  # a part file made just before a stop may hold no series yet
+                    s = f["series/strain"] if "series/strain" in f else None
+                    reached = float(s[-1]) if s is not None and s.shape[0] else 0.0
                     events = int(f["avalanches/total/size"].shape[0]) if (
                         "avalanches/total/size" in f) else 0
                 state = f"{what} at strain {reached:.4g} of {end:g}, {events} events"
