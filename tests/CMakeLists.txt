@@ -1,8 +1,12 @@
 find_package(doctest REQUIRED)
 
+# doctest's main, compiled once for every doctest executable of tests/ (it is a heavy unit: about
+# 13 s of CPU at each compile under the asan preset).
+add_library(avalanche_test_main OBJECT main.cpp)
+target_link_libraries(avalanche_test_main PUBLIC doctest::doctest PRIVATE avalanche_warnings)
+
 # One executable per layer; each test file drives one system alone on a tiny scene.
 add_executable(test_engine
-  main.cpp
   engine/test_h5.cpp
   engine/test_scene.cpp
   engine/test_scene_fuzz.cpp
@@ -20,7 +24,7 @@ add_executable(test_engine
   systems/test_stress.cpp
   systems/test_threads.cpp
   systems/test_tracker.cpp)
-target_link_libraries(test_engine PRIVATE avalanche_app doctest::doctest avalanche_warnings)
+target_link_libraries(test_engine PRIVATE avalanche_app avalanche_test_main avalanche_warnings)
 target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_engine PRIVATE AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME engine COMMAND test_engine --test-suite-exclude=fuzz)
@@ -44,9 +48,8 @@ add_test(NAME kernels.dispatch COMMAND test_simd "--test-case=dispatch*")
 add_subdirectory(analysis)
 
 # Hard cases and bad input (issue 5): whole runs, the CLI included.
-add_executable(test_hard main.cpp hard/test_hard_cases.cpp hard/test_bad_input.cpp
-                         hard/test_accuracy.cpp)
-target_link_libraries(test_hard PRIVATE avalanche_app avalanche_analysis doctest::doctest
+add_executable(test_hard hard/test_hard_cases.cpp hard/test_bad_input.cpp hard/test_accuracy.cpp)
+target_link_libraries(test_hard PRIVATE avalanche_app avalanche_analysis avalanche_test_main
                                         avalanche_warnings)
 target_include_directories(test_hard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_hard PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
@@ -58,10 +61,9 @@ set_tests_properties(hard PROPERTIES TIMEOUT 600)
 find_package(HDF5 REQUIRED COMPONENTS C)
 # Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
 # Checksums, `avalanche verify` and old files (issue 21) too.
-add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
-                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp
-                        app/test_events.cpp)
-target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
+add_executable(test_app app/test_restart.cpp app/test_io_failure.cpp app/test_exit_codes.cpp
+                        app/test_resources.cpp app/test_integrity.cpp app/test_events.cpp)
+target_link_libraries(test_app PRIVATE avalanche_app avalanche_test_main avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>"
                                             AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

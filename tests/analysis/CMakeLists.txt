@@ -7,9 +7,9 @@ target_link_libraries(avalanche_analysis_testsupport
   PUBLIC avalanche_analysis avalanche_spectrum PRIVATE avalanche_warnings)
 
 foreach(name power_law spectrum scaling block_average end_to_end fss events result_fields)
-  add_executable(test_analysis_${name} main.cpp test_${name}.cpp)
+  add_executable(test_analysis_${name} test_${name}.cpp)
   target_link_libraries(test_analysis_${name}
-    PRIVATE avalanche_analysis_testsupport doctest::doctest avalanche_warnings)
+    PRIVATE avalanche_analysis_testsupport avalanche_test_main avalanche_warnings)
   add_test(NAME analysis.${name} COMMAND test_analysis_${name})
 endforeach()
 set_tests_properties(analysis.end_to_end PROPERTIES TIMEOUT 120)
