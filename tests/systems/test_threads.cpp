@@ -1,7 +1,10 @@
 // 1 and 2 threads give bitwise identical trajectories: positions, the stress series and the
 // avalanche catalogues over 10^4 steps, on a scene whose parallel loops really split (N = 4608:
 // three particle blocks and seven pair blocks of engine/parallel.hpp's 2048), with the
-// particles re-sorted at every rebuild.
+// particles re-sorted at every rebuild. Under the sanitizers (the asan preset) both scenes run
+// 10^3 steps: the same scene, split loops and re-sorting rebuilds (about ten of them) and
+// catalogues (over a hundred events each), and the same checks, in a tenth of the steps at
+// mu = 0.1 and a third at mu = 0; the release suite runs the full length.
 #include <string>
 #include <vector>
 
@@ -9,6 +12,7 @@
 #include <tbb/global_control.h>
 
 #include "engine/parallel.hpp"
+#include "support/sanitized.hpp"
 #include "support/scene_runner.hpp"
 
 using namespace av;
@@ -67,7 +71,7 @@ TEST_CASE("1 and 2 threads give bitwise identical positions, stress series and a
     World start = test::packed(s);
     start.neighbor.reorder = true;
     start.neighbor.valid = false; // the first step rebuilds and re-sorts
-    const std::int64_t steps = mu > 0 ? 10000 : 3000;
+    const std::int64_t steps = test::sanitized ? 1000 : mu > 0 ? 10000 : 3000;
     const Trace one = run(s, start, 1, steps), two = run(s, start, 2, steps);
     REQUIRE(one.w.particles.size() > 2 * block_size);
     REQUIRE(one.w.contacts.size() > 3 * block_size);
