@@ -124,6 +124,11 @@ if(AVALANCHE_PYTHON_TESTS)
   endif()
   set(python_test_env "AVALANCHE_BIN=$<TARGET_FILE:avalanche>"
                       "AVALANCHE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+  # A sanitized build (AVALANCHE_ASAN_PRELOAD set) tells the Python tests so: a few long cases run
+  # a shorter variant there (each says how and which case covers the rest).
+  if(AVALANCHE_ASAN_PRELOAD)
+    list(APPEND python_test_env "AVALANCHE_SANITIZED=1")
+  endif()
   set(reference_tests ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_run_recompute.py)
   set(reference_env ${python_test_env})
   if(TARGET avalanche_python)
@@ -135,7 +140,7 @@ if(AVALANCHE_PYTHON_TESTS)
     list(APPEND python_test_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>")
     if(AVALANCHE_ASAN_PRELOAD)
       list(APPEND python_test_env "LD_PRELOAD=${AVALANCHE_ASAN_PRELOAD}"
-           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "AVALANCHE_SANITIZED=1")
+           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
     endif()
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                  ${CMAKE_CURRENT_SOURCE_DIR}/python)

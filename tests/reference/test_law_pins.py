@@ -15,6 +15,12 @@ case changed only in checkpoint/contacts/shift_x, whose zeros were -0.0 and are 
 
 The engine gives the same bits on every instruction set and thread count, so the digests hold on
 any machine that runs the kernels (the kernels' own tests check that).
+
+Each case is pinned twice: the full run above and a short one (SHORT and SHORT_STRAIN: 3000
+packing steps instead of 10000, strain 0.01 instead of 0.02), digested the same way. The release
+suite checks both. The sanitizer suite (the asan preset, AVALANCHE_SANITIZED=1) checks the short
+one only: it runs every option's code through the same packing, shear, neighbor rebuilds and
+run-file writers in a third of the steps, still bit for bit against the same digests.
 """
 import hashlib
 import json
@@ -35,6 +41,8 @@ SOURCE_DIR = os.environ.get("AVALANCHE_SOURCE_DIR",
 PINS = os.path.join(SOURCE_DIR, "tests", "data", "law-pins.json")
 QUICK = os.path.join(SOURCE_DIR, "scenes", "quick.toml")
 STRAIN = "0.02"
+SHORT, SHORT_STRAIN = ["packing.grow_steps=2000", "packing.relax_steps=1000"], "0.01"
+SANITIZED = os.environ.get("AVALANCHE_SANITIZED") == "1"
 
 # One case per option value that is not the default, plus the default and mu = 0.
 CASES = {
@@ -73,37 +81,56 @@ def digest(path):
     return h.hexdigest()
 
 
-def run_case(sets, folder):
+def run_case(sets, folder, strain=STRAIN):
     out = os.path.join(folder, "run.h5")
     args = [program(), "run", QUICK, "-o", out, "--quiet", "--overwrite", "--threads", "1",
-            "--set", f"shear.strain_end={STRAIN}"]
+            "--set", f"shear.strain_end={strain}"]
     for s in sets:
         args += ["--set", s]
     subprocess.run(args, check=True)
     return digest(out)
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
-def test_the_run_file_is_pinned(case, tmp_path):
+def load_pins():
     with open(PINS) as f:
         pins = json.load(f)
     assert set(pins["cases"]) == set(CASES), "tests/data/law-pins.json and CASES list other cases"
+    assert pins["short"]["set"] == SHORT and pins["short"]["strain_end"] == SHORT_STRAIN
+    assert set(pins["short"]["cases"]) == set(CASES)
+    return pins
+
+
+@pytest.mark.skipif(SANITIZED, reason="sanitizer build: the short run of the same case "
+                    "(test_the_short_run_file_is_pinned) runs its code under the sanitizers")
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_run_file_is_pinned(case, tmp_path):
+    pins = load_pins()
     assert pins["cases"][case]["set"] == CASES[case]
     assert run_case(CASES[case], str(tmp_path)) == pins["cases"][case]["sha256"], (
         f"{case}: the run file's datasets changed; if on purpose, re-pin (see this file's doc)")
 
 
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_short_run_file_is_pinned(case, tmp_path):
+    pins = load_pins()
+    got = run_case(CASES[case] + SHORT, str(tmp_path), SHORT_STRAIN)
+    assert got == pins["short"]["cases"][case], (
+        f"{case}: the short run file's datasets changed; if on purpose, re-pin (this file's doc)")
+
+
 def update():
-    cases = {}
+    cases, short = {}, {}
     with tempfile.TemporaryDirectory() as d:
         for name in sorted(CASES):
             cases[name] = {"set": CASES[name], "sha256": run_case(CASES[name], d)}
-            print(name, cases[name]["sha256"])
+            short[name] = run_case(CASES[name] + SHORT, d, SHORT_STRAIN)
+            print(name, cases[name]["sha256"], short[name])
     commit = subprocess.run(["git", "-C", SOURCE_DIR, "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
     with open(PINS, "w") as f:
+        short = {"set": SHORT, "strain_end": SHORT_STRAIN, "cases": short}
         json.dump({"scene": "scenes/quick.toml", "strain_end": STRAIN, "written_at": commit,
-                   "cases": cases}, f, indent=1)
+                   "cases": cases, "short": short}, f, indent=1)
         f.write("\n")
 
 
