@@ -12,6 +12,7 @@
 #include "app/run_command.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/run_reader.hpp"
+#include "support/sanitized.hpp"
 #include "support/scene_runner.hpp"
 #include "support/tiny_world.hpp"
 
@@ -153,7 +154,10 @@ TEST_CASE("mu over decades runs clean and approaches the frictionless path conti
 
 TEST_CASE("no damping: an unsheared packing conserves energy over 10^6 steps") {
   SceneConfig s = test::small_scene(64, 0.0, 0.0);
-  s.shear.steps = 1000000;
+  // Under the sanitizers 10^5 steps: every step runs the same undamped contact and Verlet code,
+  // so the length checks the physics (the release suite's 10^6), not the memory.
+  s.shear.steps = test::sanitized ? 100000 : 1000000;
+  const std::int64_t tenth = s.shear.steps / 10; // the first and last tenth are compared
   validate(s);
   World w = test::packed(s);
   // Undamped from here on, with a little kinetic energy to make the test non-trivial.
@@ -176,10 +180,10 @@ TEST_CASE("no damping: an unsheared packing conserves energy over 10^6 steps") {
     if (++k % 1000 == 0) {
       const double e = total_energy(x, d.k_n);
       worst = std::max(worst, std::abs(e - e0) / e0);
-      if (k <= 100000)
-        first += e / 100;
-      if (k > 900000)
-        last += e / 100;
+      if (k <= tenth)
+        first += e / static_cast<double>(tenth / 1000);
+      if (k > s.shear.steps - tenth)
+        last += e / static_cast<double>(tenth / 1000);
     }
   });
   INFO("largest relative energy error " << worst << ", drift " << (last - first) / e0);
