@@ -69,7 +69,9 @@ target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanc
                                             AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_app avalanche)
 add_test(NAME app COMMAND test_app --test-suite-exclude=tmpfs)
-set_tests_properties(app PROPERTIES TIMEOUT 120)
+# Under the sanitizers on a loaded two-core machine it ran 120 s and timed out: the timeout
+# guards against a hang, not the speed.
+set_tests_properties(app PROPERTIES TIMEOUT 300)
 # A real file system that fills: needs the right to mount a tmpfs, and says "Skipped" without it.
 add_test(NAME app.full_disk_tmpfs COMMAND test_app --test-suite=tmpfs)
 set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
@@ -144,7 +146,9 @@ if(AVALANCHE_PYTHON_TESTS)
     endif()
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                  ${CMAKE_CURRENT_SOURCE_DIR}/python)
-    set_tests_properties(python PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+    # Under the sanitizers on a loaded two-core machine it ran past 300 s: the timeout guards
+    # against a hang, not the speed.
+    set_tests_properties(python PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 900)
     # The independent integrator drives the engine through the module.
     list(APPEND reference_tests ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_trajectory.py)
     set(reference_env ${python_test_env})
@@ -195,3 +199,18 @@ if(AVALANCHE_BUILD_BENCH)
                                     --settle 0.25 --check --max-growth 1048576)
   set_tests_properties(memory_flat PROPERTIES TIMEOUT 60)
 endif()
+
+# ctest runs the costliest tests first (COST; a build directory's own Testing/Temporary/
+# CTestCostData.txt overrides it once there is one). A clean clone has none, and in declaration
+# order the long Python tests started last and ran alone at the end of the asan suite. The costs
+# are the seconds each took in an asan run of the whole suite on a loaded two-core machine
+# (python and app hit their timeouts there: 300 and 120); only their order matters.
+foreach(entry python:300 engine:173 app:120 hard:119 law_pins:109 campaign:34 reference:26
+              app.full_disk_tmpfs:25 conventions:23)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 cost)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES COST ${cost})
+  endif()
+endforeach()

@@ -12,4 +12,5 @@ foreach(name power_law spectrum scaling block_average end_to_end fss events resu
     PRIVATE avalanche_analysis_testsupport avalanche_test_main avalanche_warnings)
   add_test(NAME analysis.${name} COMMAND test_analysis_${name})
 endforeach()
-set_tests_properties(analysis.end_to_end PROPERTIES TIMEOUT 120)
+# COST: its seconds in an asan run (tests/CMakeLists.txt, the end, says why ctest needs it).
+set_tests_properties(analysis.end_to_end PROPERTIES TIMEOUT 120 COST 34)
