@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <tbb/global_control.h>
+#include "engine/parallel.hpp"
 
 #include "analysis/block_average.hpp"
 #include "analysis/commands.hpp"
@@ -246,8 +246,7 @@ std::vector<AccuracyRow> run_accuracy(const AccuracyOptions& opt) {
   if (base.shear.strain_step <= 0)
     throw SceneError("shear.strain_step", "the accuracy ladders need a sheared scene");
   fs::create_directories(opt.out_dir);
-  tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
-                          static_cast<std::size_t>(std::max(1, opt.threads)));
+  const ThreadScope scope(opt.threads);
   std::optional<World> start, start_mu0;
   std::vector<AccuracyRow> rows;
   for (const std::string& name : opt.ladders) {

@@ -16,13 +16,13 @@
 #include <unistd.h>
 #include <utility>
 
-#include <tbb/global_control.h>
 #include <tbb/info.h>
 
 #include "app/resources.hpp"
 #include "app/run_failure.hpp"
 #include "engine/blow_up.hpp"
 #include "engine/checkpoint.hpp"
+#include "engine/parallel.hpp"
 #include "engine/schedule.hpp"
 #include "systems/avalanche_tracker.hpp"
 #include "systems/contact_force.hpp"
@@ -221,12 +221,6 @@ int thread_count(int threads) {
   return threads > 0 ? threads : tbb::info::default_concurrency();
 }
 
-/// The thread limit of one call into the engine.
-tbb::global_control thread_limit(int threads) {
-  return tbb::global_control(tbb::global_control::max_allowed_parallelism,
-                             static_cast<std::size_t>(threads));
-}
-
 } // namespace
 
 std::string progress_line(const World& w, std::int64_t done, std::int64_t total, double elapsed) {
@@ -303,7 +297,7 @@ Simulation::Simulation(const SceneConfig& scene_in, const SimulationOptions& opt
     scene.output.path = opt.output;
   validate(scene);
   const int threads = thread_count(opt.threads);
-  const auto limit = thread_limit(threads);
+  const ThreadScope threads_scope(threads);
   const Derived d = derive(scene);
   check_resources(scene, d, machine_resources(scene.output.path)); // before anything is written
   s_ = std::make_unique<State>(scene.output.path, opt.overwrite);
@@ -385,7 +379,7 @@ Simulation Simulation::restart(const std::string& path, std::span<const std::str
   scene.output.path = path; // the file may have been moved since
   validate(scene);
   const int threads = thread_count(opt.threads);
-  const auto limit = thread_limit(threads);
+  const ThreadScope threads_scope(threads);
   const Derived d = derive(scene);
 
   const std::int64_t at = out.checkpoint_step();
@@ -494,7 +488,7 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
   sys::Plan& plan = st.plan;
   Schedule& schedule = *st.schedule;
   const int threads = st.threads;
-  const auto limit = thread_limit(threads);
+  const ThreadScope threads_scope(threads);
   RunSummary sum;
 
   const bool tty = control.progress && isatty(STDERR_FILENO);
@@ -617,7 +611,7 @@ RunSummary Simulation::advance_steps(const Target& target, const Control& contro
 
 void Simulation::run_system(const std::string& name) {
   s_->file(); // the output systems write to it
-  const auto limit = thread_limit(s_->threads);
+  const ThreadScope threads_scope(s_->threads);
   World& w = s_->w;
   for (const SystemEntry& e : s_->plan.systems)
     if (e.name == name) {
@@ -640,7 +634,7 @@ void Simulation::run_system(const std::string& name) {
 
 void Simulation::refresh() {
   s_->file();
-  const auto limit = thread_limit(s_->threads);
+  const ThreadScope threads_scope(s_->threads);
   World& w = s_->w;
   // Pairs the hand moved out of listing range lose their contact and its history (a rebuild
   // would take a touching pair gone from the list for a blow-up: in a step it cannot leave).

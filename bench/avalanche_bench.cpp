@@ -19,9 +19,9 @@
 
 #include <unistd.h>
 
+#include "engine/parallel.hpp"
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <tbb/global_control.h>
 
 #include "engine/schedule.hpp"
 #include "kernels/dispatch.hpp"
@@ -111,8 +111,7 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
               double mu, std::int64_t warmup, std::int64_t steps, double strain_step,
               bool profile) {
   av::kern::set_simd(c.simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
-  tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
-                          static_cast<std::size_t>(c.threads));
+  const av::ThreadScope scope(c.threads);
   av::World w = start;
   av::Schedule sched(plan.systems);
   av::sys::CaptureState* capture = plan.state->capture.get();
@@ -249,9 +248,7 @@ int main(int argc, char** argv) {
   const av::Derived d = av::derive(s);
   av::World w;
   {
-    tbb::global_control ctl(
-        tbb::global_control::max_allowed_parallelism,
-        static_cast<std::size_t>(*std::max_element(threads.begin(), threads.end())));
+    const av::ThreadScope scope(*std::max_element(threads.begin(), threads.end()));
     av::sys::make_packing(s, d, w);
     w.dt = s.shear.dt;
     w.strain_step = s.shear.strain_step;

@@ -1,12 +1,26 @@
 #pragma once
 /// \file
-/// Deterministic data-parallel loops over TBB: fixed block boundaries, so per-element results
-/// and block-ordered reductions are bitwise identical for any thread count.
+/// Deterministic data-parallel loops: fixed block boundaries, so per-element results and
+/// block-ordered reductions are bitwise identical for any thread count and any executor.
+///
+/// Two executors run the blocks. Inside a ThreadScope of more than one thread (the step loops
+/// open one) a team of helper threads that stay put between loops claims them: a loop costs a
+/// store and a wake-up-free claim, not a fork and a join, and a helper is never asleep when the
+/// next loop of the step starts. Elsewhere (a system driven alone, a nested loop on another
+/// thread) TBB's parallel_for runs them.
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
@@ -20,12 +34,93 @@ constexpr std::size_t block_count(std::size_t n) {
   return (n + block_size - 1) / block_size;
 }
 
+/// threads - 1 helper threads that stay put between loops. A loop's blocks are cut into one
+/// contiguous share per thread (the opening thread is thread 0): each thread runs its own share
+/// from the front and, when that is done, takes blocks from the back of the others', so a block's
+/// data stay on one core from loop to loop (particle and slot blocks are both in cell order) while
+/// a late thread's blocks still get done. Idle helpers spin for spin_seconds, then sleep until the
+/// next loop. Which thread runs a block never changes its result.
+class BlockTeam {
+public:
+  explicit BlockTeam(int threads);
+  ~BlockTeam();
+  BlockTeam(const BlockTeam&) = delete;
+  BlockTeam& operator=(const BlockTeam&) = delete;
+
+  int threads() const { return static_cast<int>(shares_.size()); }
+  /// How long an idle helper spins before it sleeps: longer than a step's serial part.
+  static constexpr double spin_seconds = 2e-4;
+  /// The most blocks one loop of the team can hold (a larger loop runs on TBB).
+  static constexpr std::uint64_t max_blocks = (std::uint64_t{1} << 20) - 1;
+
+  /// Runs body(ctx, block) for every block of [0, blocks) across the team; returns when all are
+  /// done, rethrowing the first exception a block threw.
+  void run(std::size_t blocks, void (*body)(const void*, std::size_t), const void* ctx);
+
+private:
+  void helper(int who);
+  void work(int who, std::uint64_t epoch);
+  bool take(int share, std::uint64_t epoch, bool front, std::size_t& block);
+
+  /// One thread's share of the current loop: (epoch << 40) | (front << 20) | back, the blocks
+  /// [front, back) not yet taken. One word, so a take (a compare-exchange) can only ever take a
+  /// block of the loop whose epoch it names. A cache line each.
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> word{0};
+  };
+  std::vector<Share> shares_;
+  alignas(64) std::atomic<std::uint64_t> epoch_{0}; // the current loop; helpers wait on it
+  alignas(64) std::atomic<std::size_t> done_{0};
+  std::atomic<int> sleepers_{0};
+  std::mutex sleep_mutex_;
+  std::condition_variable wake_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> failed_{false};
+  std::exception_ptr error_;
+  void (*body_)(const void*, std::size_t) = nullptr;
+  const void* ctx_ = nullptr;
+  std::vector<std::thread> helpers_;
+};
+
+/// The team loops of this thread run on, or nullptr (TBB runs them).
+BlockTeam* current_team();
+
+/// Threads for one call into the engine: TBB's limit for the duration and, for more than one
+/// thread, a BlockTeam for the loops the calling thread runs (an enclosing scope's team of no
+/// more threads is kept).
+class ThreadScope {
+public:
+  explicit ThreadScope(int threads);
+  ~ThreadScope();
+  ThreadScope(const ThreadScope&) = delete;
+  ThreadScope& operator=(const ThreadScope&) = delete;
+
+private:
+  tbb::global_control limit_;
+  std::unique_ptr<BlockTeam> team_;
+  BlockTeam* previous_;
+};
+
 /// Calls fn(begin, end) over [0, n) in blocks of block_size, possibly concurrently.
 template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
   const std::size_t blocks = block_count(n);
   if (blocks <= 1) {
     if (n)
       fn(std::size_t{0}, n);
+    return;
+  }
+  if (BlockTeam* team = current_team(); team && blocks <= BlockTeam::max_blocks) {
+    struct Ctx {
+      Fn* fn;
+      std::size_t n;
+    } ctx{&fn, n};
+    team->run(
+        blocks,
+        [](const void* c, std::size_t b) {
+          const Ctx& x = *static_cast<const Ctx*>(c);
+          (*x.fn)(b * block_size, std::min(x.n, (b + 1) * block_size));
+        },
+        &ctx);
     return;
   }
   tbb::parallel_for(

@@ -4,6 +4,7 @@ find_package(doctest REQUIRED)
 add_executable(test_engine
   main.cpp
   engine/test_h5.cpp
+  engine/test_parallel.cpp
   engine/test_scene.cpp
   engine/test_scene_fuzz.cpp
   engine/test_schedule.cpp

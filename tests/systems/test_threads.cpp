@@ -1,7 +1,8 @@
-// 1 and 2 threads give bitwise identical trajectories: positions, the stress series and the
-// avalanche catalogues over 10^4 steps, on a scene whose parallel loops really split (N = 4608:
-// three particle blocks and seven pair blocks of engine/parallel.hpp's 2048), with the
-// particles re-sorted at every rebuild.
+// 1 and 2 threads give bitwise identical trajectories on both executors of engine/parallel.hpp
+// (the BlockTeam and TBB alone): positions, the stress series and the avalanche catalogues over
+// 10^4 steps, on a scene whose parallel loops really split (N = 4608: three particle blocks and
+// seven pair blocks of 2048), with the particles re-sorted at every rebuild.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,9 +23,16 @@ struct Trace {
   std::int64_t rebuilds = 0;
 };
 
-Trace run(const SceneConfig& s, const World& start, int threads, std::int64_t steps) {
-  tbb::global_control ctl(tbb::global_control::max_allowed_parallelism,
-                          static_cast<std::size_t>(threads));
+/// On a BlockTeam (a ThreadScope, as the step loops run) or, with team = false, on TBB's
+/// parallel_for alone (as a system driven outside any scope runs).
+Trace run(const SceneConfig& s, const World& start, int threads, std::int64_t steps,
+          bool team = true) {
+  std::optional<ThreadScope> scope;
+  std::optional<tbb::global_control> limit;
+  if (team)
+    scope.emplace(threads);
+  else
+    limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   Trace t;
   t.w = start;
   const std::int64_t r0 = t.w.neighbor.rebuilds;
@@ -68,7 +76,8 @@ TEST_CASE("1 and 2 threads give bitwise identical positions, stress series and a
     start.neighbor.reorder = true;
     start.neighbor.valid = false; // the first step rebuilds and re-sorts
     const std::int64_t steps = mu > 0 ? 10000 : 3000;
-    const Trace one = run(s, start, 1, steps), two = run(s, start, 2, steps);
+    // Both executors of engine/parallel.hpp: the team at mu = 0.1, TBB alone at mu = 0.
+    const Trace one = run(s, start, 1, steps), two = run(s, start, 2, steps, mu > 0);
     REQUIRE(one.w.particles.size() > 2 * block_size);
     REQUIRE(one.w.contacts.size() > 3 * block_size);
     CHECK(one.rebuilds >= 2);
@@ -118,7 +127,7 @@ TEST_CASE("the schedule's levels: the contact pipeline is a chain; run_step == s
   REQUIRE(chain.size() == 3);
   CHECK(chain[0] < chain[1]);
   CHECK(chain[1] < chain[2]);
-  tbb::global_control ctl(tbb::global_control::max_allowed_parallelism, 2);
+  const ThreadScope scope(2);
   World a = test::packed(s), b = a;
   sys::Plan pa = sys::make_plan(s, derive(s), nullptr), pb = sys::make_plan(s, derive(s), nullptr);
   Schedule sa(pa.systems), sb(pb.systems);
