@@ -8,6 +8,7 @@ target_link_libraries(avalanche_test_main PUBLIC doctest::doctest PRIVATE avalan
 # One executable per layer; each test file drives one system alone on a tiny scene.
 add_executable(test_engine
   engine/test_h5.cpp
+  engine/test_parallel.cpp
   engine/test_scene.cpp
   engine/test_scene_fuzz.cpp
   engine/test_schedule.cpp
