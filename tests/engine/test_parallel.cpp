@@ -39,12 +39,15 @@ struct Sum {
 
 /// A block-ordered sum whose last bits depend on the order of its terms.
 double ordered_sum(std::size_t n) {
-  return deterministic_reduce<Sum>(n, [](std::size_t b, std::size_t e) {
-           Sum s;
-           for (std::size_t k = b; k < e; ++k)
-             s.v += std::sin(static_cast<double>(k)) * 1e3 / static_cast<double>(k + 1);
-           return s;
-         }).v;
+  return deterministic_reduce<Sum>(n,
+                                   [](std::size_t b, std::size_t e) {
+                                     Sum s;
+                                     for (std::size_t k = b; k < e; ++k)
+                                       s.v += std::sin(static_cast<double>(k)) * 1e3 /
+                                              static_cast<double>(k + 1);
+                                     return s;
+                                   })
+      .v;
 }
 
 } // namespace
