@@ -158,8 +158,10 @@ def plan_for(n, a):
     p = dict(PLAN.get(n, PLAN[8192]))
     if a.quick:
         p = {k: max(10, v // 10) for k, v in p.items()}
-    if a.steps:
-        p["steps"] = a.steps
+    for key, value in (("steps", a.steps), ("warmup", a.warmup), ("grow", a.grow_steps),
+                       ("relax", a.relax_steps)):
+        if value:
+            p[key] = value
     return p
 
 
@@ -496,6 +498,11 @@ def main():
     ap.add_argument("--threads", help="thread counts (1,2)")
     ap.add_argument("--simd", help="kernels (matrix: auto,scalar; A/B: auto)")
     ap.add_argument("--steps", type=int, help="timed steps of every case (default: per N)")
+    ap.add_argument("--warmup", type=int, help="sheared warm-up steps (default: per N)")
+    ap.add_argument("--grow-steps", type=int,
+                    help="packing growth steps (default: per N; N = 2^20 packs in 40, far from "
+                         "the jammed steady state: give 2000 and --relax-steps 500 for that)")
+    ap.add_argument("--relax-steps", type=int, help="packing relaxation steps (default: per N)")
     ap.add_argument("--quick", action="store_true", help="a tenth of the steps (smoke test)")
     ap.add_argument("--profile", action="store_true",
                     help="A/B: also the per-system profile (the matrix always has one)")
