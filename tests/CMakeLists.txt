@@ -1,8 +1,12 @@
 find_package(doctest REQUIRED)
 
+# doctest's main, compiled once for every doctest executable of tests/ (it is a heavy unit: about
+# 13 s of CPU at each compile under the asan preset).
+add_library(avalanche_test_main OBJECT main.cpp)
+target_link_libraries(avalanche_test_main PUBLIC doctest::doctest PRIVATE avalanche_warnings)
+
 # One executable per layer; each test file drives one system alone on a tiny scene.
 add_executable(test_engine
-  main.cpp
   engine/test_h5.cpp
   engine/test_parallel.cpp
   engine/test_scene.cpp
@@ -21,7 +25,7 @@ add_executable(test_engine
   systems/test_stress.cpp
   systems/test_threads.cpp
   systems/test_tracker.cpp)
-target_link_libraries(test_engine PRIVATE avalanche_app doctest::doctest avalanche_warnings)
+target_link_libraries(test_engine PRIVATE avalanche_app avalanche_test_main avalanche_warnings)
 target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_engine PRIVATE AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME engine COMMAND test_engine --test-suite-exclude=fuzz)
@@ -45,9 +49,8 @@ add_test(NAME kernels.dispatch COMMAND test_simd "--test-case=dispatch*")
 add_subdirectory(analysis)
 
 # Hard cases and bad input (issue 5): whole runs, the CLI included.
-add_executable(test_hard main.cpp hard/test_hard_cases.cpp hard/test_bad_input.cpp
-                         hard/test_accuracy.cpp)
-target_link_libraries(test_hard PRIVATE avalanche_app avalanche_analysis doctest::doctest
+add_executable(test_hard hard/test_hard_cases.cpp hard/test_bad_input.cpp hard/test_accuracy.cpp)
+target_link_libraries(test_hard PRIVATE avalanche_app avalanche_analysis avalanche_test_main
                                         avalanche_warnings)
 target_include_directories(test_hard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_hard PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>")
@@ -59,16 +62,17 @@ set_tests_properties(hard PROPERTIES TIMEOUT 600)
 find_package(HDF5 REQUIRED COMPONENTS C)
 # Full disks, damaged checkpoints, exit statuses and resource checks (issue 12) too.
 # Checksums, `avalanche verify` and old files (issue 21) too.
-add_executable(test_app main.cpp app/test_restart.cpp app/test_io_failure.cpp
-                        app/test_exit_codes.cpp app/test_resources.cpp app/test_integrity.cpp
-                        app/test_events.cpp)
-target_link_libraries(test_app PRIVATE avalanche_app doctest::doctest avalanche_warnings)
+add_executable(test_app app/test_restart.cpp app/test_io_failure.cpp app/test_exit_codes.cpp
+                        app/test_resources.cpp app/test_integrity.cpp app/test_events.cpp)
+target_link_libraries(test_app PRIVATE avalanche_app avalanche_test_main avalanche_warnings)
 target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_app PRIVATE AVALANCHE_BIN="$<TARGET_FILE:avalanche>"
                                             AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_app avalanche)
 add_test(NAME app COMMAND test_app --test-suite-exclude=tmpfs)
-set_tests_properties(app PROPERTIES TIMEOUT 120)
+# Under the sanitizers on a loaded two-core machine it ran 120 s and timed out: the timeout
+# guards against a hang, not the speed.
+set_tests_properties(app PROPERTIES TIMEOUT 300)
 # A real file system that fills: needs the right to mount a tmpfs, and says "Skipped" without it.
 add_test(NAME app.full_disk_tmpfs COMMAND test_app --test-suite=tmpfs)
 set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
@@ -123,6 +127,11 @@ if(AVALANCHE_PYTHON_TESTS)
   endif()
   set(python_test_env "AVALANCHE_BIN=$<TARGET_FILE:avalanche>"
                       "AVALANCHE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+  # A sanitized build (AVALANCHE_ASAN_PRELOAD set) tells the Python tests so: a few long cases run
+  # a shorter variant there (each says how and which case covers the rest).
+  if(AVALANCHE_ASAN_PRELOAD)
+    list(APPEND python_test_env "AVALANCHE_SANITIZED=1")
+  endif()
   set(reference_tests ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_run_recompute.py)
   set(reference_env ${python_test_env})
   if(TARGET avalanche_python)
@@ -134,11 +143,13 @@ if(AVALANCHE_PYTHON_TESTS)
     list(APPEND python_test_env "PYTHONPATH=$<TARGET_FILE_DIR:avalanche_python>")
     if(AVALANCHE_ASAN_PRELOAD)
       list(APPEND python_test_env "LD_PRELOAD=${AVALANCHE_ASAN_PRELOAD}"
-           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "AVALANCHE_SANITIZED=1")
+           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
     endif()
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                  ${CMAKE_CURRENT_SOURCE_DIR}/python)
-    set_tests_properties(python PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 300)
+    # Under the sanitizers on a loaded two-core machine it ran past 300 s: the timeout guards
+    # against a hang, not the speed.
+    set_tests_properties(python PROPERTIES ENVIRONMENT "${python_test_env}" TIMEOUT 900)
     # The independent integrator drives the engine through the module.
     list(APPEND reference_tests ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_trajectory.py)
     set(reference_env ${python_test_env})
@@ -189,3 +200,18 @@ if(AVALANCHE_BUILD_BENCH)
                                     --settle 0.25 --check --max-growth 1048576)
   set_tests_properties(memory_flat PROPERTIES TIMEOUT 60)
 endif()
+
+# ctest runs the costliest tests first (COST; a build directory's own Testing/Temporary/
+# CTestCostData.txt overrides it once there is one). A clean clone has none, and in declaration
+# order the long Python tests started last and ran alone at the end of the asan suite. The costs
+# are the seconds each took in an asan run of the whole suite on a loaded two-core machine
+# (python and app hit their timeouts there: 300 and 120); only their order matters.
+foreach(entry python:300 engine:173 app:120 hard:119 law_pins:109 campaign:34 reference:26
+              app.full_disk_tmpfs:25 conventions:23)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 cost)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES COST ${cost})
+  endif()
+endforeach()

@@ -1,7 +1,11 @@
 // 1 and 2 threads give bitwise identical trajectories on both executors of engine/parallel.hpp
 // (the BlockTeam and TBB alone): positions, the stress series and the avalanche catalogues over
 // 10^4 steps, on a scene whose parallel loops really split (N = 4608: three particle blocks and
-// seven pair blocks of 2048), with the particles re-sorted at every rebuild.
+// seven pair blocks of 2048), with the particles re-sorted at every rebuild. Under the sanitizers
+// (the asan preset) both scenes run 10^3 steps: the same scene, executors, split loops and
+// re-sorting rebuilds (about ten of them) and catalogues (over a hundred events each), and the
+// same checks, in a tenth of the steps at mu = 0.1 and a third at mu = 0; the release suite runs
+// the full length.
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +14,7 @@
 #include <tbb/global_control.h>
 
 #include "engine/parallel.hpp"
+#include "support/sanitized.hpp"
 #include "support/scene_runner.hpp"
 
 using namespace av;
@@ -75,7 +80,7 @@ TEST_CASE("1 and 2 threads give bitwise identical positions, stress series and a
     World start = test::packed(s);
     start.neighbor.reorder = true;
     start.neighbor.valid = false; // the first step rebuilds and re-sorts
-    const std::int64_t steps = mu > 0 ? 10000 : 3000;
+    const std::int64_t steps = test::sanitized ? 1000 : mu > 0 ? 10000 : 3000;
     // Both executors of engine/parallel.hpp: the team at mu = 0.1, TBB alone at mu = 0.
     const Trace one = run(s, start, 1, steps), two = run(s, start, 2, steps, mu > 0);
     REQUIRE(one.w.particles.size() > 2 * block_size);
