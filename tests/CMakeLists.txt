@@ -29,6 +29,19 @@ target_link_libraries(test_engine PRIVATE avalanche_app avalanche_test_main aval
 target_include_directories(test_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_engine PRIVATE AVALANCHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME engine COMMAND test_engine --test-suite-exclude=fuzz)
+# engine/parallel.cpp's BlockTeam (the one unit with hand-written synchronization) and its tests
+# again under ThreadSanitizer: an executable of their own, since TSan cannot share a build with
+# the asan preset's AddressSanitizer (so it runs in the release suite).
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_executable(test_parallel_tsan engine/test_parallel.cpp ${PROJECT_SOURCE_DIR}/engine/parallel.cpp)
+  target_compile_options(test_parallel_tsan PRIVATE -fsanitize=thread -O1 -g)
+  target_link_options(test_parallel_tsan PRIVATE -fsanitize=thread)
+  target_link_libraries(test_parallel_tsan PRIVATE avalanche_test_main TBB::tbb Threads::Threads
+                                                   avalanche_warnings)
+  target_include_directories(test_parallel_tsan PRIVATE ${PROJECT_SOURCE_DIR})
+  add_test(NAME parallel_tsan COMMAND test_parallel_tsan)
+  set_tests_properties(parallel_tsan PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+endif()
 # The seeded mutation fuzzer of the scene parser (bounded: a few thousand mutants, seconds).
 add_test(NAME scene_fuzz COMMAND test_engine --test-suite=fuzz)
 
