@@ -110,6 +110,14 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
     return;
   }
   if (BlockTeam* team = current_team(); team && blocks <= BlockTeam::max_blocks) {
+    // A loop of fewer than two blocks per thread stays on the calling thread: at N = 1024 (2 slot
+    // blocks) handing one block to the other core cost more in moved data than it saved
+    // (bench/RESULTS.md's 2-thread N = 1024 rows). Same blocks, same order: same bits.
+    if (blocks < 2 * static_cast<std::size_t>(team->threads())) {
+      for (std::size_t b = 0; b < blocks; ++b)
+        fn(b * block_size, std::min(n, (b + 1) * block_size));
+      return;
+    }
     struct Ctx {
       Fn* fn;
       std::size_t n;
