@@ -391,7 +391,7 @@ def replace_block(path, lines):
 
 
 def run_matrix(a, log):
-    tree, bench = commit_of(REPO), describe_binary(a.bench)  # before any page is written
+    tree, bench = a.tree, describe_binary(a.bench)
     ns = [int(x) for x in a.n.split(",")]
     t0, load0 = now(), loadavg()
     rows, prof = [], []
@@ -432,7 +432,7 @@ def run_matrix(a, log):
 
 
 def run_ab(a, log):
-    tree = commit_of(REPO)
+    tree = a.tree
     bins = [("A", a.ab[0], describe_binary(a.ab[0])), ("B", a.ab[1], describe_binary(a.ab[1]))]
     t0, load0 = now(), loadavg()
     rows = []
@@ -524,6 +524,8 @@ def main():
     for path in a.ab or [a.bench]:
         if not os.access(path, os.X_OK):
             sys.exit(f"{path}: not an executable bench binary")
+    # The tree as the run found it: before --jsonl (bench/results.jsonl is tracked) is rewritten.
+    a.tree = commit_of(REPO)
     with open(a.jsonl, "w") as log:
         (run_ab if a.ab else run_matrix)(a, log)
 
