@@ -12,11 +12,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "engine/parallel.hpp"
-
 #include "analysis/block_average.hpp"
 #include "analysis/commands.hpp"
 #include "analysis/power_law.hpp"
+#include "engine/parallel.hpp"
 #include "engine/run_file.hpp"
 #include "engine/schedule.hpp"
 #include "systems/packing.hpp"

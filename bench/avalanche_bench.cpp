@@ -19,10 +19,10 @@
 
 #include <unistd.h>
 
-#include "engine/parallel.hpp"
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "engine/parallel.hpp"
 #include "engine/schedule.hpp"
 #include "kernels/dispatch.hpp"
 #include "systems/contact_force.hpp"

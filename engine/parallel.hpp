@@ -101,6 +101,11 @@ private:
   BlockTeam* previous_;
 };
 
+/// Calls fn on block b of [0, n): fn(b block_size, min(n, (b + 1) block_size)).
+template <class Fn> void call_block(Fn& fn, std::size_t n, std::size_t b) {
+  fn(b * block_size, std::min(n, (b + 1) * block_size));
+}
+
 /// Calls fn(begin, end) over [0, n) in blocks of block_size, possibly concurrently.
 template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
   const std::size_t blocks = block_count(n);
@@ -111,11 +116,12 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
   }
   if (BlockTeam* team = current_team(); team && blocks <= BlockTeam::max_blocks) {
     // A loop of fewer than two blocks per thread stays on the calling thread: at N = 1024 (2 slot
-    // blocks) handing one block to the other core cost more in moved data than it saved
-    // (bench/RESULTS.md's 2-thread N = 1024 rows). Same blocks, same order: same bits.
+    // blocks) handing one block to the other core cost more in moved data than it saved (the
+    // matrix's N = 1024, mu = 0 row on 2 threads fell from 3.62e7 to 2.75e7 particle-steps/s).
+    // Same blocks, same order: same bits.
     if (blocks < 2 * static_cast<std::size_t>(team->threads())) {
       for (std::size_t b = 0; b < blocks; ++b)
-        fn(b * block_size, std::min(n, (b + 1) * block_size));
+        call_block(fn, n, b);
       return;
     }
     struct Ctx {
@@ -126,7 +132,7 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
         blocks,
         [](const void* c, std::size_t b) {
           const Ctx& x = *static_cast<const Ctx*>(c);
-          (*x.fn)(b * block_size, std::min(x.n, (b + 1) * block_size));
+          call_block(*x.fn, x.n, b);
         },
         &ctx);
     return;
@@ -135,7 +141,7 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
       tbb::blocked_range<std::size_t>(0, blocks, 1),
       [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t b = r.begin(); b != r.end(); ++b)
-          fn(b * block_size, std::min(n, (b + 1) * block_size));
+          call_block(fn, n, b);
       },
       tbb::simple_partitioner());
 }
