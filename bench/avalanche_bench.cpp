@@ -108,8 +108,8 @@ struct Case {
 
 /// Runs one case from a copy of the packed, sheared world and prints its JSON line.
 void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, std::int64_t n,
-              double mu, std::int64_t warmup, std::int64_t steps, double strain_step,
-              bool profile) {
+              double mu, std::int64_t warmup, std::int64_t steps, double strain_step, bool profile,
+              std::int64_t isolate) {
   av::kern::set_simd(c.simd == "scalar" ? av::kern::Simd::scalar : av::kern::Simd::automatic);
   const av::ThreadScope scope(c.threads);
   av::World w = start;
@@ -190,6 +190,26 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
     if (capture) // the events the profiled steps kept: event_capture's time covers them
       j["profile_captured_events"] = capture->ready.size();
   }
+  if (isolate > 0) {
+    // Each system alone, `isolate` times in a row on the same world: its data stays where its
+    // own previous run left it (cache, core), unlike in the step, where the other systems ran
+    // in between. Against the profile above, the difference is what the step's other passes
+    // cost this one (its data evicted, or moved to the other core's cache). The world is
+    // advanced and changed meanwhile (each run is a real run of the system), so this goes last.
+    nlohmann::json iso = nlohmann::json::object();
+    for (const av::SystemEntry& e : plan.systems) {
+      if (e.when && !e.when(w))
+        continue;
+      e.run(w);
+      const auto a = Clock::now();
+      for (std::int64_t k = 0; k < isolate; ++k)
+        e.run(w);
+      iso[e.name] = 1e9 * std::chrono::duration<double>(Clock::now() - a).count() /
+                    static_cast<double>(isolate * n);
+    }
+    j["isolated_runs"] = isolate;
+    j["isolated_ns_per_particle_step"] = iso;
+  }
   std::printf("%s\n", j.dump().c_str());
   std::fflush(stdout);
 }
@@ -203,6 +223,7 @@ int main(int argc, char** argv) {
   std::vector<int> threads{1};
   std::vector<std::string> simd{"auto"};
   bool profile = false;
+  std::int64_t isolate = 0;
   app.add_option("--n", n, "particles")->check(CLI::Range(16, 1 << 24));
   app.add_option("--mu", mu, "friction coefficient")->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "worker threads (a list runs one case each: 1,2)")
@@ -220,6 +241,10 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs of every case (one JSON line each)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
+  app.add_option("--isolate", isolate,
+                 "after the case, time every system run this many times in a row alone (ns per "
+                 "particle-step; 0 = off): against --profile, what the other passes cost it")
+      ->check(CLI::NonNegativeNumber);
   double skin = av::SceneConfig{}.neighbor.skin;
   app.add_option("--skin", skin,
                  "neighbor.skin (d0): the Verlet skin, pairs listed within r_i + r_j + skin")
@@ -266,6 +291,6 @@ int main(int argc, char** argv) {
   for (std::int64_t r = 0; r < repeat; ++r)
     for (int t : threads)
       for (const std::string& m : simd)
-        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile);
+        run_case(plan, w, {t, m}, n, mu, warmup / 10, steps, strain_step, profile, isolate);
   return 0;
 }
