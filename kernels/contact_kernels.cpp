@@ -30,6 +30,11 @@ void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t
   detail::kinetic_spins<detail::ScalarLanes>(c, begin, end);
 }
 
+double drift_pass_scalar(const DriftColumns& c, const DriftConstants& k, std::size_t begin,
+                         std::size_t end) {
+  return detail::drift_flags<detail::ScalarLanes>(c, k, begin, end);
+}
+
 void tangential_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                             std::size_t end) {
   detail::friction_range<detail::ScalarLanes>(c, k, begin, end);

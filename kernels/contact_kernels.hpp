@@ -137,6 +137,25 @@ struct KineticColumns {
   double* lanes = nullptr; ///< stress_lanes doubles, 64-byte aligned
 };
 
+/// The particle columns drift_pass reads and writes; omega, torque and inv_inertia are read when
+/// spins are kicked or recorded. x_ref (with y_ref) null: no displacement measured; records
+/// null: none written.
+struct DriftColumns {
+  double *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr, *omega = nullptr;
+  const double *fx = nullptr, *fy = nullptr, *torque = nullptr, *inv_mass = nullptr,
+               *inv_inertia = nullptr, *radius = nullptr;
+  const double *x_ref = nullptr, *y_ref = nullptr; ///< the neighbor list's reference positions
+  double* records = nullptr; ///< fill_records' layout, record::stride doubles per particle
+  bool kick_spins = false;   ///< w += h T/I (a frictionless scene has no torques)
+  bool record_spins = false; ///< the records carry the predicted spin (else 0)
+};
+
+/// Constants of drift_pass: h = dt/2, the strain step dg of the affine step x += dg y, and
+/// dg_ref, the strain since the neighbor reference (NeighborState::displacement2's dg).
+struct DriftConstants {
+  double dt = 0, h = 0, dg = 0, dg_ref = 0;
+};
+
 /// Constants of a contact pass.
 struct ContactConstants {
   double offset = 0, length = 0; ///< Lees-Edwards offset and box side (d0)
@@ -193,11 +212,25 @@ struct kinetic_pass {
   void operator()(Arch, const KineticColumns& c, std::size_t begin, std::size_t end) const;
 };
 
+/// Particles [begin, end), one after the other in the operations of sys::kick_drift_shear: the
+/// half kick v += h F/m (and w += h T/I), the drift x += dt v, the affine step x += dg y, then
+/// (x_ref set) d2 = (x - x_ref - dg_ref y)^2 + (y - y_ref)^2 and (records set) fill_records'
+/// record. Returns the largest d2 (0 when none is measured or none exceeds 0): a maximum, the
+/// same bits in any lane order. Every operation is elementwise, so every width gives the same
+/// bits.
+struct drift_pass {
+  template <class Arch>
+  double operator()(Arch, const DriftColumns& c, const DriftConstants& k, std::size_t begin,
+                    std::size_t end) const;
+};
+
 /// The scalar references (T = double throughout), compiled for the baseline target.
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                          std::size_t end);
 void stress_pass_scalar(const StressColumns& c, std::size_t begin, std::size_t end);
 void kinetic_pass_scalar(const KineticColumns& c, std::size_t begin, std::size_t end);
+double drift_pass_scalar(const DriftColumns& c, const DriftConstants& k, std::size_t begin,
+                         std::size_t end);
 void tangential_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,
                             std::size_t end);
 
@@ -231,5 +264,12 @@ AV_KERN_EXTERN_KINETIC(isa_avx512)
 AV_KERN_EXTERN_KINETIC(isa_avx2)
 AV_KERN_EXTERN_KINETIC(isa_sse4_2)
 #undef AV_KERN_EXTERN_KINETIC
+#define AV_KERN_EXTERN_DRIFT(Arch)                                                                 \
+  extern template double drift_pass::operator()<Arch>(                                             \
+      Arch, const DriftColumns&, const DriftConstants&, std::size_t, std::size_t) const;
+AV_KERN_EXTERN_DRIFT(isa_avx512)
+AV_KERN_EXTERN_DRIFT(isa_avx2)
+AV_KERN_EXTERN_DRIFT(isa_sse4_2)
+#undef AV_KERN_EXTERN_DRIFT
 
 } // namespace av::kern

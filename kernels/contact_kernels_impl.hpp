@@ -45,6 +45,13 @@ struct ScalarLanes {
   }
   static T load_flag(const std::uint8_t* p) { return static_cast<double>(*p); }
   static T load_image(const std::int8_t* p) { return static_cast<double>(*p); }
+  /// The record of particle q: fields f[0 .. n) at rec + q record::stride.
+  template <std::size_t N> static void store_record(double* rec, std::size_t q, const T (&f)[N]) {
+    for (std::size_t k = 0; k < N; ++k)
+      rec[q * record::stride + k] = f[k];
+  }
+  /// The larger of a and b as std::max(a, b) gives it: a unless a < b (a NaN b leaves a).
+  static T keep_max(T a, T b) { return a < b ? b : a; }
 };
 
 /// A group of T::size slots, T = xsimd::batch<double, Arch>. Particle records are gathered lane
@@ -116,6 +123,19 @@ template <class Arch> struct BatchLanes {
       return _mm_cvtepi32_pd(_mm_cvtepi8_epi32(_mm_cvtsi32_si128(two)));
     }
   }
+  /// The records of particles q .. q + width: fields f[0 .. n) of lane l at
+  /// rec + (q + l) record::stride.
+  template <std::size_t N>
+  AV_KERN_INLINE static void store_record(double* rec, std::size_t q, const T (&f)[N]) {
+    alignas(64) double t[N][width];
+    for (std::size_t k = 0; k < N; ++k)
+      f[k].store_aligned(t[k]);
+    for (std::size_t l = 0; l < width; ++l)
+      for (std::size_t k = 0; k < N; ++k)
+        rec[(q + l) * record::stride + k] = t[k][l];
+  }
+  /// Lane by lane, ScalarLanes::keep_max.
+  AV_KERN_INLINE static T keep_max(const T& a, const T& b) { return xsimd::select(a < b, b, a); }
 };
 
 /// One slot group's terms of the stress sums (StressLanes::Sum order). f = fn n + ft t with
@@ -402,6 +422,84 @@ template <class L> void stress_range(const StressColumns& c, std::size_t b, std:
     });
 }
 
+/// Particles [q, q + L::width) of drift_pass, in sys::kick_drift_shear's operations and order;
+/// their largest squared displacement kept into `dmax`.
+template <class L, bool Spin, bool Measure, bool Records>
+AV_KERN_INLINE void drift_particles(const DriftColumns& c, const DriftConstants& k, std::size_t q,
+                                    typename L::T& dmax) {
+  using T = typename L::T;
+  const T h(k.h), dt(k.dt), dg(k.dg);
+  const T fx = L::load(c.fx + q), fy = L::load(c.fy + q), im = L::load(c.inv_mass + q);
+  const T vx = L::load(c.vx + q) + h * fx * im;
+  const T vy = L::load(c.vy + q) + h * fy * im;
+  T w(0.0), tq(0.0), ii(0.0);
+  if constexpr (Spin) {
+    tq = L::load(c.torque + q);
+    ii = L::load(c.inv_inertia + q);
+    w = L::load(c.omega + q) + h * tq * ii;
+    L::store(c.omega + q, w);
+  }
+  T x = L::load(c.x + q) + dt * vx;
+  const T y = L::load(c.y + q) + dt * vy;
+  x = x + dg * y;
+  L::store(c.vx + q, vx);
+  L::store(c.vy + q, vy);
+  L::store(c.x + q, x);
+  L::store(c.y + q, y);
+  if constexpr (Measure) {
+    const T dx = x - L::load(c.x_ref + q) - T(k.dg_ref) * y;
+    const T dy = y - L::load(c.y_ref + q);
+    dmax = L::keep_max(dmax, dx * dx + dy * dy);
+  }
+  if constexpr (Records) {
+    T spin(0.0);
+    if (c.record_spins) {
+      if constexpr (!Spin) { // spins recorded but not kicked: read them here
+        tq = L::load(c.torque + q);
+        ii = L::load(c.inv_inertia + q);
+        w = L::load(c.omega + q);
+      }
+      spin = w + h * tq * ii;
+    }
+    const T f[] = {x, y, vx + h * fx * im, vy + h * fy * im, spin, L::load(c.radius + q)};
+    static_assert(record::x == 0 && record::y == 1 && record::vx == 2 && record::vy == 3 &&
+                  record::omega == 4 && record::radius == 5);
+    L::store_record(c.records, q, f);
+  }
+}
+
+template <class L, bool Spin, bool Measure, bool Records>
+double drift_range(const DriftColumns& c, const DriftConstants& k, std::size_t b, std::size_t e) {
+  double m = 0.0; // MaxValue's start
+  std::size_t q = b;
+  if constexpr (L::width > 1) {
+    typename L::T acc(0.0);
+    for (; q + L::width <= e; q += L::width)
+      drift_particles<L, Spin, Measure, Records>(c, k, q, acc);
+    alignas(64) double lanes[L::width];
+    acc.store_aligned(lanes);
+    for (double v : lanes)
+      m = ScalarLanes::keep_max(m, v);
+  }
+  for (; q < e; ++q)
+    drift_particles<ScalarLanes, Spin, Measure, Records>(c, k, q, m);
+  return m;
+}
+
+template <class L>
+double drift_flags(const DriftColumns& c, const DriftConstants& k, std::size_t b, std::size_t e) {
+  const bool spin = c.kick_spins, measure = c.x_ref != nullptr, records = c.records != nullptr;
+  auto with = [&](auto s, auto m) {
+    return records ? drift_range<L, decltype(s)::value, decltype(m)::value, true>(c, k, b, e)
+                   : drift_range<L, decltype(s)::value, decltype(m)::value, false>(c, k, b, e);
+  };
+  using yes = std::true_type;
+  using no = std::false_type;
+  if (spin)
+    return measure ? with(yes{}, yes{}) : with(yes{}, no{});
+  return measure ? with(no{}, yes{}) : with(no{}, no{});
+}
+
 /// Particles [b, e) into the kinetic energy lanes (lane_sums: particle q in lane q % 8), the
 /// translational and then the rotational term added to the lane.
 template <class L, bool Spins>
@@ -445,6 +543,12 @@ template <class Arch>
 void kinetic_pass::operator()(Arch, const KineticColumns& c, std::size_t begin,
                               std::size_t end) const {
   detail::kinetic_spins<detail::BatchLanes<Arch>>(c, begin, end);
+}
+
+template <class Arch>
+double drift_pass::operator()(Arch, const DriftColumns& c, const DriftConstants& k,
+                              std::size_t begin, std::size_t end) const {
+  return detail::drift_flags<detail::BatchLanes<Arch>>(c, k, begin, end);
 }
 
 template <class Arch>

@@ -78,6 +78,14 @@ void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t en
   pass(c, begin, end);
 }
 
+double run_drift_pass(const DriftColumns& c, const DriftConstants& k, std::size_t begin,
+                      std::size_t end) {
+  if (simd() == Simd::scalar || !any_runnable())
+    return drift_pass_scalar(c, k, begin, end);
+  static auto pass = xsimd::dispatch<compiled_isas>(drift_pass{});
+  return pass(c, k, begin, end);
+}
+
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end) {
   if (simd() == Simd::scalar || !any_runnable())
     return stress_pass_scalar(c, begin, end);

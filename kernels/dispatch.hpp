@@ -31,5 +31,8 @@ void run_tangential_pass(const ContactColumns& c, const ContactConstants& k, std
                          std::size_t end);
 void run_stress_pass(const StressColumns& c, std::size_t begin, std::size_t end);
 void run_kinetic_pass(const KineticColumns& c, std::size_t begin, std::size_t end);
+/// Dispatched drift_pass over particles [begin, end); returns its largest squared displacement.
+double run_drift_pass(const DriftColumns& c, const DriftConstants& k, std::size_t begin,
+                      std::size_t end);
 
 } // namespace av::kern

@@ -13,8 +13,8 @@ namespace av::sys {
 
 struct IntegrateParams {
   bool rotation = true; ///< integrate spins (mu = 0 needs none)
-  /// kick_drift_shear: also write the contact pass's particle records (kern::fill_records, into
-  /// ContactStore::records) block by block after the drift, with the spins' part when
+  /// kick_drift_shear: also write the contact pass's particle records (kern::drift_pass, into
+  /// ContactStore::records) particle by particle after its drift, with the spins' part when
   /// `record_spins`, so the contact pass of the step need not sweep the particles again unless a
   /// rebuild moves them (ContactForceParams::records_filled).
   bool records = false;
@@ -23,7 +23,8 @@ struct IntegrateParams {
 
 /// Velocity Verlet's half kick of the particle at index k, h = dt/2: v += h F/m, and with
 /// `rotation` w += h T/I. Every kick of the step is this one (the integrate systems,
-/// kick_drift_shear, force_accumulate's sweep), so the fused sweeps give the same bits.
+/// force_accumulate's sweep, and kern::drift_pass for kick_drift_shear, with the same operations
+/// in the same order), so the fused sweeps give the same bits.
 inline void half_kick(ParticleStore& p, std::size_t k, double h, bool rotation) {
   p.vx[k] += h * p.fx[k] * p.inv_mass[k];
   p.vy[k] += h * p.fy[k] * p.inv_mass[k];

@@ -14,5 +14,8 @@ template void stress_pass::operator()<isa_avx2>(isa_avx2, const StressColumns&, 
                                                 std::size_t) const;
 template void kinetic_pass::operator()<isa_avx2>(isa_avx2, const KineticColumns&, std::size_t,
                                                  std::size_t) const;
+template double drift_pass::operator()<isa_avx2>(isa_avx2, const DriftColumns&,
+                                                 const DriftConstants&, std::size_t,
+                                                 std::size_t) const;
 
 } // namespace av::kern

@@ -1,5 +1,6 @@
 // The vector contact passes equal the scalar reference on random contacts (touching and not,
-// sticking and sliding lanes mixed), for every compiled instruction set; one this CPU cannot run
+// sticking and sliding lanes mixed), and the drift pass its definition, for every compiled
+// instruction set; one this CPU cannot run
 // is reported as skipped (simd_main.cpp), not passed.
 #include <algorithm>
 #include <cmath>
@@ -233,6 +234,104 @@ template <class Arch> void compare_kinetic() {
     }
 }
 
+/// The drift pass's definition, sys::kick_drift_shear's loop as it was written before the pass:
+/// the half kick, drift and affine step particle by particle, std::max of the squared
+/// displacements, then fill_records over the range.
+double drift_definition(Lab& l, const std::vector<double>& xr, const std::vector<double>& yr,
+                        const DriftConstants& k, bool kick, bool spins, bool measure, bool records,
+                        std::size_t b, std::size_t e) {
+  double m = 0.0;
+  for (std::size_t q = b; q < e; ++q) {
+    l.vx[q] += k.h * l.fx[q] * l.im[q];
+    l.vy[q] += k.h * l.fy[q] * l.im[q];
+    if (kick)
+      l.om[q] += k.h * l.tq[q] * l.ii[q];
+    l.x[q] += k.dt * l.vx[q];
+    l.y[q] += k.dt * l.vy[q];
+    l.x[q] += k.dg * l.y[q];
+    if (measure) {
+      const double dx = l.x[q] - xr[q] - k.dg_ref * l.y[q], dy = l.y[q] - yr[q];
+      m = std::max(m, dx * dx + dy * dy);
+    }
+  }
+  if (records) {
+    ParticleColumns p;
+    p.x = l.x.data(), p.y = l.y.data(), p.vx = l.vx.data(), p.vy = l.vy.data();
+    p.fx = l.fx.data(), p.fy = l.fy.data(), p.inv_mass = l.im.data(), p.radius = l.r.data();
+    if (spins)
+      p.omega = l.om.data(), p.torque = l.tq.data(), p.inv_inertia = l.ii.data();
+    fill_records(l.rec.data(), p, k.h, b, e);
+  }
+  return m;
+}
+
+DriftColumns drift_columns(Lab& l, const std::vector<double>& xr, const std::vector<double>& yr,
+                           bool kick, bool spins, bool measure, bool records) {
+  DriftColumns c;
+  c.x = l.x.data(), c.y = l.y.data(), c.vx = l.vx.data(), c.vy = l.vy.data();
+  c.omega = l.om.data(), c.fx = l.fx.data(), c.fy = l.fy.data(), c.torque = l.tq.data();
+  c.inv_mass = l.im.data(), c.inv_inertia = l.ii.data(), c.radius = l.r.data();
+  if (measure)
+    c.x_ref = xr.data(), c.y_ref = yr.data();
+  c.records = records ? l.rec.data() : nullptr;
+  c.kick_spins = kick;
+  c.record_spins = spins;
+  return c;
+}
+
+/// drift_pass, scalar and vector, equals its definition bit for bit: every column, every record
+/// and the largest displacement, for every combination of its options, over a range that starts
+/// off a lane boundary and ends with a scalar remainder. Two particles' forces are NaN, so their
+/// displacements are: std::max passes over them, and so must the pass (the health check, not the
+/// rebuild bound, reports a NaN). Particle 995 shares its lane (q mod 2, 4 and 8) with 611, which
+/// has the largest displacement, and comes after it: a lane that took the NaN would lose it.
+template <class Arch> void compare_drift() {
+  REQUIRE_MESSAGE(can_run<Arch>(), "this CPU cannot run " << Arch::name());
+  Lab base(500, 7); // 1000 particles
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::vector<double> xr(base.n), yr(base.n);
+  for (std::size_t q = 0; q < base.n; ++q)
+    xr[q] = base.x[q] + u(rng), yr[q] = base.y[q] + u(rng);
+  base.fx[517] = std::nan("");
+  base.fy[995] = std::nan("");
+  xr[611] = base.x[611] + 2.0; // the largest displacement, in a vector lane
+  base.rec.assign(base.n * record::stride, -3.0);
+  const DriftConstants k{0.1, 0.05, 1e-5, 3e-4};
+  for (int mask = 0; mask < 16; ++mask)
+    for (const std::size_t begin : {std::size_t{0}, std::size_t{3}}) {
+      const bool kick = mask & 1, spins = mask & 2, measure = mask & 4, records = mask & 8;
+      CAPTURE(mask);
+      CAPTURE(begin);
+      Lab def = base, sca = base, vec = base;
+      const double md =
+          drift_definition(def, xr, yr, k, kick, spins, measure, records, begin, base.n);
+      const double ms = drift_pass_scalar(drift_columns(sca, xr, yr, kick, spins, measure, records),
+                                          k, begin, base.n);
+      const double mv = drift_pass{}(
+          Arch{}, drift_columns(vec, xr, yr, kick, spins, measure, records), k, begin, base.n);
+      if (measure)
+        CHECK(md > 3.0); // particle 611's, not NaN
+      else
+        CHECK(md == 0.0);
+      CHECK(ms == md);
+      CHECK(mv == md);
+      for (const Lab* got : {&sca, &vec})
+        for (auto col : {&Lab::x, &Lab::y, &Lab::vx, &Lab::vy, &Lab::om, &Lab::rec}) {
+          const std::vector<double>& a = def.*col;
+          const std::vector<double>& b = got->*col;
+          REQUIRE(a.size() == b.size());
+          for (std::size_t q = 0; q < a.size(); ++q) {
+            CAPTURE(q);
+            if (std::isnan(a[q]))
+              REQUIRE(std::isnan(b[q]));
+            else
+              REQUIRE(b[q] == a[q]);
+          }
+        }
+    }
+}
+
 } // namespace
 
 // One test case per instruction set, named after it (Arch::name()), so that ctest can run each
@@ -240,14 +339,17 @@ template <class Arch> void compare_kinetic() {
 TEST_CASE("vector contact passes equal the scalar reference: avx512bw") {
   compare_isa<isa_avx512>();
   compare_kinetic<isa_avx512>();
+  compare_drift<isa_avx512>();
 }
 TEST_CASE("vector contact passes equal the scalar reference: fma3+avx2") {
   compare_isa<isa_avx2>();
   compare_kinetic<isa_avx2>();
+  compare_drift<isa_avx2>();
 }
 TEST_CASE("vector contact passes equal the scalar reference: sse4.2") {
   compare_isa<isa_sse4_2>();
   compare_kinetic<isa_sse4_2>();
+  compare_drift<isa_sse4_2>();
 }
 
 TEST_CASE("dispatch names the instruction set in use; scalar on request") {
