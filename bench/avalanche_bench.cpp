@@ -191,19 +191,20 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
       j["profile_captured_events"] = capture->ready.size();
   }
   if (isolate > 0) {
-    // Each system alone, `isolate` times in a row on the same world: its data stays where its
-    // own previous run left it (cache, core), unlike in the step, where the other systems ran
-    // in between. Against the profile above, the difference is what the step's other passes
-    // cost this one (its data evicted, or moved to the other core's cache). The world is
-    // advanced and changed meanwhile (each run is a real run of the system), so this goes last.
+    // Each system alone, `isolate` times in a row: its data stays where its own previous run
+    // left it (cache, core), unlike in the step, where the other systems ran in between. Against
+    // the profile above, the difference is what the step's other passes cost this one (its data
+    // evicted, or left in the other core's cache). Each system runs on its own copy of the world
+    // (a drift repeated without new forces would move the pairs apart), copied before the clock.
     nlohmann::json iso = nlohmann::json::object();
     for (const av::SystemEntry& e : plan.systems) {
       if (e.when && !e.when(w))
         continue;
-      e.run(w);
+      av::World alone = w;
+      e.run(alone);
       const auto a = Clock::now();
       for (std::int64_t k = 0; k < isolate; ++k)
-        e.run(w);
+        e.run(alone);
       iso[e.name] = 1e9 * std::chrono::duration<double>(Clock::now() - a).count() /
                     static_cast<double>(isolate * n);
     }
@@ -242,8 +243,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--profile", profile, "also time every system (ns per particle-step)");
   app.add_option("--isolate", isolate,
-                 "after the case, time every system run this many times in a row alone (ns per "
-                 "particle-step; 0 = off): against --profile, what the other passes cost it")
+                 "after the case, time every system run this many times in a row alone, on its own "
+                 "copy of the world (ns per particle-step; 0 = off): against --profile, what the "
+                 "other passes cost it")
       ->check(CLI::NonNegativeNumber);
   double skin = av::SceneConfig{}.neighbor.skin;
   app.add_option("--skin", skin,
