@@ -21,9 +21,6 @@
 
 namespace av::kern::detail {
 
-/// The fields of a particle record the contact pass reads, one lane per slot.
-template <class T> struct RecordFields { T x, y, vx, vy, omega, radius; };
-
 /// One slot at a time, T = double.
 struct ScalarLanes {
   using T = double;
@@ -33,12 +30,6 @@ struct ScalarLanes {
   /// Field F of particle i's record.
   template <std::size_t F> static T field(const double* rec, Index i) {
     return rec[std::size_t{i} * record::stride + F];
-  }
-  /// Every field of particle i's record.
-  static RecordFields<T> fields(const double* rec, Index i) {
-    const double* r = rec + std::size_t{i} * record::stride;
-    return {r[record::x],  r[record::y],     r[record::vx],
-            r[record::vy], r[record::omega], r[record::radius]};
   }
   /// Element i of a particle column.
   static T column(const double* col, Index i) { return col[i]; }
@@ -79,48 +70,6 @@ template <class Arch> struct BatchLanes {
   /// Field F of the records of particles i[0..width).
   template <std::size_t F> AV_KERN_INLINE static T field(const double* rec, Index i) {
     return field_lanes<F>(rec, i, std::make_index_sequence<width>{});
-  }
-  /// Every field of the records of particles i[0..width). With AVX-512 a record is one register
-  /// (record::stride = 8 = width): eight loads and an 8 x 8 transpose (22 shuffles) instead of
-  /// 48 scalar loads inserted lane by lane; the same values, so the same bits.
-  AV_KERN_INLINE static RecordFields<T> fields(const double* rec, Index i) {
-    if constexpr (width == 8 && record::stride == 8) {
-      static_assert(record::x == 0 && record::y == 1 && record::vx == 2 && record::vy == 3 &&
-                    record::omega == 4 && record::radius == 5);
-      __m512d r[8];
-      for (std::size_t l = 0; l < 8; ++l)
-        r[l] = _mm512_loadu_pd(rec + std::size_t{i[l]} * record::stride);
-      // t[2m] = (r_2m[0], r_2m+1[0], r_2m[2], r_2m+1[2], ... [6]); t[2m+1] the odd fields.
-      __m512d t[8];
-      for (std::size_t m = 0; m < 4; ++m) {
-        t[2 * m] = _mm512_unpacklo_pd(r[2 * m], r[2 * m + 1]);
-        t[2 * m + 1] = _mm512_unpackhi_pd(r[2 * m], r[2 * m + 1]);
-      }
-      // u: four records' fields (f, f + 4) for f = 0, 2 (from t0, t2), 1, 3 (t1, t3); the same
-      // for records 4 .. 7 in u[4 ..].
-      const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
-      const __m512i hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-      __m512d u[8];
-      for (std::size_t h = 0; h < 2; ++h) {
-        const std::size_t a = 4 * h;
-        u[a + 0] = _mm512_permutex2var_pd(t[a + 0], lo, t[a + 2]); // fields 0 | 4
-        u[a + 1] = _mm512_permutex2var_pd(t[a + 0], hi, t[a + 2]); // fields 2 | 6
-        u[a + 2] = _mm512_permutex2var_pd(t[a + 1], lo, t[a + 3]); // fields 1 | 5
-        u[a + 3] = _mm512_permutex2var_pd(t[a + 1], hi, t[a + 3]); // fields 3 | 7
-      }
-      const __m512i first = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0);
-      const __m512i second = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
-      return {T(_mm512_permutex2var_pd(u[0], first, u[4])),
-              T(_mm512_permutex2var_pd(u[2], first, u[6])),
-              T(_mm512_permutex2var_pd(u[1], first, u[5])),
-              T(_mm512_permutex2var_pd(u[3], first, u[7])),
-              T(_mm512_permutex2var_pd(u[0], second, u[4])),
-              T(_mm512_permutex2var_pd(u[2], second, u[6]))};
-    } else {
-      return {field<record::x>(rec, i),     field<record::y>(rec, i),
-              field<record::vx>(rec, i),    field<record::vy>(rec, i),
-              field<record::omega>(rec, i), field<record::radius>(rec, i)};
-    }
   }
   template <std::size_t... L>
   AV_KERN_INLINE static T column_lanes(const double* col, Index i, std::index_sequence<L...>) {
@@ -270,18 +219,20 @@ inline void contact_slots(const ContactColumns& c, const ContactConstants& k, st
   using T = typename L::T;
   const auto i = L::index(c.i + s);
   const auto j = L::index(c.j + s);
-  const RecordFields<T> pi = L::fields(c.particles, i), pj = L::fields(c.particles, j);
-  const Separation<T> r = separation(pi.x, pj.x, pi.y, pj.y, L::load_image(c.image_x + s),
-                                     L::load_image(c.image_y + s), T(k.offset), T(k.length));
-  const T dvx = pi.vx - pj.vx;
-  const T dvy = pi.vy - pj.vy;
+  const double* rec = c.particles;
+  const Separation<T> r = separation(
+      L::template field<record::x>(rec, i), L::template field<record::x>(rec, j),
+      L::template field<record::y>(rec, i), L::template field<record::y>(rec, j),
+      L::load_image(c.image_x + s), L::load_image(c.image_y + s), T(k.offset), T(k.length));
+  const T dvx = L::template field<record::vx>(rec, i) - L::template field<record::vx>(rec, j);
+  const T dvy = L::template field<record::vy>(rec, i) - L::template field<record::vy>(rec, j);
   T wi(0.0), wj(0.0);
-  if constexpr (M != TangentialMode::none) { // 0 without friction, whatever the record holds
-    wi = pi.omega;
-    wj = pj.omega;
+  if constexpr (M != TangentialMode::none) {
+    wi = L::template field<record::omega>(rec, i);
+    wj = L::template field<record::omega>(rec, j);
   }
-  const T ri = pi.radius;
-  const T rj = pj.radius;
+  const T ri = L::template field<record::radius>(rec, i);
+  const T rj = L::template field<record::radius>(rec, j);
   const PairGeometry<T> g = pair_geometry<M == TangentialMode::history_peculiar>(
       r.dx, r.dy, ri, rj, dvx, dvy, wi, wj, T(k.shear_rate));
   const T normal_factor = N::factor(g.overlap, ri, rj); // 1, unused, for a constant part
