@@ -391,7 +391,7 @@ def replace_block(path, lines):
 
 
 def run_matrix(a, log):
-    tree, bench = a.tree, describe_binary(a.bench)
+    tree, bench = a.tree, a.described[a.bench]
     ns = [int(x) for x in a.n.split(",")]
     t0, load0 = now(), loadavg()
     rows, prof = [], []
@@ -433,7 +433,7 @@ def run_matrix(a, log):
 
 def run_ab(a, log):
     tree = a.tree
-    bins = [("A", a.ab[0], describe_binary(a.ab[0])), ("B", a.ab[1], describe_binary(a.ab[1]))]
+    bins = [("A", a.ab[0], a.described[a.ab[0]]), ("B", a.ab[1], a.described[a.ab[1]])]
     t0, load0 = now(), loadavg()
     rows = []
     for n in [int(x) for x in a.n.split(",")]:
@@ -524,8 +524,10 @@ def main():
     for path in a.ab or [a.bench]:
         if not os.access(path, os.X_OK):
             sys.exit(f"{path}: not an executable bench binary")
-    # The tree as the run found it: before --jsonl (bench/results.jsonl is tracked) is rewritten.
+    # The tree and the binaries' build trees as the run found them: before --jsonl
+    # (bench/results.jsonl is tracked) is rewritten, which would make this tree -dirty.
     a.tree = commit_of(REPO)
+    a.described = {path: describe_binary(path) for path in a.ab or [a.bench]}
     with open(a.jsonl, "w") as log:
         (run_ab if a.ab else run_matrix)(a, log)
 
