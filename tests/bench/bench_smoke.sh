@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# avalanche-bench on a tiny scene, 1 and 2 threads, with --profile and --isolate: one JSON line per
+# case, a positive rate over the asked steps, every system of the plan in the profile, the isolated
+# timings of the systems that ran, and a refused option. Usage: bench_smoke.sh AVALANCHE_BENCH_BIN
+set -euo pipefail
+bin=$1
+out=$(mktemp "${TMPDIR:-/tmp}/avalanche_bench_XXXXXX")
+trap 'rm -f "$out"' EXIT
+"$bin" --n 256 --mu 0.1 --threads 1,2 --steps 40 --warmup 20 --grow-steps 60 --relax-steps 20 \
+  --profile --isolate 3 > "$out"
+/usr/bin/python3 - "$out" <<'PY'
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+assert [r["threads"] for r in lines] == [1, 2], lines
+for r in lines:
+    assert r["n"] == 256 and r["mu"] == 0.1 and r["steps"] == 40, r
+    assert r["particle_steps_per_second"] > 0 and r["seconds"] > 0, r
+    assert isinstance(r["loaded"], bool), r
+    systems = r["systems"]
+    for name in ("kick_drift_shear", "neighbor_rebuild", "contact_force", "force_accumulate"):
+        assert name in systems, systems
+    prof = r["profile_ns_per_particle_step"]
+    assert sorted(prof) == sorted(systems), (prof, systems)
+    assert all(v >= 0 for v in prof.values()) and prof["contact_force"] > 0, prof
+    assert r["isolated_runs"] == 3, r
+    iso = r["isolated_ns_per_particle_step"]
+    assert set(iso) <= set(systems), (iso, systems)
+    for name in ("kick_drift_shear", "contact_force", "force_accumulate"):
+        assert iso[name] > 0, iso
+print("bench: %d cases, %s" % (len(lines), ", ".join(
+    "%d thread(s) %.3g particle-steps/s" % (r["threads"], r["particle_steps_per_second"])
+    for r in lines)))
+PY
+if "$bin" --n 256 --isolate -1 > /dev/null 2>&1; then
+  echo "--isolate -1 was accepted"
+  exit 1
+fi
