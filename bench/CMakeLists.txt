@@ -11,3 +11,9 @@ target_link_libraries(avalanche-storage-bench PRIVATE avalanche_engine CLI11::CL
 add_executable(avalanche-memory-bench memory_bench.cpp)
 target_link_libraries(avalanche-memory-bench PRIVATE avalanche_app CLI11::CLI11
                                              nlohmann_json::nlohmann_json avalanche_warnings)
+
+# The arithmetic and cache/DRAM bandwidth one and two threads get: the ceiling for the step's
+# 2-thread scaling (issue 22).
+add_executable(avalanche-machine-bench machine_bench.cpp)
+target_link_libraries(avalanche-machine-bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
+                                              Threads::Threads avalanche_warnings)

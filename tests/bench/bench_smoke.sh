@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # avalanche-bench on a tiny scene, 1 and 2 threads, with --profile and --isolate: one JSON line per
 # case, a positive rate over the asked steps, every system of the plan in the profile, the isolated
-# timings of the systems that ran, and a refused option. Usage: bench_smoke.sh AVALANCHE_BENCH_BIN
+# timings of the systems that ran, and a refused option; then avalanche-machine-bench's lines on a
+# small working set. Usage: bench_smoke.sh AVALANCHE_BENCH_BIN AVALANCHE_MACHINE_BENCH_BIN
 set -euo pipefail
 bin=$1
+machine=$2
 out=$(mktemp "${TMPDIR:-/tmp}/avalanche_bench_XXXXXX")
 trap 'rm -f "$out"' EXIT
 "$bin" --n 256 --mu 0.1 --threads 1,2 --steps 40 --warmup 20 --grow-steps 60 --relax-steps 20 \
@@ -35,3 +37,15 @@ if "$bin" --n 256 --isolate -1 > /dev/null 2>&1; then
   echo "--isolate -1 was accepted"
   exit 1
 fi
+"$machine" --threads 1,2 --kib 64 --seconds 0.01 > "$out"
+/usr/bin/python3 - "$out" <<'PY'
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+assert [(r["test"], r["threads"]) for r in lines] == [
+    ("arith", 1), ("arith", 2), ("triad", 1), ("triad", 2)], lines
+for r in lines:
+    rate = r["gflops"] if r["test"] == "arith" else r["gbs"]
+    assert rate > 0, r
+assert all(r["kib"] == 64 for r in lines if r["test"] == "triad"), lines
+print("machine bench: %d cases" % len(lines))
+PY

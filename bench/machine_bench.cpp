@@ -1,0 +1,144 @@
+// avalanche-machine-bench: what the cores give two threads, as the ceiling for avalanche-bench's
+// 2-thread figures. One JSON line per case:
+//   {"test": "arith", "threads": T, ...}  independent multiply-adds (16 chains a thread, no
+//       memory): a total rate T times one thread's says the threads run on separate cores
+//       (hyperthreads of one core share its execution units and would not add up);
+//   {"test": "triad", "kib": S, "threads": T, ...}  a[i] += s b[i] over S KiB of each thread's
+//       own two arrays, repeated: GB/s in all (24 bytes an element) and per thread, from L1/L2
+//       sizes to DRAM, so a pass's loss at two threads can be set against what the caches allow.
+// Every thread allocates and first touches its own arrays, all threads start at a barrier, and
+// each case runs for at least --seconds.
+//   avalanche-machine-bench --threads 1,2 --kib 256,1024,4096,16384,131072
+#include <algorithm>
+#include <barrier>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Runs work(k, rounds) on `threads` threads from one barrier, doubling `rounds` until the
+/// slowest thread took at least `min_seconds`; returns each thread's rounds per second.
+template <class Work>
+std::vector<double> rates(int threads, double min_seconds, std::vector<double>& sink,
+                          const Work& work) {
+  std::size_t rounds = 1;
+  for (;;) {
+    std::vector<double> took(static_cast<std::size_t>(threads));
+    std::barrier start(threads);
+    std::vector<std::thread> team;
+    for (int k = 0; k < threads; ++k)
+      team.emplace_back([&, k] {
+        start.arrive_and_wait();
+        const auto t0 = Clock::now();
+        sink[static_cast<std::size_t>(k)] += work(k, rounds);
+        took[static_cast<std::size_t>(k)] = seconds_since(t0);
+      });
+    for (std::thread& t : team)
+      t.join();
+    if (*std::min_element(took.begin(), took.end()) >= min_seconds) {
+      std::vector<double> r;
+      for (double s : took)
+        r.push_back(static_cast<double>(rounds) / s);
+      return r;
+    }
+    rounds *= 2;
+  }
+}
+
+/// 16 independent chains x = x * m + c, `rounds` times 1024 steps each: 2 flops a step.
+double arith(std::size_t rounds) {
+  double x[16];
+  for (int q = 0; q < 16; ++q)
+    x[q] = 1.0 + 1e-3 * q;
+  const double m = 0.9999999, c = 1e-9;
+  for (std::size_t r = 0; r < rounds; ++r)
+    for (int s = 0; s < 1024; ++s)
+      for (double& v : x)
+        v = v * m + c;
+  double t = 0;
+  for (double v : x)
+    t += v;
+  return t;
+}
+
+double sum(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v)
+    s += x;
+  return s;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"avalanche-machine-bench: the arithmetic and bandwidth two threads get"};
+  std::vector<int> threads{1, 2};
+  std::vector<int> kib{256, 1024, 2048, 4096, 16384, 131072};
+  double min_seconds = 0.2;
+  app.add_option("--threads", threads, "thread counts (a list: 1,2)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 256));
+  app.add_option("--kib", kib, "triad working sets per thread, KiB (a list)")
+      ->delimiter(',')
+      ->check(CLI::Range(16, 1 << 22));
+  app.add_option("--seconds", min_seconds, "least time of a case")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  for (int t : threads) {
+    std::vector<double> sink(static_cast<std::size_t>(t), 0.0);
+    const std::vector<double> r =
+        rates(t, min_seconds, sink, [](int, std::size_t rounds) { return arith(rounds); });
+    const double flops_per_round = 16.0 * 1024.0 * 2.0;
+    nlohmann::json j;
+    j["test"] = "arith";
+    j["threads"] = t;
+    j["gflops"] = 1e-9 * flops_per_round * sum(r);
+    j["gflops_per_thread"] = 1e-9 * flops_per_round * sum(r) / t;
+    j["checksum"] = sum(sink);
+    std::printf("%s\n", j.dump().c_str());
+  }
+  for (int size : kib) {
+    const std::size_t n = static_cast<std::size_t>(size) * 1024 / (2 * sizeof(double));
+    for (int t : threads) {
+      std::vector<std::vector<double>> a(static_cast<std::size_t>(t)), b(a.size());
+      std::vector<std::thread> touch; // each thread's arrays first touched by that thread
+      for (int k = 0; k < t; ++k)
+        touch.emplace_back([&, k] {
+          a[static_cast<std::size_t>(k)].assign(n, 1.0);
+          b[static_cast<std::size_t>(k)].assign(n, 2.0);
+        });
+      for (std::thread& th : touch)
+        th.join();
+      std::vector<double> sink(static_cast<std::size_t>(t), 0.0);
+      const std::vector<double> r = rates(t, min_seconds, sink, [&](int k, std::size_t rounds) {
+        double* __restrict pa = a[static_cast<std::size_t>(k)].data();
+        const double* __restrict pb = b[static_cast<std::size_t>(k)].data();
+        for (std::size_t q = 0; q < rounds; ++q)
+          for (std::size_t i = 0; i < n; ++i)
+            pa[i] += 1e-9 * pb[i];
+        return pa[n / 2];
+      });
+      const double bytes_per_round = 24.0 * static_cast<double>(n);
+      nlohmann::json j;
+      j["test"] = "triad";
+      j["kib"] = size;
+      j["threads"] = t;
+      j["gbs"] = 1e-9 * bytes_per_round * sum(r);
+      j["gbs_per_thread"] = 1e-9 * bytes_per_round * sum(r) / t;
+      j["checksum"] = sum(sink);
+      std::printf("%s\n", j.dump().c_str());
+    }
+  }
+  return 0;
+}
