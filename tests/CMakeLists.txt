@@ -91,10 +91,13 @@ add_test(NAME app.full_disk_tmpfs COMMAND test_app --test-suite=tmpfs)
 set_tests_properties(app.full_disk_tmpfs PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
 # avalanche-bench's JSON lines, --profile and --isolate on a tiny scene, 1 and 2 threads; and
-# avalanche-machine-bench's on a small working set.
-add_test(NAME bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_smoke.sh
-                            $<TARGET_FILE:avalanche-bench> $<TARGET_FILE:avalanche-machine-bench>)
-set_tests_properties(bench PROPERTIES TIMEOUT 120)
+# avalanche-machine-bench's on a small working set. Only where bench/ is built (not the asan
+# preset).
+if(AVALANCHE_BUILD_BENCH)
+  add_test(NAME bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_smoke.sh
+                              $<TARGET_FILE:avalanche-bench> $<TARGET_FILE:avalanche-machine-bench>)
+  set_tests_properties(bench PROPERTIES TIMEOUT 120)
+endif()
 
 # The campaign workflow end to end on campaigns/tiny (Snakemake; skipped when it is missing).
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smoke.sh
