@@ -6,15 +6,8 @@ namespace av::kern {
 
 void fill_records(double* rec, const ParticleColumns& p, double h, std::size_t begin,
                   std::size_t end) {
-  for (std::size_t q = begin; q < end; ++q) {
-    double* r = rec + q * record::stride;
-    r[record::x] = p.x[q];
-    r[record::y] = p.y[q];
-    r[record::vx] = p.vx[q] + h * p.fx[q] * p.inv_mass[q];
-    r[record::vy] = p.vy[q] + h * p.fy[q] * p.inv_mass[q];
-    r[record::omega] = p.omega ? p.omega[q] + h * p.torque[q] * p.inv_inertia[q] : 0.0;
-    r[record::radius] = p.radius[q];
-  }
+  for (std::size_t q = begin; q < end; ++q)
+    detail::particle_records<detail::ScalarLanes>(rec, p, h, q);
 }
 
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,

@@ -236,7 +236,7 @@ template <class Arch> void compare_kinetic() {
 
 /// The drift pass's definition, sys::kick_drift_shear's loop as it was written before the pass:
 /// the half kick, drift and affine step particle by particle, std::max of the squared
-/// displacements, then fill_records over the range.
+/// displacements, then the records as fill_records wrote them.
 double drift_definition(Lab& l, const std::vector<double>& xr, const std::vector<double>& yr,
                         const DriftConstants& k, bool kick, bool spins, bool measure, bool records,
                         std::size_t b, std::size_t e) {
@@ -254,14 +254,16 @@ double drift_definition(Lab& l, const std::vector<double>& xr, const std::vector
       m = std::max(m, dx * dx + dy * dy);
     }
   }
-  if (records) {
-    ParticleColumns p;
-    p.x = l.x.data(), p.y = l.y.data(), p.vx = l.vx.data(), p.vy = l.vy.data();
-    p.fx = l.fx.data(), p.fy = l.fy.data(), p.inv_mass = l.im.data(), p.radius = l.r.data();
-    if (spins)
-      p.omega = l.om.data(), p.torque = l.tq.data(), p.inv_inertia = l.ii.data();
-    fill_records(l.rec.data(), p, k.h, b, e);
-  }
+  if (records) // fill_records' fields, written out (fill_records shares the pass's code)
+    for (std::size_t q = b; q < e; ++q) {
+      double* r = l.rec.data() + q * record::stride;
+      r[record::x] = l.x[q];
+      r[record::y] = l.y[q];
+      r[record::vx] = l.vx[q] + k.h * l.fx[q] * l.im[q];
+      r[record::vy] = l.vy[q] + k.h * l.fy[q] * l.im[q];
+      r[record::omega] = spins ? l.om[q] + k.h * l.tq[q] * l.ii[q] : 0.0;
+      r[record::radius] = l.r[q];
+    }
   return m;
 }
 
