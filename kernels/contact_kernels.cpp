@@ -6,8 +6,12 @@ namespace av::kern {
 
 void fill_records(double* rec, const ParticleColumns& p, double h, std::size_t begin,
                   std::size_t end) {
+  const bool spin = p.omega != nullptr;
   for (std::size_t q = begin; q < end; ++q)
-    detail::particle_records<detail::ScalarLanes>(rec, p, h, q);
+    detail::particle_records<detail::ScalarLanes>(
+        rec, q, h,
+        {p.x[q], p.y[q], p.vx[q], p.vy[q], p.fx[q], p.fy[q], p.inv_mass[q], p.radius[q], spin,
+         spin ? p.omega[q] : 0.0, spin ? p.torque[q] : 0.0, spin ? p.inv_inertia[q] : 0.0});
 }
 
 void contact_pass_scalar(const ContactColumns& c, const ContactConstants& k, std::size_t begin,

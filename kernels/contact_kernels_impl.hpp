@@ -422,42 +422,49 @@ template <class L> void stress_range(const StressColumns& c, std::size_t b, std:
     });
 }
 
-/// The records of particles [q, q + L::width), read from their columns: position, the velocity
-/// and (p.omega set) the spin predicted by h F/m and h T/I, 0 otherwise, and the radius. The one
-/// place a record is formed: fill_records and drift_pass both write them here.
+/// What a record is formed from, one lane per particle: the state after the drift and the forces
+/// of the step; `spin` false: the record's spin is 0 (omega, torque, inv_inertia unused).
+template <class T> struct RecordInputs {
+  T x, y, vx, vy, fx, fy, inv_mass, radius;
+  bool spin;
+  T omega, torque, inv_inertia;
+};
+
+/// The records of particles [q, q + L::width): position, the velocity and spin predicted by
+/// h F/m and h T/I, and the radius. The one place a record is formed: fill_records (from the
+/// columns) and drift_pass (from its registers) both write them here.
 template <class L>
-AV_KERN_INLINE void particle_records(double* rec, const ParticleColumns& p, const typename L::T& h,
-                                     std::size_t q) {
+AV_KERN_INLINE void particle_records(double* rec, std::size_t q, const typename L::T& h,
+                                     const RecordInputs<typename L::T>& in) {
   using T = typename L::T;
-  const T im = L::load(p.inv_mass + q);
-  T spin(0.0);
-  if (p.omega)
-    spin = L::load(p.omega + q) + h * L::load(p.torque + q) * L::load(p.inv_inertia + q);
-  const T f[] = {L::load(p.x + q),
-                 L::load(p.y + q),
-                 L::load(p.vx + q) + h * L::load(p.fx + q) * im,
-                 L::load(p.vy + q) + h * L::load(p.fy + q) * im,
-                 spin,
-                 L::load(p.radius + q)};
+  const T spin = in.spin ? in.omega + h * in.torque * in.inv_inertia : T(0.0);
+  const T f[] = {in.x, in.y,     in.vx + h * in.fx * in.inv_mass, in.vy + h * in.fy * in.inv_mass,
+                 spin, in.radius};
   static_assert(record::x == 0 && record::y == 1 && record::vx == 2 && record::vy == 3 &&
                 record::omega == 4 && record::radius == 5);
   L::store_record(rec, q, f);
 }
 
 /// Particles [q, q + L::width) of drift_pass, in sys::kick_drift_shear's operations and order;
-/// their largest squared displacement kept into `dmax`; their records (Records) from the drifted
-/// columns `rp` (the drift's own columns).
+/// their largest squared displacement kept into `dmax`.
 template <class L, bool Spin, bool Measure, bool Records>
-AV_KERN_INLINE void drift_particles(const DriftColumns& c, const ParticleColumns& rp,
-                                    const DriftConstants& k, std::size_t q, typename L::T& dmax) {
+AV_KERN_INLINE void drift_particles(const DriftColumns& c, const DriftConstants& k, std::size_t q,
+                                    typename L::T& dmax) {
   using T = typename L::T;
   const T h(k.h), dt(k.dt), dg(k.dg);
-  const T im = L::load(c.inv_mass + q);
-  const T vx = L::load(c.vx + q) + h * L::load(c.fx + q) * im;
-  const T vy = L::load(c.vy + q) + h * L::load(c.fy + q) * im;
-  if constexpr (Spin)
-    L::store(c.omega + q,
-             L::load(c.omega + q) + h * L::load(c.torque + q) * L::load(c.inv_inertia + q));
+  const T fx = L::load(c.fx + q), fy = L::load(c.fy + q), im = L::load(c.inv_mass + q);
+  const T vx = L::load(c.vx + q) + h * fx * im;
+  const T vy = L::load(c.vy + q) + h * fy * im;
+  T w(0.0), tq(0.0), ii(0.0);
+  if (Spin || (Records && c.record_spins)) {
+    tq = L::load(c.torque + q);
+    ii = L::load(c.inv_inertia + q);
+    w = L::load(c.omega + q);
+  }
+  if constexpr (Spin) {
+    w = w + h * tq * ii;
+    L::store(c.omega + q, w);
+  }
   T x = L::load(c.x + q) + dt * vx;
   const T y = L::load(c.y + q) + dt * vy;
   x = x + dg * y;
@@ -471,29 +478,26 @@ AV_KERN_INLINE void drift_particles(const DriftColumns& c, const ParticleColumns
     dmax = L::keep_max(dmax, dx * dx + dy * dy);
   }
   if constexpr (Records)
-    particle_records<L>(c.records, rp, h, q);
+    particle_records<L>(
+        c.records, q, h,
+        {x, y, vx, vy, fx, fy, im, L::load(c.radius + q), c.record_spins, w, tq, ii});
 }
 
 template <class L, bool Spin, bool Measure, bool Records>
 double drift_range(const DriftColumns& c, const DriftConstants& k, std::size_t b, std::size_t e) {
-  ParticleColumns rp; // what the records read: the columns just drifted
-  rp.x = c.x, rp.y = c.y, rp.vx = c.vx, rp.vy = c.vy, rp.fx = c.fx, rp.fy = c.fy;
-  rp.inv_mass = c.inv_mass, rp.radius = c.radius;
-  if (c.record_spins)
-    rp.omega = c.omega, rp.torque = c.torque, rp.inv_inertia = c.inv_inertia;
   double m = 0.0; // MaxValue's start
   std::size_t q = b;
   if constexpr (L::width > 1) {
     typename L::T acc(0.0);
     for (; q + L::width <= e; q += L::width)
-      drift_particles<L, Spin, Measure, Records>(c, rp, k, q, acc);
+      drift_particles<L, Spin, Measure, Records>(c, k, q, acc);
     alignas(64) double lanes[L::width];
     acc.store_aligned(lanes);
     for (double v : lanes)
       m = ScalarLanes::keep_max(m, v);
   }
   for (; q < e; ++q)
-    drift_particles<ScalarLanes, Spin, Measure, Records>(c, rp, k, q, m);
+    drift_particles<ScalarLanes, Spin, Measure, Records>(c, k, q, m);
   return m;
 }
 
