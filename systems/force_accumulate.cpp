@@ -1,5 +1,6 @@
 #include "systems/force_accumulate.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "engine/parallel.hpp"
@@ -51,38 +52,80 @@ void gather(const ContactStore& c, ParticleStore& p, double h, std::size_t b, st
   }
 }
 
-// The same sums from the pass's records: f = (fn nx - ft ny, fn ny + ft nx) and l f_t formed
-// there with these operations, so each += and -= adds the same values in the same order.
+// One particle's sums from the pass's records: f = (fn nx - ft ny, fn ny + ft nx) and l f_t
+// formed there with these operations, so each += and -= adds the same values in the same order.
+struct RecordSums {
+  double fx = 0, fy = 0, tq = 0;
+  template <bool Frictional> void sub_j(const double* f) { // a slot where the particle is j
+    fx -= f[kern::pair_force::fx];
+    fy -= f[kern::pair_force::fy];
+    if constexpr (Frictional)
+      tq -= f[kern::pair_force::torque_j];
+  }
+  template <bool Frictional> void add_own(const double* f) { // a slot where it is i
+    fx += f[kern::pair_force::fx];
+    fy += f[kern::pair_force::fy];
+    if constexpr (Frictional)
+      tq -= f[kern::pair_force::torque_i];
+  }
+  // Stores them as particle q's and, with Kick, integrate_second_half's update of q from them.
+  template <bool Kick, bool Rotation> void finish(ParticleStore& p, std::size_t q, double h) const {
+    p.fx[q] = fx;
+    p.fy[q] = fy;
+    p.torque[q] = tq;
+    if constexpr (Kick) { // half_kick's operations, on the sums still in registers
+      p.vx[q] += h * fx * p.inv_mass[q];
+      p.vy[q] += h * fy * p.inv_mass[q];
+      if constexpr (Rotation)
+        p.omega[q] += h * tq * p.inv_inertia[q];
+    }
+  }
+};
+
+// The records' sums two particles at a time: q's and q + 1's slots side by side for as many as
+// both have, then the rest of the longer list, so each particle still adds its own slots in
+// order (the same bits) while two independent chains of additions overlap instead of one.
 template <bool Frictional, bool Kick, bool Rotation>
 void gather_records(const ContactStore& c, ParticleStore& p, double h, std::size_t b,
                     std::size_t e) {
-  namespace pf = kern::pair_force;
   constexpr std::size_t W = kern::pair_force_stride;
   const std::uint32_t* own = c.slot_first.data();
   const std::uint32_t* jfirst = c.incident_first.data();
   const std::uint32_t* inc = c.incident.data();
   const double* rec = c.pair_force.data();
-  for (std::size_t q = b; q < e; ++q) {
-    double fx = 0, fy = 0, tq = 0;
-    for (std::uint32_t s = jfirst[q]; s < jfirst[q + 1]; ++s) {
-      const double* f = rec + W * inc[s];
-      fx -= f[pf::fx];
-      fy -= f[pf::fy];
-      if constexpr (Frictional)
-        tq -= f[pf::torque_j];
+  std::size_t q = b;
+  for (; q + 2 <= e; q += 2) {
+    RecordSums a, z; // particles q and q + 1
+    const std::uint32_t ja = jfirst[q], jz = jfirst[q + 1], jend = jfirst[q + 2];
+    const std::uint32_t nj = std::min(jz - ja, jend - jz);
+    for (std::uint32_t s = 0; s < nj; ++s) {
+      a.sub_j<Frictional>(rec + W * inc[ja + s]);
+      z.sub_j<Frictional>(rec + W * inc[jz + s]);
     }
-    for (std::uint32_t k = own[q]; k < own[q + 1]; ++k) {
-      const double* f = rec + W * k;
-      fx += f[pf::fx];
-      fy += f[pf::fy];
-      if constexpr (Frictional)
-        tq -= f[pf::torque_i];
+    for (std::uint32_t s = ja + nj; s < jz; ++s)
+      a.sub_j<Frictional>(rec + W * inc[s]);
+    for (std::uint32_t s = jz + nj; s < jend; ++s)
+      z.sub_j<Frictional>(rec + W * inc[s]);
+    const std::uint32_t ka = own[q], kz = own[q + 1], kend = own[q + 2];
+    const std::uint32_t nk = std::min(kz - ka, kend - kz);
+    for (std::uint32_t s = 0; s < nk; ++s) {
+      a.add_own<Frictional>(rec + W * (ka + s));
+      z.add_own<Frictional>(rec + W * (kz + s));
     }
-    p.fx[q] = fx;
-    p.fy[q] = fy;
-    p.torque[q] = tq;
-    if constexpr (Kick)
-      half_kick(p, q, h, Rotation);
+    for (std::uint32_t k = ka + nk; k < kz; ++k)
+      a.add_own<Frictional>(rec + W * k);
+    for (std::uint32_t k = kz + nk; k < kend; ++k)
+      z.add_own<Frictional>(rec + W * k);
+    a.finish<Kick, Rotation>(p, q, h);
+    z.finish<Kick, Rotation>(p, q + 1, h);
+  }
+  for (; q < e; ++q) {
+    RecordSums a;
+    for (std::uint32_t s = jfirst[q]; s < jfirst[q + 1]; ++s)
+      a.sub_j<Frictional>(rec + W * inc[s]);
+    for (std::uint32_t k = own[q]; k < own[q + 1]; ++k)
+      a.add_own<Frictional>(rec + W * k);
+    a.finish<Kick, Rotation>(p, q, h);
   }
 }
 
