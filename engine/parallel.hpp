@@ -26,8 +26,18 @@
 
 namespace av {
 
-/// Elements per block; large enough that scheduling overhead stays small.
-inline constexpr std::size_t block_size = 2048;
+/// Elements per block. Small enough that two threads end a loop together: with blocks of 2048,
+/// N = 8192 had 4 particle blocks and 12 slot blocks a loop, and a thread that took the other's
+/// last block from the back to its own cold cache kept the loop waiting (the contact loop lasted
+/// 77 us where the two shares took 65 and 57 us; bench/ab/block-512.md for 512 against 2048).
+/// The block is also the fixed tree of every reduction
+/// (deterministic_reduce, the stress and kinetic lanes): the sums' last bits depend on it, and
+/// on nothing else of the schedule.
+inline constexpr std::size_t block_size = 512;
+
+/// Elements of a loop per thread below which the team leaves it to the calling thread: a loop
+/// of fewer than two team_grain per thread (rounded up to whole grains) stays on one core.
+inline constexpr std::size_t team_grain = 2048;
 
 /// Blocks of block_size covering [0, n): how many per-block partials a loop over n leaves.
 constexpr std::size_t block_count(std::size_t n) {
@@ -115,11 +125,11 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
     return;
   }
   if (BlockTeam* team = current_team(); team && blocks <= BlockTeam::max_blocks) {
-    // A loop of fewer than two blocks per thread stays on the calling thread: at N = 1024 (2 slot
-    // blocks) handing one block to the other core cost more in moved data than it saved (the
-    // matrix's N = 1024, mu = 0 row on 2 threads fell from 3.62e7 to 2.75e7 particle-steps/s).
-    // Same blocks, same order: same bits.
-    if (blocks < 2 * static_cast<std::size_t>(team->threads())) {
+    // A loop of fewer than two team_grain per thread stays on the calling thread: at N = 1024
+    // (2 slot loops' worth of 2048) handing half to the other core cost more in moved data than
+    // it saved (the matrix's N = 1024, mu = 0 row on 2 threads fell from 3.62e7 to 2.75e7
+    // particle-steps/s). Same blocks, same order: same bits.
+    if ((n + team_grain - 1) / team_grain < 2 * static_cast<std::size_t>(team->threads())) {
       for (std::size_t b = 0; b < blocks; ++b)
         call_block(fn, n, b);
       return;

@@ -76,8 +76,9 @@ TEST_CASE("the team runs every block of every loop exactly once") {
   const ThreadScope scope(2);
   // Sizes around the block edges, one block, many blocks, and loops in quick succession.
   for (int round = 0; round < 200; ++round)
-    for (std::size_t n : {std::size_t{1}, block_size - 1, block_size, block_size + 1,
-                          3 * block_size + 7, 40 * block_size}) {
+    for (std::size_t n :
+         {std::size_t{1}, block_size - 1, block_size, block_size + 1, 3 * block_size + 7,
+          3 * team_grain, 3 * team_grain + 1, 40 * block_size}) {
       const std::vector<int> v = visits(n);
       bool once = true;
       for (int x : v)
@@ -139,9 +140,9 @@ TEST_CASE("helpers asleep after a long serial gap wake for the next loop") {
   for (int k = 0; k < 3; ++k) {
     // Many spin budgets: the helper has gone to sleep on the epoch.
     std::this_thread::sleep_for(std::chrono::duration<double>(20 * BlockTeam::spin_seconds));
-    std::atomic<int> threads_seen{0};
-    std::vector<std::thread::id> ran(8);
-    parallel_blocks(8 * block_size, [&](std::size_t b, std::size_t) {
+    const std::size_t n = 8 * team_grain;
+    std::vector<std::thread::id> ran(block_count(n));
+    parallel_blocks(n, [&](std::size_t b, std::size_t) {
       ran[b / block_size] = std::this_thread::get_id();
       // Long enough blocks that the woken helper gets some of them.
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -151,5 +152,20 @@ TEST_CASE("helpers asleep after a long serial gap wake for the next loop") {
       if (std::find(ids.begin(), ids.end(), id) == ids.end())
         ids.push_back(id);
     CHECK(ids.size() == 2);
+  }
+}
+
+TEST_CASE("a loop of fewer than two team_grain per thread stays on the calling thread") {
+  const ThreadScope scope(2);
+  for (std::size_t n : {3 * team_grain, 3 * team_grain + 1}) {
+    std::vector<std::thread::id> ran(block_count(n));
+    parallel_blocks(n, [&](std::size_t b, std::size_t) {
+      ran[b / block_size] = std::this_thread::get_id();
+      std::this_thread::sleep_for(std::chrono::microseconds(200)); // time for a helper to take one
+    });
+    bool here = true;
+    for (auto id : ran)
+      here = here && id == std::this_thread::get_id();
+    CHECK_MESSAGE(here == (n <= 3 * team_grain), "n = " << n);
   }
 }

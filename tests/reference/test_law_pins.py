@@ -9,7 +9,11 @@ the contact code must leave every one of them unchanged. Re-pinned twice since, 
 every other dataset compared equal, byte for byte, against the build before (issue 22): when
 the fused pass stopped storing nx, ny and dist (the seven cases that run it changed only in
 checkpoint/contacts/{nx, ny, dist}, now empty), and when the pair images became bytes (every
-case changed only in checkpoint/contacts/shift_x, whose zeros were -0.0 and are now +0.0). A change of a trajectory on purpose re-pins them, in its own commit, with
+case changed only in checkpoint/contacts/shift_x, whose zeros were -0.0 and are now +0.0), and
+when the reduction blocks went from 2048 to 512 elements (every case, full and short, changed
+only in series/{sigma, sigma_n, sigma_t, pressure}, by at most 1.9e-15 of each series' largest
+value: the slot sums' tree, not a trajectory). A change of a trajectory on purpose re-pins them,
+in its own commit, with
 
     /usr/bin/python3 tests/reference/test_law_pins.py --update
 

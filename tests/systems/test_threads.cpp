@@ -1,11 +1,11 @@
 // 1 and 2 threads give bitwise identical trajectories on both executors of engine/parallel.hpp
 // (the BlockTeam and TBB alone): positions, the stress series and the avalanche catalogues over
-// 10^4 steps, on a scene whose parallel loops really split (N = 4608: three particle blocks and
-// seven pair blocks of 2048), with the particles re-sorted at every rebuild. Under the sanitizers
-// (the asan preset) both scenes run 10^3 steps: the same scene, executors, split loops and
-// re-sorting rebuilds (about ten of them) and catalogues (over a hundred events each), and the
-// same checks, in a tenth of the steps at mu = 0.1 and a third at mu = 0; the release suite runs
-// the full length.
+// 10^4 steps, on a scene whose parallel loops really split (N = 4608: nine particle blocks of 512,
+// and pair loops of more than 4 x 2048 slots, which the team splits), with the particles re-sorted
+// at every rebuild. Under the sanitizers (the asan preset) both scenes run 10^3 steps: the same
+// scene, executors, split loops and re-sorting rebuilds (about ten of them) and catalogues (over a
+// hundred events each), and the same checks, in a tenth of the steps at mu = 0.1 and a third at mu
+// = 0; the release suite runs the full length.
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,7 +84,7 @@ TEST_CASE("1 and 2 threads give bitwise identical positions, stress series and a
     // Both executors of engine/parallel.hpp: the team at mu = 0.1, TBB alone at mu = 0.
     const Trace one = run(s, start, 1, steps), two = run(s, start, 2, steps, mu > 0);
     REQUIRE(one.w.particles.size() > 2 * block_size);
-    REQUIRE(one.w.contacts.size() > 3 * block_size);
+    REQUIRE(one.w.contacts.size() > 4 * team_grain); // the team's, not the calling thread's
     CHECK(one.rebuilds >= 2);
     CHECK(one.rebuilds == two.rebuilds);
     const ParticleStore &a = one.w.particles, &b = two.w.particles;
