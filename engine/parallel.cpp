@@ -11,6 +11,7 @@ namespace av {
 namespace {
 
 thread_local BlockTeam* tl_team = nullptr;
+thread_local bool tl_alone = false; // inside a ThreadScope of one thread
 
 constexpr unsigned front_shift = 20, epoch_shift = 40;
 constexpr std::uint64_t field = BlockTeam::max_blocks;
@@ -41,6 +42,10 @@ struct TeamGuard {
 
 BlockTeam* current_team() {
   return tl_team;
+}
+
+bool scope_alone() {
+  return tl_alone;
 }
 
 BlockTeam::BlockTeam(int threads) : shares_(static_cast<std::size_t>(std::max(1, threads))) {
@@ -153,7 +158,8 @@ void BlockTeam::run(std::size_t blocks, void (*body)(const void*, std::size_t), 
 ThreadScope::ThreadScope(int threads)
     : limit_(tbb::global_control::max_allowed_parallelism,
              static_cast<std::size_t>(std::max(1, threads))),
-      previous_(tl_team) {
+      previous_(tl_team), previous_alone_(tl_alone) {
+  tl_alone = threads <= 1;
   if (threads <= 1)
     tl_team = nullptr;
   else if (!previous_ || previous_->threads() > threads) {
@@ -164,6 +170,7 @@ ThreadScope::ThreadScope(int threads)
 
 ThreadScope::~ThreadScope() {
   tl_team = previous_;
+  tl_alone = previous_alone_;
 }
 
 } // namespace av

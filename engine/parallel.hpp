@@ -95,9 +95,13 @@ private:
 /// The team loops of this thread run on, or nullptr (TBB runs them).
 BlockTeam* current_team();
 
+/// Whether this thread is inside a ThreadScope of one thread: its loops then run their blocks
+/// in order on it, without a TBB task each.
+bool scope_alone();
+
 /// Threads for one call into the engine: TBB's limit for the duration and, for more than one
 /// thread, a BlockTeam for the loops the calling thread runs (an enclosing scope's team of no
-/// more threads is kept).
+/// more threads is kept); for one thread, loops run their blocks in order on the calling thread.
 class ThreadScope {
 public:
   explicit ThreadScope(int threads);
@@ -109,6 +113,7 @@ private:
   tbb::global_control limit_;
   std::unique_ptr<BlockTeam> team_;
   BlockTeam* previous_;
+  bool previous_alone_;
 };
 
 /// Calls fn on block b of [0, n): fn(b block_size, min(n, (b + 1) block_size)).
@@ -145,6 +150,14 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
           call_block(*x.fn, x.n, b);
         },
         &ctx);
+    return;
+  }
+  // One thread (a single-thread run's scope): the blocks in order here, without TBB's task per
+  // block, which cost a 1-thread step at N = 8192 about 3% with blocks of 512. Same blocks,
+  // same order: same bits.
+  if (scope_alone()) {
+    for (std::size_t b = 0; b < blocks; ++b)
+      call_block(fn, n, b);
     return;
   }
   tbb::parallel_for(

@@ -169,3 +169,25 @@ TEST_CASE("a loop of fewer than two team_grain per thread stays on the calling t
     CHECK_MESSAGE(here == (n <= 3 * team_grain), "n = " << n);
   }
 }
+
+TEST_CASE("in a ThreadScope of 1 a loop runs its blocks in order on the calling thread") {
+  const ThreadScope one(1);
+  CHECK(scope_alone());
+  const std::size_t n = 40 * block_size + 3;
+  std::vector<std::size_t> order;
+  std::vector<std::thread::id> ran;
+  parallel_blocks(n, [&](std::size_t b, std::size_t) { // no lock: one thread, or this fails
+    order.push_back(b / block_size);
+    ran.push_back(std::this_thread::get_id());
+  });
+  REQUIRE(order.size() == block_count(n));
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    CHECK(order[k] == k);
+    CHECK(ran[k] == std::this_thread::get_id());
+  }
+  {
+    const ThreadScope two(2);
+    CHECK_FALSE(scope_alone());
+  }
+  CHECK(scope_alone());
+}
