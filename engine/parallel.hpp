@@ -29,7 +29,9 @@ namespace av {
 /// Elements per block. Small enough that two threads end a loop together: with blocks of 2048,
 /// N = 8192 had 4 particle blocks and 12 slot blocks a loop, and a thread that took the other's
 /// last block from the back to its own cold cache kept the loop waiting (the contact loop lasted
-/// 77 us where the two shares took 65 and 57 us; bench/ab/block-512.md for 512 against 2048).
+/// 77 us where the two shares took 65 and 57 us). Blocks of 512 made two threads 1.085 times
+/// faster there (pair median of 11, bench/ab/block-512.md) and one thread 0.982 times, which the
+/// inline loops of a one-thread scope won back (1.033, bench/ab/one-thread-inline.md).
 /// The block is also the fixed tree of every reduction
 /// (deterministic_reduce, the stress and kinetic lanes): the sums' last bits depend on it, and
 /// on nothing else of the schedule.
@@ -153,8 +155,8 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
     return;
   }
   // One thread (a single-thread run's scope): the blocks in order here, without TBB's task per
-  // block, which cost a 1-thread step at N = 8192 about 3% with blocks of 512. Same blocks,
-  // same order: same bits.
+  // block (a 1-thread step at N = 8192 with blocks of 512: 1.033 times faster, pair median of
+  // 11, bench/ab/one-thread-inline.md). Same blocks, same order: same bits.
   if (scope_alone()) {
     for (std::size_t b = 0; b < blocks; ++b)
       call_block(fn, n, b);
