@@ -131,16 +131,25 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
       fn(std::size_t{0}, n);
     return;
   }
-  if (BlockTeam* team = current_team(); team && blocks <= BlockTeam::max_blocks) {
-    // A loop of fewer than two team_grain per thread stays on the calling thread: at N = 1024
-    // (2 slot loops' worth of 2048) handing half to the other core cost more in moved data than
-    // it saved (the matrix's N = 1024, mu = 0 row on 2 threads fell from 3.62e7 to 2.75e7
-    // particle-steps/s). Same blocks, same order: same bits.
-    if ((n + team_grain - 1) / team_grain < 2 * static_cast<std::size_t>(team->threads())) {
-      for (std::size_t b = 0; b < blocks; ++b)
-        call_block(fn, n, b);
-      return;
-    }
+  BlockTeam* team = current_team();
+  if (team && blocks > BlockTeam::max_blocks)
+    team = nullptr; // more blocks than a team loop holds: TBB runs them
+  // On the calling thread, the blocks in order (same blocks, same order: same bits):
+  // - on a team, a loop of fewer than two team_grain per thread: at N = 1024 (2 slot loops'
+  //   worth of 2048) handing half to the other core cost more in moved data than it saved (the
+  //   matrix's N = 1024, mu = 0 row on 2 threads fell from 3.62e7 to 2.75e7 particle-steps/s);
+  // - in a single-thread run's scope, every loop, without TBB's task per block (a 1-thread step
+  //   at N = 8192 with blocks of 512: 1.033 times faster, pair median of 11,
+  //   bench/ab/one-thread-inline.md).
+  const bool here =
+      team ? (n + team_grain - 1) / team_grain < 2 * static_cast<std::size_t>(team->threads())
+           : scope_alone();
+  if (here) {
+    for (std::size_t b = 0; b < blocks; ++b)
+      call_block(fn, n, b);
+    return;
+  }
+  if (team) {
     struct Ctx {
       Fn* fn;
       std::size_t n;
@@ -152,14 +161,6 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
           call_block(*x.fn, x.n, b);
         },
         &ctx);
-    return;
-  }
-  // One thread (a single-thread run's scope): the blocks in order here, without TBB's task per
-  // block (a 1-thread step at N = 8192 with blocks of 512: 1.033 times faster, pair median of
-  // 11, bench/ab/one-thread-inline.md). Same blocks, same order: same bits.
-  if (scope_alone()) {
-    for (std::size_t b = 0; b < blocks; ++b)
-      call_block(fn, n, b);
     return;
   }
   tbb::parallel_for(

@@ -73,7 +73,10 @@ struct RecordSums {
     p.fx[q] = fx;
     p.fy[q] = fy;
     p.torque[q] = tq;
-    if constexpr (Kick) { // half_kick's operations, on the sums still in registers
+    // half_kick's operations, on the sums still in registers: half_kick itself reloads p.fx[q]
+    // just stored, which cost force_accumulate 6.0 - 6.6 -> 6.8 - 7.3 ns per particle-step on
+    // one thread and 4.0 - 4.2 -> 4.7 - 5.4 on two (5 interleaved runs each, N = 8192, mu = 0.1).
+    if constexpr (Kick) {
       p.vx[q] += h * fx * p.inv_mass[q];
       p.vy[q] += h * fy * p.inv_mass[q];
       if constexpr (Rotation)
