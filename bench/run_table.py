@@ -397,7 +397,7 @@ def run_matrix(a, log):
     rows, prof = [], []
     for n in ns:
         for mu in a.mu.split(","):
-            profiled = n == PROFILE_N and float(mu) == float(PROFILE_MU)
+            profiled = a.profile or (n == PROFILE_N and float(mu) == float(PROFILE_MU))
             got = run_bench(a.bench, n, mu, a.threads, a.simd, a.repeat, a, profiled, log)
             rows += got
             prof += got if profiled else []
@@ -418,8 +418,17 @@ def run_matrix(a, log):
     page += matrix_tables(groups)
     page += ["", f"## Profile (N = {PROFILE_N}, mu = {PROFILE_MU}, `avalanche-bench --profile`, "
              f"ns per particle-step of wall time, median over {a.repeat} run(s))", ""]
-    page += profile_table([(thread_label(t), [r for r in vec if r["threads"] == t])
+    page += profile_table([(thread_label(t), [r for r in vec if r["threads"] == t
+                                              and r["n"] == PROFILE_N
+                                              and float(r["mu"]) == float(PROFILE_MU)])
                            for t in sorted({r["threads"] for r in vec})])
+    if a.profile:  # every case profiled: where the time goes as N grows, one table per mu
+        for mu in sorted({float(r["mu"]) for r in vec}):
+            page += ["", f"## Profile by N (mu = {mu:g}, ns per particle-step of wall time, "
+                     f"median over {a.repeat} run(s))", ""]
+            page += profile_table([(f"N = {n}, {thread_label(t)}", [
+                r for r in vec if r["n"] == n and r["threads"] == t and float(r["mu"]) == mu])
+                for n in ns for t in sorted({r["threads"] for r in vec})])
     print("\n".join(page))
     if a.out:
         with open(a.out, "w") as f:
@@ -505,7 +514,8 @@ def main():
     ap.add_argument("--relax-steps", type=int, help="packing relaxation steps (default: per N)")
     ap.add_argument("--quick", action="store_true", help="a tenth of the steps (smoke test)")
     ap.add_argument("--profile", action="store_true",
-                    help="A/B: also the per-system profile (the matrix always has one)")
+                    help="A/B: also the per-system profile; matrix: profile every case and add "
+                         "a profile table by N (it always has the N = 8192, mu = 0.1 one)")
     ap.add_argument("--jsonl", default="bench-results.jsonl", help="the raw JSON lines")
     ap.add_argument("--out", help="matrix: write the page (bench/RESULTS.md)")
     ap.add_argument("--readme", help="matrix: rewrite the README's bench-table block")
