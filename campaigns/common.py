@@ -8,6 +8,7 @@ import math
 import os
 import re
 import shutil
+import subprocess
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 BUILT = os.path.join("build", "release", "app", "avalanche")  # the release preset's binary
@@ -21,6 +22,14 @@ def repo_path(p):
 def repo_rel(p):
     """p relative to the repository root (as the pages and commands name files)."""
     return os.path.relpath(os.path.abspath(p), REPO)
+
+
+def commit_of(tree=REPO):
+    """Short commit of the tree's HEAD, with -dirty when a tracked file differs from it."""
+    head = subprocess.run(["git", "-C", tree, "rev-parse", "--short", "HEAD"],
+                          capture_output=True, text=True).stdout.strip() or "unknown"
+    clean = subprocess.run(["git", "-C", tree, "diff", "--quiet", "HEAD"]).returncode == 0
+    return head if clean else head + "-dirty"
 
 
 def default_binary():

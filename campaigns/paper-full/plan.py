@@ -3,6 +3,8 @@
 
     campaigns/paper-full/plan.py > campaigns/paper-full/README.md   # the plan (generated)
     campaigns/paper-full/plan.py --status out/paper-full [--config CONFIG]  # what is done
+    campaigns/paper-full/plan.py --status-page out/paper-full=campaigns/paper-full/config.yaml \\
+        out/paper-full-literal=campaigns/paper-full/literal.yaml   # the same, into STATUS.md
 
 The strain a group needs follows from the event rates the N = 8192 campaign measured
 (campaigns/paper-8192/results/grid.json: events per unit of steady strain, per (mu, N)) and
@@ -12,6 +14,7 @@ fitted to the measured frictionless sizes. The plan fails (exit 1) when a config
 less strain than it needs; the cost is campaigns/cost.py's, on the bench file BENCH.
 """
 import argparse
+import datetime
 import json
 import math
 import os
@@ -108,8 +111,11 @@ def readme():
     w("# paper-full: the paper's full protocol at N = 8192")
     w("")
     done = os.path.isdir(os.path.join(HERE, "results"))
+    started = os.path.exists(os.path.join(HERE, "STATUS.md"))
     w("The campaign of issue 24, "
-      + ("collected in `results/`" if done else "ready to run and not run yet (no `results/`)")
+      + ("collected in `results/`" if done else
+         "running, not collected yet (no `results/`): `STATUS.md` says what is done"
+         if started else "ready to run and not run yet (no `results/`)")
       + ". `config.yaml`: N = 8192 at mu in "
       "{0, 1e-4, 1e-3, 1e-2, 0.1, 0.2}, each with at least strain 1 of steady state (a fast "
       "start, strain step 1e-5 to strain 0.5, as the N = 8192 campaign ran), three packings "
@@ -210,37 +216,100 @@ def run_seconds(path, point):
     return t, mu, n
 
 
-def status(run_dir, config):
-    """Per point of a config: done / stopped at strain X / running / not started."""
+def run_states(run_dir, config):
+    """Per point of a config: (mu, N, seed, state, strain reached, strain_end, events); state is
+    done, stopped (a checkpointed part file), running (read while its writer has it open:
+    the last flushed rows) or not started."""
     import h5py
 
     cfg = yaml.safe_load(open(common.repo_path(config)))
+    rows = []
     for mu, n, seed in grid.points(cfg):
         base = os.path.join(run_dir, "runs", f"mu{mu}_n{n}", f"seed{seed}")
         end = float(grid.point_sets(cfg, mu, n, seed)["shear.strain_end"])
-        state = "not started"
+        state, reached, events = "not started", 0.0, 0
         for path, what in ((base + ".h5", "done"), (base + ".part.h5", "stopped")):
-            if os.path.exists(path):
-                try:
-                    f = h5py.File(path, "r")
-                except BlockingIOError:  # HDF5's lock: its `avalanche run` has it open
-                    state = f"running (its writer holds {os.path.basename(path)})"
-                    break
-                with f:  # a part file made just before a stop may hold no series yet
-                    s = f["series/strain"] if "series/strain" in f else None
-                    reached = float(s[-1]) if s is not None and s.shape[0] else 0.0
-                    events = int(f["avalanches/total/size"].shape[0]) if (
-                        "avalanches/total/size" in f) else 0
-                state = f"{what} at strain {reached:.4g} of {end:g}, {events} events"
+            if not os.path.exists(path):
+                continue
+            try:
+                f = h5py.File(path, "r")
+            except BlockingIOError:  # HDF5's lock: its `avalanche run` has it open
+                what = "running"
+                try:  # the rows it last flushed (no lock: it is being written)
+                    f = h5py.File(path, "r", locking=False)
+                except OSError:
+                    f = None
+            if f is None:
+                state = what
                 break
-        print(f"mu = {mu:>7} N = {n:>6} seed {seed}: {state}")
+            with f:  # a part file made just before a stop may hold no series yet
+                s = f["series/strain"] if "series/strain" in f else None
+                reached = float(s[-1]) if s is not None and s.shape[0] else 0.0
+                events = int(f["avalanches/total/size"].shape[0]) if (
+                    "avalanches/total/size" in f) else 0
+            state = what
+            break
+        rows.append((mu, n, seed, state, reached, end, events))
+    return rows
+
+
+def status(run_dir, config):
+    """Per point of a config: done / stopped at strain X / running / not started."""
+    for mu, n, seed, state, reached, end, events in run_states(run_dir, config):
+        text = state if state == "not started" else (
+            f"{state} at strain {reached:.4g} of {end:g}, {events} events")
+        print(f"mu = {mu:>7} N = {n:>6} seed {seed}: {text}")
+
+
+def status_page(dirs, argv):
+    """The Markdown of what is done in each (run directory, config), for STATUS.md."""
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    out = ["<!-- Generated by campaigns/paper-full/plan.py --status-page; a snapshot of the run "
+           "directories named below, which are not committed. -->",
+           "# paper-full: what is done", "",
+           f"As of {stamp}, at commit `{common.commit_of(REPO)}`; made with", "", "```sh",
+           "campaigns/paper-full/plan.py " + " ".join(argv), "```", "",
+           "The runs continue from these states with the commands of `README.md` (a stopped run "
+           "from its part file's last checkpoint; a running one from its last checkpoint if the "
+           "session ends). Strain is the box strain reached (of the run's end); events are the "
+           "total avalanches recorded so far.", ""]
+    for run_dir, config in dirs:
+        rows = run_states(run_dir, config)
+        done = sum(1 for r in rows if r[3] == "done")
+        need = sum(r[5] for r in rows)
+        reached = sum(min(r[4], r[5]) for r in rows)
+        bins = sorted(os.listdir(os.path.join(run_dir, "bin"))) if os.path.isdir(
+            os.path.join(run_dir, "bin")) else []
+        out += [f"## `{common.repo_rel(config)}` in `{os.path.normpath(run_dir)}`", "",
+                f"{done} of {len(rows)} runs done; strain {reached:.3g} of {need:.3g} "
+                f"({100 * reached / need:.0f}%) summed over the runs"
+                + ("; the runs' binary: " + ", ".join(f"`bin/{b}`" for b in bins)
+                   if bins else "") + ".", "",
+                "| mu | N | seed | state | strain | of | events |",
+                "|---|---|---|---|---|---|---|"]
+        for mu, n, seed, state, r, end, events in rows:
+            out.append(f"| {mu} | {n} | {seed} | {state} | {r:.4g} | {end:g} | {events} |")
+        out.append("")
+    return "\n".join(out)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--status", metavar="RUN_DIR", help="what is done in a campaign directory")
     ap.add_argument("--config", default=CONFIGS[0], help="the config RUN_DIR runs (--status)")
+    ap.add_argument("--status-page", nargs="+", metavar="RUN_DIR=CONFIG",
+                    help="write STATUS.md: what is done in each run directory (with its config)")
+    ap.add_argument("--out", default=os.path.join(HERE, "STATUS.md"),
+                    help="where --status-page writes (default campaigns/paper-full/STATUS.md)")
     a = ap.parse_args()
+    if a.status_page:
+        dirs = [tuple(d.split("=", 1)) for d in a.status_page]
+        if any(len(d) != 2 for d in dirs):
+            ap.error("--status-page takes RUN_DIR=CONFIG pairs")
+        argv = [x for x in sys.argv[1:] if x != "--out" and x != a.out]
+        with open(a.out, "w") as f:
+            f.write(status_page(dirs, argv) + "\n")
+        return
     if a.status:
         status(a.status, a.config)
         return

@@ -23,4 +23,15 @@ assert sorted(g["mu"] for g in groups) == [0.0, 0.1], groups
 assert all(g["complete"] for g in groups), groups
 assert all(g["events"]["total"] > 0 for g in groups), groups
 PY
+# The status page of a campaign directory: both runs done, their strain and events.
+/usr/bin/python3 "$repo/campaigns/paper-full/plan.py" \
+  --status-page "$out=$repo/campaigns/tiny/config.yaml" --out "$out/STATUS.md"
+/usr/bin/python3 - "$out/STATUS.md" <<'PY'
+import sys
+text = open(sys.argv[1]).read()
+assert "2 of 2 runs done" in text, text
+rows = [l for l in text.splitlines() if l.startswith("| 0")]
+assert len(rows) == 2 and all("| done |" in r for r in rows), rows
+assert all(int(r.rstrip(" |").split("|")[-1]) > 0 for r in rows), rows  # events
+PY
 echo "campaign: tiny grid done in $out"
