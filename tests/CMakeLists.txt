@@ -105,6 +105,11 @@ add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/campaign_smo
 # It takes ~50 s on a busy 2-core machine (and timed out at 60 s there): the timeout guards
 # against a hang, not the speed.
 set_tests_properties(campaign PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+# The paper-full campaign's collection and page, rehearsed on campaigns/tiny-full.
+add_test(NAME full_protocol_rehearsal
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/full_protocol_rehearsal.sh
+                 $<TARGET_FILE:avalanche> ${PROJECT_SOURCE_DIR})
+set_tests_properties(full_protocol_rehearsal PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # The convention study's workflow and report on campaigns/conventions/tiny.yaml.
 add_test(NAME conventions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/conventions_smoke.sh
