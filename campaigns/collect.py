@@ -87,20 +87,45 @@ def run_file(mu, n, seed):
     return f"runs/mu{mu}_n{n}/seed{seed}.h5"
 
 
+def session_walls(text):
+    """The wall seconds of each run_point session in a run log, and how many of them were cut:
+    killed outright (no trap ran), timed only by their last heartbeat, within a minute below the
+    truth. A session killed before its first heartbeat, and those of logs older than the
+    heartbeat that were killed, left no line: run_walls counts them from run.restarts."""
+    walls, cut = [], 0
+    # Before the first "start" line (logs older than the start lines): one session per wall line.
+    pieces = re.split(r"^run_point: start .*$", text, flags=re.M)
+    walls += [float(w) for w in re.findall(r"^run_point: wall ([0-9.eE+-]+) s$", pieces[0], re.M)]
+    for piece in pieces[1:]:
+        wall = re.findall(r"^run_point: wall ([0-9.eE+-]+) s$", piece, re.M)
+        alive = re.findall(r"^run_point: alive ([0-9.eE+-]+) s$", piece, re.M)
+        if wall:
+            walls.append(float(wall[-1]))
+        elif alive:
+            walls.append(float(alive[-1]))
+            cut += 1
+    return walls, cut
+
+
 def run_walls(run_dir):
-    """Per run: the wall seconds of each run_point session (logs/run/<point>.log) and its size."""
+    """Per run: the wall seconds of each run_point session (logs/run/<point>.log) and its size.
+    `sessions_unrecorded` counts the sessions the run file says there were (run.restarts + 1)
+    beyond those the log timed: their wall time is unknown, and so is the run's."""
     import h5py  # only --collect reads run files
 
     runs = {}
     for name, mu, n, seed, log in run_logs(run_dir):
-        walls = [float(w) for w in re.findall(r"^run_point: wall ([0-9.eE+-]+) s$",
-                                              open(log).read(), re.M)]
+        walls, cut = session_walls(open(log).read())
         run = {"mu": float(mu), "n": n, "seed": seed, "sessions": walls, "wall_s": sum(walls),
-               "file": run_file(mu, n, seed)}
+               "sessions_cut": cut, "sessions_unrecorded": 0, "file": run_file(mu, n, seed)}
         path = os.path.join(run_dir, run["file"])
+        if not os.path.exists(path):  # a run still going: its part file
+            path = path[:-len(".h5")] + ".part.h5"
         if os.path.exists(path):
             with h5py.File(path, "r") as f:
                 a = f.attrs
+                restarts = int(a["run.restarts"]) if "run.restarts" in a else 0
+                run["sessions_unrecorded"] = max(0, restarts + 1 - len(walls))
                 # No fast start (transient_strain_step 0, the paper's literal protocol): every
                 # step at shear.strain_step from strain 0.
                 fast_step, fast_to = (float(a["shear.transient_strain_step"]),

@@ -582,12 +582,25 @@ class Page:
         starts = [datetime.datetime.fromisoformat(j["start"]) for j in jobs]
         ends = [datetime.datetime.fromisoformat(j["end"]) for j in jobs if "end" in j]
         total_run = sum(r["wall_s"] for r in runs.values())
+        # Sessions killed outright before the run logs had heartbeats left no time (collect.py:
+        # run_walls): a run with one has no known wall time, and the sums are lower bounds.
+        untimed = {k: r for k, r in runs.items() if r.get("sessions_unrecorded")}
+        cut = sum(r.get("sessions_cut", 0) for r in runs.values())
         if starts and ends:
             span = (max(ends) - min(starts)).total_seconds()
             w(f"Wall time: {clock(span)} from the first job ({min(starts):%Y-%m-%d %H:%M}) to the "
               f"last ({max(ends):%H:%M}) over {len(walls['snakemake_sessions'])} Snakemake "
-              f"session(s), {len(jobs)} jobs, two cores; the runs took {clock(total_run)} of wall "
+              f"session(s), {len(jobs)} jobs, two cores; the runs took "
+              f"{'at least ' if untimed else ''}{clock(total_run)} of wall "
               f"time added up ({fmt(total_run / 3600)} core-hours at one thread per run).")
+        if untimed:
+            w(f"{sum(r['sessions_unrecorded'] for r in untimed.values())} session(s) of "
+              f"{len(untimed)} run(s) were killed outright (the machine or the working session "
+              "ending) before `campaigns/run_point.sh` timed its sessions with a heartbeat: their "
+              "wall time is unknown, so those runs have no wall time or rate below.")
+        if cut:
+            w(f"{cut} session(s) were killed outright and are timed by their last heartbeat "
+              "(within a minute below the truth).")
         if camp.get("note"):
             w(camp["note"])
         w("")
@@ -596,10 +609,12 @@ class Page:
         for name, r in sorted(runs.items(),
                               key=lambda kv: (kv[1]["n"], kv[1]["mu"], kv[1]["seed"])):
             steps = r.get("shear_steps")
-            rate = r["n"] * steps / r["wall_s"] if steps and r["wall_s"] else None
-            wall = f"{r['wall_s']:.0f}" if r["sessions"] else "not finished"
+            lost = r.get("sessions_unrecorded", 0)
+            rate = r["n"] * steps / r["wall_s"] if steps and r["wall_s"] and not lost else None
+            wall = (f"{r['wall_s']:.0f}" if r["sessions"] else "not finished") if not lost else (
+                f">= {r['wall_s']:.0f} ({lost} session(s) untimed)")
             w(f"| {r['file']} | {r['n']} | {fmt(r['mu'])} | {r['seed']} | {fmt(steps)} | "
-              f"{wall} | {len(r['sessions'])} | {fmt(rate)} |")
+              f"{wall} | {len(r['sessions']) + lost} | {fmt(rate)} |")
         an = [j for j in jobs if j["rule"].startswith("analyze") and "seconds" in j]
         fig = [j for j in jobs if j["rule"] == "figures" and "seconds" in j]
         w("")
@@ -607,8 +622,23 @@ class Page:
           f"together; figures {fmt(sum(j['seconds'] for j in fig))} s (Snakemake's job times, "
           "1 s resolution).")
         w("")
-        big_runs = [r for r in runs.values() if r["n"] == big and r.get("shear_steps")]
-        if big_runs:
+        big_runs = [r for r in runs.values() if r["n"] == big and r.get("shear_steps")
+                    and not r.get("sessions_unrecorded")]
+        recorded = min(st for n, st in strains if n == big)
+        if big_runs and recorded >= PAPER["steady_strain"]:  # the paper's strain, not cut
+            per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
+            paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
+            w(f"**What differs from the paper's protocol.** Every run at N = {big} records at "
+              f"least {fmt(recorded)} of steady strain, the paper's {fmt(PAPER['steady_strain'])}; "
+              f"the paper shears at strain step 1e-7 from the packing ({fmt(PAPER['steps_per_run'])} "
+              f"steps per mu: {fmt(paper_h, 2)} h on two cores for {len(mus)} friction "
+              f"coefficients at the measured {fmt(per_step, 3)} s per step of an N = {big} run "
+              f"here, mean over {len(big_runs)} timed runs), where these runs reach the steady "
+              "state by the fast start above"
+              + ("; the literal protocol runs beside it (below)" if self.literal else "")
+              + ". The event counts per group and the per-group `scale_checks` are below.")
+            w("")
+        elif big_runs:
             per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
             paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
             w(f"**What was cut and why.** The paper shears N = {big} to strain 2 at strain step 1e-7 "

@@ -13,8 +13,15 @@ shift 5
 part=${out%.h5}.part.h5
 mkdir -p "$(dirname "$out")" "$(dirname "$log")"
 start=$(date +%s.%N)
-# Each session's wall time, for the campaign's report ("run_point: wall SECONDS s").
-trap 'echo "run_point: wall $(awk -v a="$start" -v b="$(date +%s.%N)" "BEGIN { print b - a }") s" >>"$log"' EXIT
+elapsed() { awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { print b - a }'; }
+# Each session's wall time, for the campaign's report: "run_point: start", then "run_point: wall
+# SECONDS s" at its end. A session killed outright (SIGKILL, the machine or the session going
+# away) runs no trap, so a heartbeat ("run_point: alive SECONDS s", once a minute, or every
+# RUN_POINT_BEAT_SECONDS) keeps its wall time to within a minute (campaigns/collect.py: run_walls).
+echo "run_point: start $(date -u +%Y-%m-%dT%H:%M:%SZ)" >>"$log"
+(while sleep "${RUN_POINT_BEAT_SECONDS:-60}"; do echo "run_point: alive $(elapsed) s" >>"$log"; done) &
+beat=$!
+trap 'kill "$beat" 2>/dev/null || true; echo "run_point: wall $(elapsed) s" >>"$log"' EXIT
 rc=1
 if [ -f "$part" ]; then
   rc=0

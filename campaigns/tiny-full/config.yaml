@@ -5,7 +5,7 @@
 base_scene: scenes/quick.toml
 grids:
   - {mu: [0, 0.1], n: [64], seeds: [1, 2]}
-  - {mu: [0.2], n: [64], seeds: [1], set: {shear.strain_end: 0.5}}
+  - {mu: [0.2], n: [64], seeds: [1], set: {shear.strain_end: 1.4}}
   - {mu: [0], n: [32], seeds: [1]}
 set:
   packing.grow_steps: 2000
@@ -14,11 +14,11 @@ set:
   shear.transient_strain_step: 5.0e-4
   shear.transient_strain: 0.1
   shear.steady_from: 0.12
-  shear.strain_end: 0.4
+  shear.strain_end: 1.2
   output.series_every: 10
   output.snapshot_every: 0
   analysis.spectrum_segment: 256
 set_by_n:
-  32: {shear.strain_end: 0.5}
+  32: {shear.strain_end: 1.4}
 analyze_args: ["--bootstrap", "50"]
 figures: true

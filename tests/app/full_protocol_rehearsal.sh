@@ -45,7 +45,35 @@ for unit in ("| stress (SPEC's", "| k_n (S / k_n)", "| pressure (S / <p>)"):
 for run in ("mu0_n64/seed1.h5", "mu0_n64/seed2.h5", "mu0.1_n64/seed1.h5", "mu0.1_n64/seed2.h5"):
     assert f"| one packing, `runs/{run}` |" in page, run
 assert "| 0.1 | 64 | events (steady strain) |" in page
+# the paper's strain (>= 1 of steady state per run): what differs, not what was cut
+assert "**What differs from the paper's protocol.**" in page
+assert "the literal protocol runs beside it" in page and "What was cut" not in page
 assert not common.absolute_paths(page), common.absolute_paths(page)
 assert not re.search(r"\b(nan|inf)\b", page), "a value that is not a number"
+PY
+# A run session killed outright (SIGKILL: no trap runs) is still timed, by run_point.sh's
+# heartbeat; the report counts it as cut, and a session with no line at all as untimed.
+mkdir -p "$out/killed/logs/run"
+printf '#!/bin/sh\nsleep 30\n' > "$out/killed/fake-avalanche"
+chmod +x "$out/killed/fake-avalanche"
+RUN_POINT_BEAT_SECONDS=0.2 setsid bash campaigns/run_point.sh "$out/killed/fake-avalanche" scene \
+  "$out/killed/runs/mu0_n64/seed1.h5" 1 "$out/killed/logs/run/mu0_n64_seed1.log" &
+leader=$!
+sleep 1.5
+kill -KILL -- -"$leader"
+wait "$leader" 2>/dev/null || true
+/usr/bin/python3 - "$out/killed" <<'PY'
+import sys
+sys.path.insert(0, "campaigns")
+import collect
+log = open(sys.argv[1] + "/logs/run/mu0_n64_seed1.log").read()
+walls, cut = collect.session_walls(log)
+assert cut == 1 and len(walls) == 1 and 0.5 < walls[0] < 1.6, (walls, cut, log)
+assert "run_point: wall" not in log, log  # the trap did not run
+# an older log's two finished sessions, then a cut one, then one killed before its heartbeat
+walls, cut = collect.session_walls(
+    "run_point: wall 10 s\nrun_point: wall 20 s\nrun_point: start x\nrun_point: alive 5 s\n"
+    "run_point: alive 65 s\nrun_point: start y\n")
+assert walls == [10.0, 20.0, 65.0] and cut == 1, (walls, cut)
 PY
 echo "full_protocol_rehearsal: both workflows collected and paged in $out"
