@@ -1132,7 +1132,8 @@ class Page:
     def older_runs(self):
         w = self.w
         plan = os.path.join(REPO, "campaigns", "paper-full", "README.md")
-        if os.path.exists(plan):
+        full = self.res_rel == os.path.join("campaigns", "paper-full", "results")  # this page's
+        if os.path.exists(plan) and not full:
             w("## The full protocol, next")
             w("")
             w("The paper's protocol end to end at N = 8192 (strain >= 1 of steady state per mu, "
@@ -1145,6 +1146,12 @@ class Page:
             w("")
         w("## The older runs")
         w("")
+        if full:
+            w("The first N = 8192 campaign (`campaigns/paper-8192`: a fifth of the paper's steady "
+              "strain per mu, one packing) keeps its config and its committed results in "
+              "`campaigns/paper-8192/results`; the page made from them, which this one replaces, "
+              "is in the history of this file (`git log -- docs/REPRODUCTION.md`).")
+            w("")
         w("The paper-lite campaign (N = 256 ... 2048, `campaigns/paper-lite`) keeps its config and "
           "command; its shortened run's results, which this page replaces, are in the history of "
           "this file (`git log -- docs/REPRODUCTION.md`) and in `docs/figures/paper-lite/`.")
