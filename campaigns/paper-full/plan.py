@@ -33,6 +33,11 @@ from common import REPO, fmt  # noqa: E402
 CONFIGS = ("campaigns/paper-full/config.yaml", "campaigns/paper-full/literal.yaml")
 MEASURED = "campaigns/paper-8192/results/grid.json"
 BENCH = "campaigns/paper/bench-0bcac73.jsonl"
+# The runs' binary: the release build of the commit the campaign was started with (the one the
+# bench file measured), frozen in the campaign directory so that every session runs it.
+RUN_COMMIT = "0bcac73"
+RUN_BINARY = f"out/paper-full/bin/avalanche-{RUN_COMMIT}-release"
+RUN_FLAGS = "CMAKE_BUILD_TYPE=Release (the release preset)"
 MIN_STRAIN = 1.0      # steady strain per run: the paper's strain 1 to 2
 MARGIN = 1.1          # on a measured rate: the event rate may drift with strain and packing
 
@@ -126,20 +131,36 @@ def readme():
     w("")
     w("## Commands (from the repository root)")
     w("")
+    w(f"Every run, in every session, uses one binary: the release build of commit {RUN_COMMIT}, "
+      f"frozen as `{RUN_BINARY}` (it is not committed; the first two commands make it again). "
+      "The collection fits the other size units and the stability windows with it too, so that "
+      "every fit on the page comes from the same analysis code.")
+    w("")
     w("```sh")
-    w("snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/config.yaml \\")
-    w("          --directory out/paper-full --cores 2 --keep-going")
-    w("snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/literal.yaml \\")
-    w("          --directory out/paper-full-literal --cores 2 --keep-going")
+    w(f"git worktree add ../avalanche-{RUN_COMMIT} {RUN_COMMIT} && (cd ../avalanche-{RUN_COMMIT} "
+      "&& cmake --preset release && cmake --build build/release -j2 --target avalanche)")
+    w(f"mkdir -p out/paper-full/bin && cp ../avalanche-{RUN_COMMIT}/build/release/app/avalanche "
+      f"{RUN_BINARY}")
+    runs = (("out/paper-full", "campaigns/paper-full/results", "config.yaml"),
+            ("out/paper-full-literal", "campaigns/paper-full/results/literal", "literal.yaml"))
+
+    def snakemake(run_dir, config):
+        return (f"snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/{config} "
+                f"--directory {run_dir} --cores 2 --keep-going --config avalanche={RUN_BINARY}")
+    for run_dir, _, config in runs:
+        w(snakemake(run_dir, config))
     w("campaigns/paper-full/plan.py --status out/paper-full       # what is done, per run")
     w("campaigns/paper-full/plan.py --status out/paper-full-literal \\")
     w("    --config campaigns/paper-full/literal.yaml")
-    w("campaigns/report.py --collect out/paper-full campaigns/paper-full/results \\")
-    w("    --config campaigns/paper-full/config.yaml --commit COMMIT \\")
-    w(f"    --binary {common.BUILT} --size-units k_n pressure --stability")
-    w("campaigns/report.py --collect out/paper-full-literal campaigns/paper-full/results/literal \\")
-    w("    --config campaigns/paper-full/literal.yaml --commit COMMIT \\")
-    w(f"    --binary {common.BUILT} --size-units k_n pressure --stability")
+    w("campaigns/paper-full/plan.py --status-page out/paper-full=campaigns/paper-full/config.yaml \\")
+    w("    out/paper-full-literal=campaigns/paper-full/literal.yaml   # the same into STATUS.md")
+    for run_dir, results, config in runs:
+        w(f"campaigns/report.py --collect {run_dir} {results} \\")
+        w(f"    --config campaigns/paper-full/{config} --binary {RUN_BINARY} \\")
+        w(f"    --commit {RUN_COMMIT} --build-flags \"{RUN_FLAGS}\" \\")
+        w(f"    --command \"{snakemake(run_dir, config)}\" \\")
+        w("    --size-units k_n pressure --stability")
+    w("campaigns/report.py campaigns/paper-full/results > docs/REPRODUCTION.md")
     w("```")
     w("")
     w("Across sessions: the same snakemake command continues. A run that was stopped (killed, "
