@@ -596,8 +596,9 @@ class Page:
         if untimed:
             w(f"{sum(r['sessions_unrecorded'] for r in untimed.values())} session(s) of "
               f"{len(untimed)} run(s) were killed outright (the machine or the working session "
-              "ending) before `campaigns/run_point.sh` timed its sessions with a heartbeat: their "
-              "wall time is unknown, so those runs have no wall time or rate below.")
+              "ending) and left no time: before `campaigns/run_point.sh` had its heartbeat, or "
+              "before its first beat. Their wall time is unknown, so those runs have a lower "
+              "bound and no rate below.")
         if cut:
             w(f"{cut} session(s) were killed outright and are timed by their last heartbeat "
               "(within a minute below the truth).")
@@ -625,16 +626,19 @@ class Page:
         big_runs = [r for r in runs.values() if r["n"] == big and r.get("shear_steps")
                     and not r.get("sessions_unrecorded")]
         recorded = min(st for n, st in strains if n == big)
-        if big_runs and recorded >= PAPER["steady_strain"]:  # the paper's strain, not cut
-            per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
-            paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
+        if recorded >= PAPER["steady_strain"]:  # the paper's strain, not cut
+            cost = ""
+            if big_runs:  # the paper's protocol at the speed of the timed runs
+                per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
+                paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
+                cost = (f": {fmt(paper_h, 2)} h on two cores for {len(mus)} friction "
+                        f"coefficients at the measured {fmt(per_step, 3)} s per step of an "
+                        f"N = {big} run here, mean over {len(big_runs)} timed runs")
             w(f"**What differs from the paper's protocol.** Every run at N = {big} records at "
               f"least {fmt(recorded)} of steady strain, the paper's {fmt(PAPER['steady_strain'])}; "
               f"the paper shears at strain step 1e-7 from the packing ({fmt(PAPER['steps_per_run'])} "
-              f"steps per mu: {fmt(paper_h, 2)} h on two cores for {len(mus)} friction "
-              f"coefficients at the measured {fmt(per_step, 3)} s per step of an N = {big} run "
-              f"here, mean over {len(big_runs)} timed runs), where these runs reach the steady "
-              "state by the fast start above"
+              f"steps per mu{cost}), where these runs reach the steady state by the fast start "
+              "above"
               + ("; the literal protocol runs beside it (below)" if self.literal else "")
               + ". The event counts per group and the per-group `scale_checks` are below.")
             w("")

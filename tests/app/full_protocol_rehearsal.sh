@@ -51,6 +51,21 @@ assert "the literal protocol runs beside it" in page and "What was cut" not in p
 assert not common.absolute_paths(page), common.absolute_paths(page)
 assert not re.search(r"\b(nan|inf)\b", page), "a value that is not a number"
 PY
+# Runs with sessions that left no time (killed before the heartbeat existed): the page gives
+# them a lower bound and no rate, and still says what differs from the paper's protocol.
+cp -r "$out/results" "$out/untimed"
+/usr/bin/python3 - "$out/untimed/walls.json" <<'PY'
+import json, sys
+walls = json.load(open(sys.argv[1]))
+for run in walls["runs"].values():
+    if run["n"] == 64:
+        run["sessions_unrecorded"] = 1
+json.dump(walls, open(sys.argv[1], "w"))
+PY
+/usr/bin/python3 campaigns/report.py "$out/untimed" > "$out/untimed.md"
+grep -q "(1 session(s) untimed) | 2 | n/a |" "$out/untimed.md"
+grep -q "left no time" "$out/untimed.md"
+grep -q "What differs from the paper's protocol.\*\* Every run at N = 64 records" "$out/untimed.md"
 # A run session killed outright (SIGKILL: no trap runs) is still timed, by run_point.sh's
 # heartbeat; the report counts it as cut, and a session with no line at all as untimed.
 mkdir -p "$out/killed/logs/run"
