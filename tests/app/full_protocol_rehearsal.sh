@@ -51,6 +51,22 @@ assert "the literal protocol runs beside it" in page and "What was cut" not in p
 assert not common.absolute_paths(page), common.absolute_paths(page)
 assert not re.search(r"\b(nan|inf)\b", page), "a value that is not a number"
 PY
+# A unit the paper's ranges admit (N = 64's stresses a hundred times larger, so that S / <p>
+# reaches the paper's S = 1e2): its sizes, and the fits in the paper's windows from
+# units/grid.pressure.json.
+cp -r "$out/results" "$out/admitted"
+/usr/bin/python3 - "$out/admitted/stress_scale.json" <<'PY'
+import json, sys
+runs = json.load(open(sys.argv[1]))
+for run in runs.values():
+    for key in ("sigma", "sigma_n", "pressure"):
+        run[key] = {k: 100 * v for k, v in run[key].items()}
+json.dump(runs, open(sys.argv[1], "w"))
+PY
+/usr/bin/python3 campaigns/report.py "$out/admitted" > "$out/admitted.md"
+grep -q "^### Sizes in the unit \`pressure\` (S / <p>)$" "$out/admitted.md"
+grep -q "from \`units/grid.pressure.json\`):$" "$out/admitted.md"
+grep -q "^| tau in 1e-4 < S < 1, mu = 0.1 | 1.33 | " "$out/admitted.md"
 # Runs with sessions that left no time (killed before the heartbeat existed): the page gives
 # them a lower bound and no rate, and still says what differs from the paper's protocol.
 cp -r "$out/results" "$out/untimed"
