@@ -92,17 +92,19 @@ def session_walls(text):
     killed outright (no trap ran), timed only by their last heartbeat, within a minute below the
     truth. A session killed before its first heartbeat, and those of logs older than the
     heartbeat that were killed, left no line: run_walls counts them from run.restarts."""
+    def seconds(kind, piece):  # the values of run_point's "<kind> SECONDS s" lines
+        return [float(x) for x in re.findall(rf"^run_point: {kind} ([0-9.eE+-]+) s$", piece, re.M)]
+
     walls, cut = [], 0
     # Before the first "start" line (logs older than the start lines): one session per wall line.
     pieces = re.split(r"^run_point: start .*$", text, flags=re.M)
-    walls += [float(w) for w in re.findall(r"^run_point: wall ([0-9.eE+-]+) s$", pieces[0], re.M)]
+    walls += seconds("wall", pieces[0])
     for piece in pieces[1:]:
-        wall = re.findall(r"^run_point: wall ([0-9.eE+-]+) s$", piece, re.M)
-        alive = re.findall(r"^run_point: alive ([0-9.eE+-]+) s$", piece, re.M)
+        wall, alive = seconds("wall", piece), seconds("alive", piece)
         if wall:
-            walls.append(float(wall[-1]))
+            walls.append(wall[-1])
         elif alive:
-            walls.append(float(alive[-1]))
+            walls.append(alive[-1])
             cut += 1
     return walls, cut
 

@@ -626,11 +626,12 @@ class Page:
         big_runs = [r for r in runs.values() if r["n"] == big and r.get("shear_steps")
                     and not r.get("sessions_unrecorded")]
         recorded = min(st for n, st in strains if n == big)
+        if big_runs:  # the paper's protocol at the speed of the timed runs
+            per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
+            paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
         if recorded >= PAPER["steady_strain"]:  # the paper's strain, not cut
             cost = ""
-            if big_runs:  # the paper's protocol at the speed of the timed runs
-                per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
-                paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
+            if big_runs:
                 cost = (f": {fmt(paper_h, 2)} h on two cores for {len(mus)} friction "
                         f"coefficients at the measured {fmt(per_step, 3)} s per step of an "
                         f"N = {big} run here, mean over {len(big_runs)} timed runs")
@@ -643,8 +644,6 @@ class Page:
               + ". The event counts per group and the per-group `scale_checks` are below.")
             w("")
         elif big_runs:
-            per_step = sum(r["wall_s"] / r["shear_steps"] for r in big_runs) / len(big_runs)
-            paper_h = per_step * PAPER["steps_per_run"] * len(mus) / 3600 / 2
             w(f"**What was cut and why.** The paper shears N = {big} to strain 2 at strain step 1e-7 "
               f"({fmt(PAPER['steps_per_run'])} steps per mu) and counts 1e6 avalanches. At the "
               f"measured {fmt(per_step, 3)} s per step of an N = {big} run here (mean over its "

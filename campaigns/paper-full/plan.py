@@ -328,8 +328,9 @@ def main():
         if any(len(d) != 2 for d in dirs):
             ap.error("--status-page takes RUN_DIR=CONFIG pairs")
         argv = [x for x in sys.argv[1:] if x != "--out" and x != a.out]
+        text = status_page(dirs, argv)  # before opening: its stamp checks the tree, STATUS.md too
         with open(a.out, "w") as f:
-            f.write(status_page(dirs, argv) + "\n")
+            f.write(text + "\n")
         return
     if a.status:
         status(a.status, a.config)
