@@ -1,7 +1,7 @@
 """`campaigns/report.py --collect RUN_DIR RESULTS`: a finished campaign's small outputs, copied
 and summarised into a results folder that is committed (the page is made from it alone).
 
-RESULTS receives grid.json and groups/ (the analysis JSONs of stats/), walls.json (wall time per
+RESULTS receives grid.json (and the grid's STATS.h5 as grid.h5) and groups/ (the analysis JSONs of stats/), walls.json (wall time per
 run session, Snakemake's job times, each run's steps), stress_scale.json (per run: L, k_n and the
 steady-state stress and pressure, mean and largest, from the run file: what bounds an avalanche's
 size in each unit of S), scaling_window.json (fits in other windows, by the campaign's binary), stability.json
@@ -9,6 +9,10 @@ size in each unit of S), scaling_window.json (fits in other windows, by the camp
 units/grid.<unit>.json (the whole grid analysed in another size unit, --size-units), the config
 and scene, the figures, and campaign.json (command, binary by commit and build flags). Paths in
 them are relative to the repository root or to the campaign directory, never the machine's.
+
+`campaigns/report.py --merge RESULTS WAVE_RESULTS...` (merge): one results folder from those of
+a campaign's waves (configs run and collected one after another, each within a session), read by
+the page as if one config had run them all; from the committed JSON and STATS.h5 alone.
 """
 import datetime
 import glob
@@ -332,6 +336,9 @@ def collect(a):
     os.makedirs(os.path.join(dst, "groups"), exist_ok=True)
     os.makedirs(os.path.join(dst, "figures"), exist_ok=True)
     shutil.copy(grid_json, os.path.join(dst, "grid.json"))
+    # The whole grid's STATS.h5 too (small: PDFs, bins and fits, no events), so that the figures
+    # of several waves can be drawn together (merge) without their run files.
+    shutil.copy(os.path.join(src, "stats", "grid.h5"), os.path.join(dst, "grid.h5"))
     for p in sorted(glob.glob(os.path.join(src, "stats", "mu*_n*.json"))):
         shutil.copy(p, os.path.join(dst, "groups", os.path.basename(p)))
     figures = []
@@ -383,3 +390,145 @@ def collect(a):
     dump(campaign, os.path.join(dst, "campaign.json"))
     print(f"report.py: collected {len(walls['runs'])} runs, {len(jobs)} jobs, "
           f"{len(figures) + (parts is not None)} figures into {dst}", file=sys.stderr)
+
+
+def merge_lists(docs, key):
+    return [x for d in docs for x in (d or {}).get(key, [])]
+
+
+def merge(dst, waves):
+    """Fill RESULTS (dst) from the results folders of a campaign's waves (each a --collect of
+    one config of the campaign: disjoint groups, one binary, one scene, one common `set`): the
+    groups and their finite-size fits, the walls, stress scales, stability and unit fits side by
+    side; the configs' headers; the figures drawn again from the waves' STATS.h5 together. Reads
+    no run file, so it runs on a checkout that holds the committed waves only."""
+    if not waves:
+        sys.exit("report.py: error: --merge needs at least one wave's results folder")
+    names = [os.path.basename(os.path.normpath(w)) for w in waves]
+    if len(set(names)) != len(names):
+        sys.exit(f"report.py: error: --merge: two waves with one name in {names}")
+    load = {}
+    for w in waves:
+        for f in ("grid.json", "walls.json", "campaign.json", "config.yaml", "grid.h5"):
+            if not os.path.exists(os.path.join(w, f)):
+                sys.exit(f"report.py: error: --merge: {os.path.join(w, f)} does not exist "
+                         "(collect the wave with this commit's report.py --collect)")
+        load[w] = {k: json.load(open(os.path.join(w, k + ".json")))
+                   for k in ("grid", "walls", "campaign")}
+        for k in ("stress_scale", "scaling_window", "stability"):
+            p = os.path.join(w, k + ".json")
+            load[w][k] = json.load(open(p)) if os.path.exists(p) else None
+    camps = [load[w]["campaign"] for w in waves]
+    for key in ("binary", "set"):  # what the page states once for the whole campaign
+        if any(c.get(key) != camps[0].get(key) for c in camps):
+            sys.exit(f"report.py: error: --merge: the waves differ in their {key} "
+                     f"({[c.get(key) for c in camps]}): they are not one campaign")
+    scenes = {open(os.path.join(w, "scene.toml")).read() if os.path.exists(
+        os.path.join(w, "scene.toml")) else None for w in waves}
+    if len(scenes) != 1:
+        sys.exit("report.py: error: --merge: the waves ran different scenes")
+    os.makedirs(os.path.join(dst, "groups"), exist_ok=True)
+    os.makedirs(os.path.join(dst, "figures"), exist_ok=True)
+    if camps[0].get("scene"):
+        shutil.copy(os.path.join(waves[0], "scene.toml"), os.path.join(dst, "scene.toml"))
+
+    grids = [load[w]["grid"] for w in waves]
+    groups = sorted((g for d in grids for g in d["groups"]), key=lambda g: (g["mu"], g["n"]))
+    keys = [(g["mu"], g["n"]) for g in groups]
+    if len(set(keys)) != len(keys):
+        sys.exit("report.py: error: --merge: a (mu, N) group is in two waves")
+    for i, g in enumerate(groups):
+        g["id"] = f"g{i:03d}"
+    grid = {"format": grids[0]["format"], "format_version": grids[0]["format_version"],
+            "groups": groups,
+            "across": sorted(merge_lists(grids, "across"), key=lambda f: f["mu"]),
+            "notes": [f"{n_}: {note}" for n_, d in zip(names, grids) for note in d.get("notes", [])]}
+    dump(grid, os.path.join(dst, "grid.json"))
+    for w in waves:
+        for p in sorted(glob.glob(os.path.join(w, "groups", "*.json"))):
+            shutil.copy(p, os.path.join(dst, "groups", os.path.basename(p)))
+
+    walls = {"runs": {}, "jobs": [], "snakemake_sessions": []}
+    for name, w in zip(names, waves):
+        wl = load[w]["walls"]
+        if set(wl["runs"]) & set(walls["runs"]):
+            sys.exit(f"report.py: error: --merge: a run is in two waves ({name})")
+        walls["runs"].update(wl["runs"])
+        walls["jobs"] += [dict(j, wave=name) for j in wl["jobs"]]
+        walls["snakemake_sessions"] += [f"{name}/{s}" for s in wl["snakemake_sessions"]]
+    dump(walls, os.path.join(dst, "walls.json"))
+    stress = {}
+    for w in waves:
+        stress.update(load[w]["stress_scale"] or {})
+    dump(stress, os.path.join(dst, "stress_scale.json"))
+    scal = [load[w]["scaling_window"] for w in waves if load[w]["scaling_window"]]
+    if scal:
+        dump({"window": scal[0]["window"], "spectrum_window": scal[0]["spectrum_window"],
+              "groups": merge_lists(scal, "groups"), "spectrum": merge_lists(scal, "spectrum")},
+             os.path.join(dst, "scaling_window.json"))
+    stab = [load[w]["stability"] for w in waves if load[w]["stability"]]
+    if stab:
+        dump({"seeds": merge_lists(stab, "seeds"), "windows": merge_lists(stab, "windows"),
+              "last_strain": merge_lists(stab, "last_strain"),
+              "last_strain_span": stab[0]["last_strain_span"]},
+             os.path.join(dst, "stability.json"))
+    units = sorted({os.path.basename(p) for w in waves
+                    for p in glob.glob(os.path.join(w, "units", "grid.*.json"))})
+    for u in units:
+        docs = [json.load(open(os.path.join(w, "units", u))) for w in waves
+                if os.path.exists(os.path.join(w, "units", u))]
+        if len(docs) != len(waves):  # a unit the page reads for every group, or not at all
+            print(f"report.py: --merge: {u} is not in every wave: left out", file=sys.stderr)
+            continue
+        os.makedirs(os.path.join(dst, "units"), exist_ok=True)
+        dump({"size_unit": docs[0]["size_unit"],
+              "groups": sorted(merge_lists(docs, "groups"), key=lambda g: (g["mu"], g["n"])),
+              "commands": merge_lists(docs, "commands")}, os.path.join(dst, "units", u))
+
+    # The configs: their comment lines once each (the page quotes them), and where they are.
+    header, seen = [], set()
+    for w in waves:
+        for line in open(os.path.join(w, "config.yaml")).read().splitlines():
+            if line.startswith("#") and line not in seen:
+                seen.add(line)
+                header.append(line)
+    with open(os.path.join(dst, "config.yaml"), "w") as f:
+        f.write("\n".join(header) + "\n# Merged by campaigns/report.py --merge from the waves' "
+                "results; each wave's own config is its results folder's config.yaml.\n")
+        yaml_waves = "".join(f"  {n_}: {c['config']}\n" for n_, c in zip(names, camps))
+        f.write("waves:\n" + yaml_waves)
+
+    figures, scratch = [], os.path.join(dst, ".figures.tmp")
+    subprocess.run([sys.executable, os.path.join(REPO, "analysis", "figures.py"),
+                    *[os.path.join(w, "grid.h5") for w in waves], "-o", scratch], check=True,
+                   stdout=subprocess.DEVNULL)
+    for name in LINKED_FIGURES:
+        if os.path.exists(os.path.join(scratch, name)):
+            shutil.copy(os.path.join(scratch, name), os.path.join(dst, "figures", name))
+            figures.append(name)
+    shutil.rmtree(scratch)
+    parts = draw_parts(grid, 0.1, os.path.join(dst, "figures"))
+    run_dirs = [c["run_dir"] for c in camps]
+    base = os.path.dirname(run_dirs[0])
+    same_base = all(r == os.path.join(base, n_) for r, n_ in zip(run_dirs, names))
+    campaign = {
+        "name": os.path.basename(os.path.dirname(camps[0]["config"])),
+        "waves": [{"name": n_, "config": c["config"], "run_dir": c["run_dir"],
+                   "command": c["command"], "collect_command": c["collect_command"],
+                   "results": common.repo_rel(w)} for n_, c, w in zip(names, camps, waves)],
+        "set": camps[0].get("set") or {},
+        "set_by_n": {k: v for c in camps for k, v in (c.get("set_by_n") or {}).items()},
+        "binary": camps[0]["binary"],
+        "command": "\n".join(c["command"] for c in camps),
+        "collect_command": "\n".join([c["collect_command"] for c in camps]
+                                     + ["campaigns/report.py --merge " + shlex.join(
+                                         common.repo_rel(p) for p in [dst, *waves])]),
+        "run_dir": os.path.join(base, "<wave>") if same_base else ", ".join(run_dirs),
+        "config": ", ".join(c["config"] for c in camps),
+        "scene": camps[0].get("scene"), "scene_matches": camps[0].get("scene_matches"),
+        "note": " ".join(c["note"] for c in camps if c.get("note")),
+        "figures": figures, "figure_parts": parts,
+    }
+    dump(campaign, os.path.join(dst, "campaign.json"))
+    print(f"report.py: merged {len(waves)} waves ({', '.join(names)}): {len(groups)} groups, "
+          f"{len(walls['runs'])} runs into {dst}", file=sys.stderr)

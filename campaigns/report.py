@@ -510,7 +510,7 @@ class Page:
             w("")
 
     def camp_name(self):
-        return os.path.basename(os.path.dirname(self.camp["config"]))
+        return self.camp.get("name") or os.path.basename(os.path.dirname(self.camp["config"]))
 
     def what_was_run(self):
         camp, config_text, gr = self.camp, self.config_text, self.gr
@@ -520,8 +520,16 @@ class Page:
         w("")
         header = [l[1:].strip() for l in config_text.splitlines() if l.startswith("#")]
         header = [l for l in header if l and not l.startswith(("snakemake", "--", "campaigns/"))]
-        w(f"The campaign `{camp['config']}` (Snakemake workflow `campaigns/Snakefile`), whose config "
-          "says:")
+        waves = camp.get("waves")
+        if waves:  # collected wave by wave and merged (collect.merge)
+            w(f"The campaign `campaigns/{self.camp_name()}` (Snakemake workflow "
+              f"`campaigns/Snakefile`), run in {len(waves)} waves, one config each ("
+              + ", ".join(f"`{v['config']}`" for v in waves) + "), each collected on its own "
+              "(" + ", ".join(f"`{v['results']}`" for v in waves) + ") and merged; the configs "
+              "say:")
+        else:
+            w(f"The campaign `{camp['config']}` (Snakemake workflow `campaigns/Snakefile`), whose "
+              "config says:")
         w("")
         for l in header:
             w("> " + l)
@@ -1132,6 +1140,20 @@ class Page:
             w("Notes of the analysis: " + "; ".join(notes) + ".")
             w("")
 
+    @staticmethod
+    def full_progress(res):
+        """How far campaigns/paper-full is: merged (results/grid.json), or the waves collected
+        so far (results/waves/<wave>, results/literal), or not run."""
+        if os.path.exists(os.path.join(res, "grid.json")):
+            return ", collected in `campaigns/paper-full/results`"
+        waves = sorted(os.listdir(os.path.join(res, "waves"))) if os.path.isdir(
+            os.path.join(res, "waves")) else []
+        waves += ["literal"] if os.path.isdir(os.path.join(res, "literal")) else []
+        if waves:
+            return (", run in waves (collected so far: " + ", ".join(f"`{w}`" for w in waves)
+                    + "; `campaigns/paper-full/STATUS.md`)")
+        return ", not run yet"
+
     def older_runs(self):
         w = self.w
         plan = os.path.join(REPO, "campaigns", "paper-full", "README.md")
@@ -1142,8 +1164,7 @@ class Page:
             w("The paper's protocol end to end at N = 8192 (strain >= 1 of steady state per mu, "
               "three packings, 1e6 events at mu = 0.2, mu = 0.1 by the literal protocol, N up to "
               "16384) is configured in `campaigns/paper-full`"
-              + (", collected in `campaigns/paper-full/results`" if os.path.isdir(
-                  os.path.join(os.path.dirname(plan), "results")) else ", not run yet")
+              + self.full_progress(os.path.join(os.path.dirname(plan), "results"))
               + ": `campaigns/paper-full/README.md` gives its commands, the strain each group "
               "needs and its cost.")
             w("")
@@ -1169,6 +1190,9 @@ def main():
     p.add_argument("source", nargs="?", help="a grid.json (tables only) or a results folder (page)")
     p.add_argument("--collect", nargs=2, metavar=("RUN_DIR", "RESULTS"),
                    help="copy a finished campaign's small outputs into RESULTS")
+    p.add_argument("--merge", nargs="+", metavar="DIR",
+                   help="RESULTS WAVE_RESULTS...: RESULTS from the results folders of a "
+                        "campaign's waves (collected one by one), read by the page as one campaign")
     p.add_argument("--commit", default="unknown",
                    help="commit the campaign's binary was built from")
     p.add_argument("--binary", default="",
@@ -1213,6 +1237,10 @@ def main():
         if not a.scene and os.path.exists(os.path.join(a.collect[0], "scene.toml")):
             a.scene = os.path.join(a.collect[0], "scene.toml")
         collect.collect(a)
+    elif a.merge:
+        import collect  # campaigns/collect.py
+
+        collect.merge(a.merge[0], a.merge[1:])
     elif a.source and os.path.isdir(a.source):
         sys.stdout.write(page(a.source))
     elif a.source:

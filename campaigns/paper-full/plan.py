@@ -2,9 +2,14 @@
 """The plan of the paper-full campaign: the strain each group needs, its cost, its progress.
 
     campaigns/paper-full/plan.py > campaigns/paper-full/README.md   # the plan (generated)
-    campaigns/paper-full/plan.py --status out/paper-full [--config CONFIG]  # what is done
-    campaigns/paper-full/plan.py --status-page out/paper-full=campaigns/paper-full/config.yaml \\
-        out/paper-full-literal=campaigns/paper-full/literal.yaml   # the same, into STATUS.md
+    campaigns/paper-full/plan.py --status out/paper-full/friction \\
+        --config campaigns/paper-full/friction.yaml                   # what is done in a wave
+    campaigns/paper-full/plan.py --status-page out/paper-full       # every wave, into STATUS.md
+
+The campaign runs in waves (WAVES: one config each), each short enough to finish within one
+working session: only what is committed outlives a session (the machine may be a new one), so a
+wave is collected into results/waves/<wave> (results/literal) and committed as soon as it is
+done, and a lost machine costs at most the wave in progress.
 
 The strain a group needs follows from the event rates the N = 8192 campaign measured
 (campaigns/paper-8192/results/grid.json: events per unit of steady strain, per (mu, N)) and
@@ -30,16 +35,36 @@ import grid  # noqa: E402  (campaigns/grid.py)
 import report  # noqa: E402  (campaigns/report.py: the orders of the means)
 from common import REPO, fmt  # noqa: E402
 
-CONFIGS = ("campaigns/paper-full/config.yaml", "campaigns/paper-full/literal.yaml")
+# The waves, in the order they run; "literal" is mu = 0.1 by the paper's literal protocol.
+WAVES = ("friction", "sizes", "long", "literal")
+CONFIGS = tuple(f"campaigns/paper-full/{w}.yaml" for w in WAVES)
 MEASURED = "campaigns/paper-8192/results/grid.json"
-BENCH = "campaigns/paper/bench-0bcac73.jsonl"
+BENCH = "campaigns/paper/bench-2881087.jsonl"
 # The runs' binary: the release build of the commit the campaign was started with (the one the
 # bench file measured), frozen in the campaign directory so that every session runs it.
-RUN_COMMIT = "0bcac73"
+RUN_COMMIT = "2881087"
 RUN_BINARY = f"out/paper-full/bin/avalanche-{RUN_COMMIT}-release"
 RUN_FLAGS = "CMAKE_BUILD_TYPE=Release (the release preset)"
 MIN_STRAIN = 1.0      # steady strain per run: the paper's strain 1 to 2
 MARGIN = 1.1          # on a measured rate: the event rate may drift with strain and packing
+
+
+RESULTS = "campaigns/paper-full/results"
+WAVE_WHAT = {"friction": "mu in {1e-4, 1e-3, 1e-2, 0.1} at N = 8192, three packings at 0.1",
+             "sizes": "mu = 0 at N = 512 ... 16384, three packings at 8192",
+             "long": "mu = 0.2 at N = 8192 to 1e6 avalanches",
+             "literal": "mu = 0.1 by the literal protocol"}
+
+
+def wave_results(wave):
+    """Where a wave's collected results go (the page reads the literal one there)."""
+    return os.path.join(REPO, RESULTS, "literal" if wave == "literal" else f"waves/{wave}")
+
+
+def snakemake(wave):
+    return (f"snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/{wave}.yaml "
+            f"--directory out/paper-full/{wave} --cores 2 --keep-going "
+            f"--config avalanche={RUN_BINARY}")
 
 
 def target_events(mu, n, measured):
@@ -115,64 +140,67 @@ def readme():
       "tests/app/reproduction_page.sh checks that it is what the script makes. -->")
     w("# paper-full: the paper's full protocol at N = 8192")
     w("")
-    done = os.path.isdir(os.path.join(HERE, "results"))
+    collected = [w_ for w_ in WAVES if os.path.isdir(wave_results(w_))]
     started = os.path.exists(os.path.join(HERE, "STATUS.md"))
-    w("The campaign of issue 24, "
-      + ("collected in `results/`" if done else
-         "running, not collected yet (no `results/`): `STATUS.md` says what is done"
-         if started else "ready to run and not run yet (no `results/`)")
-      + ". `config.yaml`: N = 8192 at mu in "
-      "{0, 1e-4, 1e-3, 1e-2, 0.1, 0.2}, each with at least strain 1 of steady state (a fast "
-      "start, strain step 1e-5 to strain 0.5, as the N = 8192 campaign ran), three packings "
-      "(seeds) at mu = 0 and 0.1, mu = 0.2 long enough for 1e6 avalanches, and mu = 0 at "
-      "N = 512 ... 16384 with at least 1e5 events each. `literal.yaml`: mu = 0.1 by the paper's "
-      "literal protocol (strain step 1e-7 from the packing, events from strain 1 to 2), packing "
-      "seed 1 as the fast start's first, for the comparison of the two on the page.")
+    w("The campaign of issue 24: N = 8192 at mu in {0, 1e-4, 1e-3, 1e-2, 0.1, 0.2}, each with at "
+      "least strain 1 of steady state (a fast start, strain step 1e-5 to strain 0.5, as the "
+      "N = 8192 campaign ran), three packings (seeds) at mu = 0 and 0.1, mu = 0.2 long enough for "
+      "1e6 avalanches, mu = 0 at N = 512 ... 16384 with at least 1e5 events each, and mu = 0.1 by "
+      "the paper's literal protocol (strain step 1e-7 from the packing, events from strain 1 to "
+      "2; packing seed 1 as the fast start's first) for the comparison of the two on the page.")
+    w("")
+    w("It runs in waves, one config each, every one short enough to finish within a working "
+      "session (its cost below): only what is committed outlives a session, since the next one "
+      "may start on a new machine with no run directory (the first start of this campaign, with "
+      "7 of 17 runs done, was lost so). So each wave is collected and committed as soon as it is "
+      "done, and a lost machine costs at most the wave in progress: "
+      + "; ".join(f"`{w_}.yaml` ({WAVE_WHAT[w_]})" for w_ in WAVES) + ". "
+      + ("Collected: " + ", ".join(f"`{w_}`" for w_ in collected) + "."
+         if collected else "None is collected yet.")
+      + (" `STATUS.md` says what the runs had done when it was last made." if started else ""))
     w("")
     w("## Commands (from the repository root)")
     w("")
     w(f"Every run, in every session, uses one binary: the release build of commit {RUN_COMMIT}, "
       f"frozen as `{RUN_BINARY}` (it is not committed; the first two commands make it again). "
       "The collection fits the other size units and the stability windows with it too, so that "
-      "every fit on the page comes from the same analysis code.")
+      "every fit on the page comes from the same analysis code. Per wave (`WAVE` one of "
+      + ", ".join(f"`{w_}`" for w_ in WAVES) + "; run two waves side by side with "
+      "`--cores 1` each):")
     w("")
     w("```sh")
     w(f"git worktree add ../avalanche-{RUN_COMMIT} {RUN_COMMIT} && (cd ../avalanche-{RUN_COMMIT} "
       "&& cmake --preset release && cmake --build build/release -j2 --target avalanche)")
     w(f"mkdir -p out/paper-full/bin && cp ../avalanche-{RUN_COMMIT}/build/release/app/avalanche "
       f"{RUN_BINARY}")
-    runs = (("out/paper-full", "campaigns/paper-full/results", "config.yaml"),
-            ("out/paper-full-literal", "campaigns/paper-full/results/literal", "literal.yaml"))
-
-    def snakemake(run_dir, config):
-        return (f"snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/{config} "
-                f"--directory {run_dir} --cores 2 --keep-going --config avalanche={RUN_BINARY}")
-    for run_dir, _, config in runs:
-        w(snakemake(run_dir, config))
-    w("campaigns/paper-full/plan.py --status out/paper-full       # what is done, per run")
-    w("campaigns/paper-full/plan.py --status out/paper-full-literal \\")
-    w("    --config campaigns/paper-full/literal.yaml")
-    w("campaigns/paper-full/plan.py --status-page out/paper-full=campaigns/paper-full/config.yaml \\")
-    w("    out/paper-full-literal=campaigns/paper-full/literal.yaml   # the same into STATUS.md")
-    for run_dir, results, config in runs:
-        w(f"campaigns/report.py --collect {run_dir} {results} \\")
-        w(f"    --config campaigns/paper-full/{config} --binary {RUN_BINARY} \\")
-        w(f"    --commit {RUN_COMMIT} --build-flags \"{RUN_FLAGS}\" \\")
-        w(f"    --command \"{snakemake(run_dir, config)}\" \\")
-        w("    --size-units k_n pressure --stability")
-    w("campaigns/report.py campaigns/paper-full/results > docs/REPRODUCTION.md")
+    w(snakemake("WAVE"))
+    w("campaigns/paper-full/plan.py --status out/paper-full/WAVE "
+      "--config campaigns/paper-full/WAVE.yaml   # what is done")
+    w("campaigns/paper-full/plan.py --status-page out/paper-full   # every wave, into STATUS.md")
+    w(f"campaigns/report.py --collect out/paper-full/WAVE {RESULTS}/waves/WAVE \\")
+    w(f"    --config campaigns/paper-full/WAVE.yaml --binary {RUN_BINARY} \\")
+    w(f"    --commit {RUN_COMMIT} --build-flags \"{RUN_FLAGS}\" \\")
+    w(f"    --command \"{snakemake('WAVE')}\" \\")
+    w("    --size-units k_n pressure --stability   # the literal wave into results/literal")
     w("```")
     w("")
-    w("Across sessions: the same snakemake command continues. A run that was stopped (killed, "
-      "a time limit's SIGTERM, the machine shut down) left `runs/mu<mu>_n<N>/seed<s>.part.h5` "
-      "with its last checkpoint, and `campaigns/run_point.sh` continues it with "
-      "`avalanche run --restart`; finished runs are not rerun. A snakemake that was killed leaves "
-      "its directory locked (`LockException: Directory cannot be locked`): run the same command "
-      "once with `--unlock` added, then again without it. A finished run is continued to a "
-      "longer strain with `avalanche run --restart RUN --set shear.strain_end=...` (as the "
-      "N = 8192 campaign did). The run files stay in the campaign directory (not committed): "
-      "keep it on a disk that outlives the session; what is committed is what `--collect` "
-      "writes, small summaries.")
+    w("Once every wave is collected (from the committed results alone: no run file is read):")
+    w("")
+    w("```sh")
+    w(f"campaigns/report.py --merge {RESULTS} "
+      + " ".join(f"{RESULTS}/waves/{w_}" for w_ in WAVES if w_ != "literal"))
+    w(f"campaigns/report.py {RESULTS} > docs/REPRODUCTION.md")
+    w("```")
+    w("")
+    w("Within a session: the same snakemake command continues a wave. A run that was stopped "
+      "(killed, a time limit's SIGTERM) left `runs/mu<mu>_n<N>/seed<s>.part.h5` with its last "
+      "checkpoint, and `campaigns/run_point.sh` continues it with `avalanche run --restart`; "
+      "finished runs are not rerun. A snakemake that was killed leaves its directory locked "
+      "(`LockException: Directory cannot be locked`): run the same command once with `--unlock` "
+      "added, then again without it. A finished run is continued to a longer strain with "
+      "`avalanche run --restart RUN --set shear.strain_end=...`. The run files stay in "
+      "`out/paper-full/WAVE` (not committed: tens of MB per run); "
+      "what is committed is what `--collect` writes, small summaries and the grid's STATS.h5.")
     w("")
     w("## The strain each group needs")
     w("")
@@ -197,9 +225,9 @@ def readme():
     w("")
     w(f"## Cost (`campaigns/cost.py CONFIG {BENCH}`)")
     w("")
-    w("On the single-thread throughput of that bench file (commit 0bcac73's engine, the one the "
-      "campaign was started with: one avalanche-bench run of 5000 steps per (N, mu) on an idle "
-      "machine).")
+    w(f"On the single-thread throughput of that bench file (commit {RUN_COMMIT}'s engine, the one "
+      "the campaign runs: the median of three avalanche-bench runs of 5000 steps per (N, mu) on "
+      "an idle machine).")
     w("")
     longest = max((run_seconds(path, p) for path in CONFIGS for p in points(path)))
     w(f"The longest single run takes {fmt(longest[0] / 3600)} h (mu = {longest[1]}, "
@@ -295,6 +323,22 @@ def status_page(dirs, argv):
            "session ends). Strain is the box strain reached (of the run's end); events are the "
            "total avalanches recorded so far.", ""]
     for run_dir, config in dirs:
+        wave = os.path.splitext(os.path.basename(config))[0]
+        res = wave_results(wave) if common.repo_rel(config) in CONFIGS else None
+        if res and os.path.exists(os.path.join(res, "grid.json")):
+            groups = json.load(open(os.path.join(res, "grid.json")))["groups"]
+            out += [f"## `{common.repo_rel(config)}`: collected", "",
+                    f"Collected into `{common.repo_rel(res)}` (committed): "
+                    f"{sum(len(g['runs']) for g in groups)} runs in {len(groups)} groups, "
+                    f"{sum(g['events']['total'] for g in groups)} events; "
+                    + "; ".join(f"mu = {g['mu']:g}, N = {g['n']}: {g['events']['total']}"
+                                for g in groups) + ".", ""]
+            continue
+        if not os.path.isdir(run_dir):
+            out += [f"## `{common.repo_rel(config)}`: not started", "",
+                    f"No run directory `{os.path.normpath(run_dir)}` on this machine and no "
+                    "collected results.", ""]
+            continue
         rows = run_states(run_dir, config)
         done = sum(1 for r in rows if r[3] == "done")
         need = sum(r[5] for r in rows)
@@ -317,13 +361,18 @@ def status_page(dirs, argv):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--status", metavar="RUN_DIR", help="what is done in a campaign directory")
-    ap.add_argument("--config", default=CONFIGS[0], help="the config RUN_DIR runs (--status)")
+    ap.add_argument("--config", help="the config RUN_DIR runs (--status; default: the wave "
+                                     "RUN_DIR is named after)")
     ap.add_argument("--status-page", nargs="+", metavar="RUN_DIR=CONFIG",
-                    help="write STATUS.md: what is done in each run directory (with its config)")
+                    help="write STATUS.md: what is done in each run directory (with its config); "
+                         "one ROOT: every wave, in ROOT/<wave>")
     ap.add_argument("--out", default=os.path.join(HERE, "STATUS.md"),
                     help="where --status-page writes (default campaigns/paper-full/STATUS.md)")
     a = ap.parse_args()
     if a.status_page:
+        if len(a.status_page) == 1 and "=" not in a.status_page[0]:  # the root of the waves
+            root = a.status_page[0]
+            a.status_page = [f"{os.path.join(root, w)}={c}" for w, c in zip(WAVES, CONFIGS)]
         dirs = [tuple(d.split("=", 1)) for d in a.status_page]
         if any(len(d) != 2 for d in dirs):
             ap.error("--status-page takes RUN_DIR=CONFIG pairs")
@@ -333,7 +382,8 @@ def main():
             f.write(text + "\n")
         return
     if a.status:
-        status(a.status, a.config)
+        wave = os.path.basename(os.path.normpath(a.status))
+        status(a.status, a.config or f"campaigns/paper-full/{wave}.yaml")
         return
     text, bad = readme()
     sys.stdout.write(text + "\n")

@@ -1,5 +1,5 @@
 # campaigns/tiny-full's literal protocol: mu = 0.1 at one strain step from the packing on, events
-# from steady_from, packing seed 1 as config.yaml's first run at mu = 0.1.
+# from steady_from, packing seed 1 as friction.yaml's first run at mu = 0.1.
 base_scene: scenes/quick.toml
 grid: {mu: [0.1], n: [64], seeds: [1]}
 set:

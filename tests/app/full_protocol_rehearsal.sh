@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The paper-full campaign's last steps, rehearsed in seconds on campaigns/tiny-full (its layout:
-# several grids, packings at two mu, set_by_n, a fast start, and literal.yaml beside it): both
-# workflows, `report.py --collect` of each with the other size units and the stability fits (the
-# literal one into RESULTS/literal, as campaigns/paper-full/README.md says), then the page, which
-# must hold the sections those outputs feed and no absolute machine path.
+# waves of several grids, packings at two mu, set_by_n, a fast start, and literal.yaml beside
+# them): every workflow, `report.py --collect` of each with the other size units and the
+# stability fits (each wave into RESULTS/waves/<wave>, the literal one into RESULTS/literal, as
+# campaigns/paper-full/README.md says), `report.py --merge` of the waves (from the collected
+# results alone: the run directories are gone by then), then the page, which must hold the
+# sections those outputs feed and no absolute machine path.
 # Usage: full_protocol_rehearsal.sh AVALANCHE_BIN REPO. Exit 77 (ctest: skipped) without snakemake.
 set -euo pipefail
 bin=$1
@@ -13,20 +15,50 @@ snakemake=$(command -v snakemake || true)
 out=$(mktemp -d "${TMPDIR:-/tmp}/avalanche_rehearsal_XXXXXX")
 trap 'rm -rf "$out"' EXIT
 cd "$repo"
-for cfg in config literal; do
+for cfg in sizes friction literal; do
   "$snakemake" -s campaigns/Snakefile --configfile "campaigns/tiny-full/$cfg.yaml" \
-    --config avalanche="$bin" --directory "$out/$cfg" --cores 2 --quiet
+    --config avalanche="$bin" --directory "$out/run/$cfg" --cores 2 --quiet
 done
-collect() { # RUN_DIR RESULTS CONFIG
-  /usr/bin/python3 campaigns/report.py --collect "$1" "$2" --config "$3" --commit rehearsal \
-    --binary "$bin" --size-units k_n pressure --stability
+collect() { # WAVE RESULTS
+  /usr/bin/python3 campaigns/report.py --collect "$out/run/$1" "$2" \
+    --config "campaigns/tiny-full/$1.yaml" --run-dir-name "out/tiny-full/$1" --commit rehearsal \
+    --binary "$bin" --build-flags rehearsal --size-units k_n pressure --stability
 }
-collect "$out/config" "$out/results" campaigns/tiny-full/config.yaml
-collect "$out/literal" "$out/results/literal" campaigns/tiny-full/literal.yaml
-for f in grid.json stability.json units/grid.k_n.json units/grid.pressure.json \
-         literal/grid.json; do
+for wave in sizes friction; do
+  collect "$wave" "$out/results/waves/$wave"
+done
+collect literal "$out/results/literal"
+# The merge reads only what was collected: the run directories are gone, as on a new machine.
+rm -rf "$out/run"
+/usr/bin/python3 campaigns/report.py --merge "$out/results" "$out/results/waves/sizes" \
+  "$out/results/waves/friction"
+for f in grid.json grid.h5 stability.json units/grid.k_n.json units/grid.pressure.json; do
+  for wave in sizes friction; do
+    [ -s "$out/results/waves/$wave/$f" ] || { echo "missing: results/waves/$wave/$f"; exit 1; }
+  done
+done
+for f in grid.json stability.json units/grid.k_n.json units/grid.pressure.json walls.json \
+         stress_scale.json scaling_window.json literal/grid.json figures/fig4_fss.png \
+         figures/fig5_mean_vs_mu.png; do
   [ -s "$out/results/$f" ] || { echo "missing: results/$f"; exit 1; }
 done
+/usr/bin/python3 - "$out/results" <<'PY'
+import json, sys
+r = sys.argv[1]
+merged = json.load(open(r + "/grid.json"))
+waves = [json.load(open(f"{r}/waves/{w}/grid.json")) for w in ("sizes", "friction")]
+assert [(g["mu"], g["n"]) for g in merged["groups"]] == sorted(
+    (g["mu"], g["n"]) for d in waves for g in d["groups"]), "the merged groups are the waves'"
+assert [g["id"] for g in merged["groups"]] == [f"g{i:03d}" for i in range(4)]
+assert [f["mu"] for f in merged["across"]] == [0.0], merged["across"]  # sizes 32 and 64
+walls = json.load(open(r + "/walls.json"))
+assert len(walls["runs"]) == 6, walls["runs"]
+assert {s.split("/")[0] for s in walls["snakemake_sessions"]} == {"sizes", "friction"}
+camp = json.load(open(r + "/campaign.json"))
+assert [w["name"] for w in camp["waves"]] == ["sizes", "friction"], camp["waves"]
+units = json.load(open(r + "/units/grid.pressure.json"))
+assert len(units["groups"]) == 4
+PY
 /usr/bin/python3 campaigns/report.py "$out/results" > "$out/page.md"
 /usr/bin/python3 - "$out/page.md" <<'PY'
 import re
@@ -107,4 +139,4 @@ walls, cut = collect.session_walls(
     "run_point: alive 65 s\nrun_point: start y\n")
 assert walls == [10.0, 20.0, 65.0] and cut == 1, (walls, cut)
 PY
-echo "full_protocol_rehearsal: both workflows collected and paged in $out"
+echo "full_protocol_rehearsal: every workflow collected, merged and paged in $out"
