@@ -2,8 +2,7 @@
 """The plan of the paper-full campaign: the strain each group needs, its cost, its progress.
 
     campaigns/paper-full/plan.py > campaigns/paper-full/README.md   # the plan (generated)
-    campaigns/paper-full/plan.py --status out/paper-full/friction \\
-        --config campaigns/paper-full/friction.yaml                   # what is done in a wave
+    campaigns/paper-full/plan.py --status out/paper-full/mu0.1      # what is done in a wave
     campaigns/paper-full/plan.py --status-page out/paper-full       # every wave, into STATUS.md
 
 The campaign runs in waves (WAVES: one config each), each short enough to finish within one
@@ -36,7 +35,7 @@ import report  # noqa: E402  (campaigns/report.py: the orders of the means)
 from common import REPO, fmt  # noqa: E402
 
 # The waves, in the order they run; "literal" is mu = 0.1 by the paper's literal protocol.
-WAVES = ("friction", "sizes", "long", "literal")
+WAVES = ("mu0.1", "weak", "mu0", "sizes", "long", "literal")
 CONFIGS = tuple(f"campaigns/paper-full/{w}.yaml" for w in WAVES)
 MEASURED = "campaigns/paper-8192/results/grid.json"
 BENCH = "campaigns/paper/bench-2881087.jsonl"
@@ -50,10 +49,12 @@ MARGIN = 1.1          # on a measured rate: the event rate may drift with strain
 
 
 RESULTS = "campaigns/paper-full/results"
-WAVE_WHAT = {"friction": "mu in {1e-4, 1e-3, 1e-2, 0.1} at N = 8192, three packings at 0.1",
-             "sizes": "mu = 0 at N = 512 ... 16384, three packings at 8192",
-             "long": "mu = 0.2 at N = 8192 to 1e6 avalanches",
-             "literal": "mu = 0.1 by the literal protocol"}
+WAVE_WHAT = {"mu0.1": "mu = 0.1 at N = 8192, three packings",
+             "weak": "mu in {1e-4, 1e-3, 1e-2} at N = 8192",
+             "mu0": "mu = 0 at N = 8192, three packings",
+             "sizes": "mu = 0 at N = 512, 1024, 2048, 4096, 16384",
+             "long": "mu = 0.2 at N = 8192 to 1e6 avalanches, two threads",
+             "literal": "mu = 0.1 by the literal protocol, two threads"}
 
 
 def wave_results(wave):
@@ -230,8 +231,12 @@ def readme():
       "an idle machine).")
     w("")
     longest = max((run_seconds(path, p) for path in CONFIGS for p in points(path)))
-    w(f"The longest single run takes {fmt(longest[0] / 3600)} h (mu = {longest[1]}, "
-      f"N = {longest[2]}): the campaign's wall time is at least that, whatever the cores.")
+    w(f"The longest single run takes {fmt(longest[0] / 3600)} h of one core (mu = {longest[1]}, "
+      f"N = {longest[2]}). The waves `long` and `literal` run theirs on two threads, which at "
+      "N = 8192 go 1.46 (mu = 0) to 1.63 (mu = 0.1) times as fast as one (bench/RESULTS.md): "
+      "their wall time is about their core-hours over 1.6, not over 2 as cost.py's last line "
+      "assumes. Two runs side by "
+      "side (the other waves) each go slower than the bench's one alone.")
     w("")
     for path in CONFIGS:
         res = subprocess.run([sys.executable, os.path.join(REPO, "campaigns", "cost.py"),
