@@ -53,8 +53,8 @@ WAVE_WHAT = {"mu0.1": "mu = 0.1 at N = 8192, three packings",
              "weak": "mu in {1e-4, 1e-3, 1e-2} at N = 8192",
              "mu0": "mu = 0 at N = 8192, three packings",
              "sizes": "mu = 0 at N = 512, 1024, 2048, 4096, 16384",
-             "long": "mu = 0.2 at N = 8192 to 1e6 avalanches, two threads",
-             "literal": "mu = 0.1 by the literal protocol, two threads"}
+             "long": "mu = 0.2 at N = 8192 to 1e6 avalanches",
+             "literal": "mu = 0.1 by the literal protocol"}
 
 
 def wave_results(wave):
@@ -166,8 +166,7 @@ def readme():
       f"frozen as `{RUN_BINARY}` (it is not committed; the first two commands make it again). "
       "The collection fits the other size units and the stability windows with it too, so that "
       "every fit on the page comes from the same analysis code. Per wave (`WAVE` one of "
-      + ", ".join(f"`{w_}`" for w_ in WAVES) + "; run two waves side by side with "
-      "`--cores 1` each):")
+      + ", ".join(f"`{w_}`" for w_ in WAVES) + "), one wave at a time:")
     w("")
     w("```sh")
     w(f"git worktree add ../avalanche-{RUN_COMMIT} {RUN_COMMIT} && (cd ../avalanche-{RUN_COMMIT} "
@@ -232,11 +231,11 @@ def readme():
     w("")
     longest = max((run_seconds(path, p) for path in CONFIGS for p in points(path)))
     w(f"The longest single run takes {fmt(longest[0] / 3600)} h of one core (mu = {longest[1]}, "
-      f"N = {longest[2]}). The waves `long` and `literal` run theirs on two threads, which at "
-      "N = 8192 go 1.46 (mu = 0) to 1.63 (mu = 0.1) times as fast as one (bench/RESULTS.md): "
-      "their wall time is about their core-hours over 1.6, not over 2 as cost.py's last line "
-      "assumes. Two runs side by "
-      "side (the other waves) each go slower than the bench's one alone.")
+      f"N = {longest[2]}). Every run of N >= 8192 runs on two threads (the same bits as one), one "
+      "at a time: at N = 8192 two threads go 1.46 (mu = 0) to 1.63 (mu = 0.1) times as fast as "
+      "one (bench/RESULTS.md), and two one-thread runs side by side each go slower than one "
+      "alone, so a wave's runs finish one by one at no cost. The wall time of such a wave is "
+      "about its core-hours over 1.6, not over 2 as cost.py's last line assumes.")
     w("")
     for path in CONFIGS:
         res = subprocess.run([sys.executable, os.path.join(REPO, "campaigns", "cost.py"),
