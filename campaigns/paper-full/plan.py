@@ -234,8 +234,9 @@ def readme():
       f"N = {longest[2]}). Every run of N >= 8192 runs on two threads (the same bits as one), one "
       "at a time: at N = 8192 two threads go 1.46 (mu = 0) to 1.63 (mu = 0.1) times as fast as "
       "one (bench/RESULTS.md), and two one-thread runs side by side each go slower than one "
-      "alone, so a wave's runs finish one by one at no cost. The wall time of such a wave is "
-      "about its core-hours over 1.6, not over 2 as cost.py's last line assumes.")
+      "alone: a wave's runs finish one by one, at a throughput close to (not above) two "
+      "one-thread runs side by side. The wall time of such a wave is about its core-hours over "
+      "1.6, not over 2 as cost.py's last line assumes.")
     w("")
     for path in CONFIGS:
         res = subprocess.run([sys.executable, os.path.join(REPO, "campaigns", "cost.py"),
