@@ -335,9 +335,21 @@ def status_page(dirs, argv):
             out += [f"## `{common.repo_rel(config)}`: collected", "",
                     f"Collected into `{common.repo_rel(res)}` (committed): "
                     f"{sum(len(g['runs']) for g in groups)} runs in {len(groups)} groups, "
-                    f"{sum(g['events']['total'] for g in groups)} events; "
-                    + "; ".join(f"mu = {g['mu']:g}, N = {g['n']}: {g['events']['total']}"
-                                for g in groups) + ".", ""]
+                    f"{sum(g['events']['total'] for g in groups)} events. A first look (SPEC's "
+                    "unit of S; the page, once every wave is in, compares them with the paper):",
+                    "", "| mu | N | runs | steady strain (runs summed) | events | <S> (se) | "
+                    "tau, MLE in its window (95%) | window | <T> (se) |",
+                    "|---|---|---|---|---|---|---|---|---|"]
+            for g in groups:
+                fit, m = g["fits"].get("S") or {}, g["means"]
+                ci = fit.get("ci95_mle") or [None, None]
+                out.append(f"| {g['mu']:g} | {g['n']} | {len(g['runs'])} | "
+                           f"{fmt(g['steady_strain'])} | {g['events']['total']} | "
+                           f"{fmt(m['S']['mean'])} ({fmt(m['S']['se'], 2)}) | "
+                           f"{fmt(fit.get('exponent_mle'))} ({fmt(ci[0])} - {fmt(ci[1])}) | "
+                           + " - ".join(common.decade(x) for x in fit.get("window") or []) + " | "
+                           f"{fmt(m['T']['mean'])} ({fmt(m['T']['se'], 2)}) |")
+            out.append("")
             continue
         if not os.path.isdir(run_dir):
             out += [f"## `{common.repo_rel(config)}`: not started", "",
