@@ -1,7 +1,8 @@
 """`campaigns/report.py --collect RUN_DIR RESULTS`: a finished campaign's small outputs, copied
 and summarised into a results folder that is committed (the page is made from it alone).
 
-RESULTS receives grid.json (and the grid's STATS.h5 as grid.h5) and groups/ (the analysis JSONs of stats/), walls.json (wall time per
+RESULTS receives grid.json, figures.h5 (what the figures need of the grid's STATS.h5: merge
+draws them from it) and groups/ (the analysis JSONs of stats/), walls.json (wall time per
 run session, Snakemake's job times, each run's steps), stress_scale.json (per run: L, k_n and the
 steady-state stress and pressure, mean and largest, from the run file: what bounds an avalanche's
 size in each unit of S), scaling_window.json (fits in other windows, by the campaign's binary), stability.json
@@ -12,7 +13,7 @@ them are relative to the repository root or to the campaign directory, never the
 
 `campaigns/report.py --merge RESULTS WAVE_RESULTS...` (merge): one results folder from those of
 a campaign's waves (configs run and collected one after another, each within a session), read by
-the page as if one config had run them all; from the committed JSON and STATS.h5 alone.
+the page as if one config had run them all; from the committed JSON and figures.h5 alone.
 """
 import datetime
 import glob
@@ -322,6 +323,42 @@ def draw_parts(grid, mu, out):
     return name
 
 
+# Datasets of a STATS.h5 that analysis/figures.py does not read: the raw spectrum (it draws the
+# binned one), 4 MB a group at the campaigns' segment length.
+FIGURES_SKIP = ("spectrum/omega", "spectrum/power")
+
+
+def figure_stats(src, dst):
+    """A copy of the STATS.h5 src with what analysis/figures.py draws from it: every group and
+    attribute, the raw spectrum left out (FIGURES_SKIP), the events' scatter (S, T, M of the
+    events figure 3 draws in grey) as float32, every array compressed (shuffle + deflate) and
+    checksummed (Fletcher32): 0.70 MB for a group of N = 8192 with 37202 events in its scatter,
+    whose STATS.h5 holds 5.66 MB."""
+    import h5py
+    import numpy as np
+
+    def copy(a, b):
+        for k, v in a.attrs.items():
+            b.attrs[k] = v
+        for k, o in a.items():
+            if isinstance(o, h5py.Group):
+                copy(o, b.create_group(k))
+                continue
+            if any(o.name.endswith("/" + skip) for skip in FIGURES_SKIP):
+                continue
+            data = o[()]
+            if o.name.split("/")[-2:-1] == ["scatter"]:
+                data = data.astype(np.float32)
+            big = o.shape != () and o.size >= 64
+            d = b.create_dataset(k, data=data, **(
+                {"compression": "gzip", "shuffle": True, "fletcher32": True} if big else {}))
+            for ak, av in o.attrs.items():
+                d.attrs[ak] = av
+
+    with h5py.File(src, "r") as a, h5py.File(dst, "w") as b:
+        copy(a, b)
+
+
 def dump(obj, path):
     with open(path, "w") as f:
         json.dump(obj, f, indent=1, sort_keys=True)
@@ -336,9 +373,9 @@ def collect(a):
     os.makedirs(os.path.join(dst, "groups"), exist_ok=True)
     os.makedirs(os.path.join(dst, "figures"), exist_ok=True)
     shutil.copy(grid_json, os.path.join(dst, "grid.json"))
-    # The whole grid's STATS.h5 too (small: PDFs, bins and fits, no events), so that the figures
-    # of several waves can be drawn together (merge) without their run files.
-    shutil.copy(os.path.join(src, "stats", "grid.h5"), os.path.join(dst, "grid.h5"))
+    # What the figures of the grid need, so that those of several waves can be drawn together
+    # (merge) without their run files.
+    figure_stats(os.path.join(src, "stats", "grid.h5"), os.path.join(dst, "figures.h5"))
     for p in sorted(glob.glob(os.path.join(src, "stats", "mu*_n*.json"))):
         shutil.copy(p, os.path.join(dst, "groups", os.path.basename(p)))
     figures = []
@@ -400,7 +437,7 @@ def merge(dst, waves):
     """Fill RESULTS (dst) from the results folders of a campaign's waves (each a --collect of
     one config of the campaign: disjoint groups, one binary, one scene, one common `set`): the
     groups and their finite-size fits, the walls, stress scales, stability and unit fits side by
-    side; the configs' headers; the figures drawn again from the waves' STATS.h5 together. Reads
+    side; the configs' headers; the figures drawn again from the waves' figures.h5 together. Reads
     no run file, so it runs on a checkout that holds the committed waves only."""
     if not waves:
         sys.exit("report.py: error: --merge needs at least one wave's results folder")
@@ -409,7 +446,7 @@ def merge(dst, waves):
         sys.exit(f"report.py: error: --merge: two waves with one name in {names}")
     load = {}
     for w in waves:
-        for f in ("grid.json", "walls.json", "campaign.json", "config.yaml", "grid.h5"):
+        for f in ("grid.json", "walls.json", "campaign.json", "config.yaml", "figures.h5"):
             if not os.path.exists(os.path.join(w, f)):
                 sys.exit(f"report.py: error: --merge: {os.path.join(w, f)} does not exist "
                          "(collect the wave with this commit's report.py --collect)")
@@ -500,7 +537,7 @@ def merge(dst, waves):
 
     figures, scratch = [], os.path.join(dst, ".figures.tmp")
     subprocess.run([sys.executable, os.path.join(REPO, "analysis", "figures.py"),
-                    *[os.path.join(w, "grid.h5") for w in waves], "-o", scratch], check=True,
+                    *[os.path.join(w, "figures.h5") for w in waves], "-o", scratch], check=True,
                    stdout=subprocess.DEVNULL)
     for name in LINKED_FIGURES:
         if os.path.exists(os.path.join(scratch, name)):

@@ -32,7 +32,7 @@ collect literal "$out/results/literal"
 rm -rf "$out/run"
 /usr/bin/python3 campaigns/report.py --merge "$out/results" "$out/results/waves/sizes" \
   "$out/results/waves/friction"
-for f in grid.json grid.h5 stability.json units/grid.k_n.json units/grid.pressure.json; do
+for f in grid.json figures.h5 stability.json units/grid.k_n.json units/grid.pressure.json; do
   for wave in sizes friction; do
     [ -s "$out/results/waves/$wave/$f" ] || { echo "missing: results/waves/$wave/$f"; exit 1; }
   done
