@@ -28,12 +28,43 @@ files = [sys.argv[1], "docs/REPRODUCTION.md", "docs/FIDELITY.md"]
 files += sorted(glob.glob("campaigns/*.py")) + sorted(glob.glob("campaigns/*/*.py"))
 files += sorted(f for f in glob.glob("campaigns/*/results/**", recursive=True)
                 if os.path.isfile(f) and not f.endswith(".png"))
+
+
+def h5_text(path):
+    """The strings an HDF5 file holds (attributes and string datasets), where a path would be."""
+    import h5py
+    out = []
+
+    def add(v):
+        if isinstance(v, bytes):
+            out.append(v.decode("utf-8", "replace"))
+        elif isinstance(v, str):
+            out.append(v)
+        elif hasattr(v, "dtype") and v.dtype.kind in "SUO":
+            out.extend(str(x) for x in v.ravel())
+
+    def visit(_, o):
+        for v in o.attrs.values():
+            add(v)
+        if isinstance(o, h5py.Dataset) and o.dtype.kind in "SUO":
+            add(o[()])
+
+    with h5py.File(path, "r") as h:
+        visit("/", h)
+        h.visititems(visit)
+    return "\n".join(out)
+
+
 bad = []
 for f in sorted(set(files)):
-    opener = gzip.open if f.endswith(".gz") else open
-    with opener(f, "rt") as h:
-        for p in sorted(set(common.absolute_paths(h.read()))):
-            bad.append(f"{f}: {p}")
+    if f.endswith(".h5"):  # figures.h5 of a collected wave (campaigns/collect.py)
+        text = h5_text(f)
+    else:
+        opener = gzip.open if f.endswith(".gz") else open
+        with opener(f, "rt") as h:
+            text = h.read()
+    for p in sorted(set(common.absolute_paths(text))):
+        bad.append(f"{f}: {p}")
 if bad:
     sys.exit("absolute machine paths in committed outputs:\n  " + "\n  ".join(bad))
 print(f"page_check: {len(set(files))} files hold no absolute machine path")
