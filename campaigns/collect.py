@@ -359,6 +359,14 @@ def figure_stats(src, dst):
         copy(a, b)
 
 
+def copy_figures(src, dst):
+    """Copy the LINKED_FIGURES that the folder src holds into dst; their names, in order."""
+    figures = [name for name in LINKED_FIGURES if os.path.exists(os.path.join(src, name))]
+    for name in figures:
+        shutil.copy(os.path.join(src, name), os.path.join(dst, name))
+    return figures
+
+
 def dump(obj, path):
     with open(path, "w") as f:
         json.dump(obj, f, indent=1, sort_keys=True)
@@ -378,12 +386,7 @@ def collect(a):
     figure_stats(os.path.join(src, "stats", "grid.h5"), os.path.join(dst, "figures.h5"))
     for p in sorted(glob.glob(os.path.join(src, "stats", "mu*_n*.json"))):
         shutil.copy(p, os.path.join(dst, "groups", os.path.basename(p)))
-    figures = []
-    for name in LINKED_FIGURES:
-        p = os.path.join(src, "figures", name)
-        if os.path.exists(p):
-            shutil.copy(p, os.path.join(dst, "figures", name))
-            figures.append(name)
+    figures = copy_figures(os.path.join(src, "figures"), os.path.join(dst, "figures"))
     grid = json.load(open(grid_json))
     parts = draw_parts(grid, 0.1, os.path.join(dst, "figures"))
     if a.binary:
@@ -535,14 +538,11 @@ def merge(dst, waves):
         yaml_waves = "".join(f"  {n_}: {c['config']}\n" for n_, c in zip(names, camps))
         f.write("waves:\n" + yaml_waves)
 
-    figures, scratch = [], os.path.join(dst, ".figures.tmp")
+    scratch = os.path.join(dst, ".figures.tmp")
     subprocess.run([sys.executable, os.path.join(REPO, "analysis", "figures.py"),
                     *[os.path.join(w, "figures.h5") for w in waves], "-o", scratch], check=True,
                    stdout=subprocess.DEVNULL)
-    for name in LINKED_FIGURES:
-        if os.path.exists(os.path.join(scratch, name)):
-            shutil.copy(os.path.join(scratch, name), os.path.join(dst, "figures", name))
-            figures.append(name)
+    figures = copy_figures(scratch, os.path.join(dst, "figures"))
     shutil.rmtree(scratch)
     parts = draw_parts(grid, 0.1, os.path.join(dst, "figures"))
     run_dirs = [c["run_dir"] for c in camps]

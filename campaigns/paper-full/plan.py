@@ -36,7 +36,14 @@ from common import REPO, fmt  # noqa: E402
 
 # The waves, in the order they run; "literal" is mu = 0.1 by the paper's literal protocol.
 WAVES = ("mu0.1", "weak", "mu0", "sizes", "long", "literal")
-CONFIGS = tuple(f"campaigns/paper-full/{w}.yaml" for w in WAVES)
+
+
+def wave_config(wave):
+    """A wave's config, relative to the repository root."""
+    return f"campaigns/paper-full/{wave}.yaml"
+
+
+CONFIGS = tuple(wave_config(w) for w in WAVES)
 MEASURED = "campaigns/paper-8192/results/grid.json"
 BENCH = "campaigns/paper/bench-2881087.jsonl"
 # The runs' binary: the release build of the commit the campaign was started with (the one the
@@ -63,7 +70,7 @@ def wave_results(wave):
 
 
 def snakemake(wave):
-    return (f"snakemake -s campaigns/Snakefile --configfile campaigns/paper-full/{wave}.yaml "
+    return (f"snakemake -s campaigns/Snakefile --configfile {wave_config(wave)} "
             f"--directory out/paper-full/{wave} --cores 2 --keep-going "
             f"--config avalanche={RUN_BINARY}")
 
@@ -200,7 +207,8 @@ def readme():
       "added, then again without it. A finished run is continued to a longer strain with "
       "`avalanche run --restart RUN --set shear.strain_end=...`. The run files stay in "
       "`out/paper-full/WAVE` (not committed: tens of MB per run); "
-      "what is committed is what `--collect` writes, small summaries and the grid's STATS.h5.")
+      "what is committed is what `--collect` writes: small summaries, and figures.h5 (the part of "
+      "the grid's STATS.h5 that the figures draw).")
     w("")
     w("## The strain each group needs")
     w("")
@@ -400,7 +408,7 @@ def main():
         return
     if a.status:
         wave = os.path.basename(os.path.normpath(a.status))
-        status(a.status, a.config or f"campaigns/paper-full/{wave}.yaml")
+        status(a.status, a.config or wave_config(wave))
         return
     text, bad = readme()
     sys.stdout.write(text + "\n")
