@@ -17,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -151,7 +152,7 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
   }
   if (team) {
     struct Ctx {
-      Fn* fn;
+      std::remove_reference_t<Fn>* fn; // Fn is a reference type when fn is an lvalue
       std::size_t n;
     } ctx{&fn, n};
     team->run(
