@@ -17,7 +17,6 @@
 #include <memory>
 #include <mutex>
 #include <thread>
-#include <type_traits>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -152,7 +151,7 @@ template <class Fn> void parallel_blocks(std::size_t n, Fn&& fn) {
   }
   if (team) {
     struct Ctx {
-      std::remove_reference_t<Fn>* fn; // Fn is a reference type when fn is an lvalue
+      Fn* fn;
       std::size_t n;
     } ctx{&fn, n};
     team->run(

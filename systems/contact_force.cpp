@@ -48,7 +48,7 @@ void store_geometry(World& w) {
     slot_geometry(w, c.nx, c.ny, c.dist);
 }
 
-ContactPass prepare_contact_pass(const ContactForceParams& prm, World& w) {
+void contact_force(const ContactForceParams& prm, World& w) {
   ParticleStore& p = w.particles;
   ContactStore& c = w.contacts;
   using kern::TangentialMode;
@@ -122,31 +122,17 @@ ContactPass prepare_contact_pass(const ContactForceParams& prm, World& w) {
   const bool sums = prm.stress && (prm.tangential == TangentialMode::none ||
                                    prm.tangential == TangentialMode::capped);
   if (sums) {
+    prm.stress->blocks.resize(block_count(c.size()));
     prm.stress->rebuilds = w.neighbor.rebuilds;
     prm.stress->slots = c.size();
   }
-  return ContactPass{cols, k, sums ? prm.stress : nullptr};
-}
-
-void run_contact_range(const ContactPass& pass, kern::StressLanes* stress, std::size_t b,
-                       std::size_t e) {
-  if (!pass.stress)
-    return kern::run_contact_pass(pass.cols, pass.k, b, e);
-  kern::ContactColumns block = pass.cols;
-  block.stress = stress;
-  *stress = kern::StressLanes{};
-  kern::run_contact_pass(block, pass.k, b, e);
-}
-
-void contact_force(const ContactForceParams& prm, World& w) {
-  const ContactPass pass = prepare_contact_pass(prm, w);
-  const std::size_t n = w.contacts.size();
-  if (pass.stress) {
-    pass.stress->blocks.resize(block_count(n));
-    pass.stress->particles = 0; // one block of sums per slot block
-  }
-  parallel_blocks(n, [&](std::size_t b, std::size_t e) {
-    run_contact_range(pass, pass.stress ? &pass.stress->blocks[b / block_size] : nullptr, b, e);
+  parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
+    if (!sums)
+      return kern::run_contact_pass(cols, k, b, e);
+    kern::ContactColumns block = cols;
+    block.stress = &prm.stress->blocks[b / block_size];
+    *block.stress = kern::StressLanes{};
+    kern::run_contact_pass(block, k, b, e);
   });
 }
 

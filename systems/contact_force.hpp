@@ -49,21 +49,6 @@ struct ContactForceParams {
 /// so that nothing reads stale values: store_geometry recomputes them for a reader outside the
 /// step.
 void contact_force(const ContactForceParams& prm, World& w);
-
-/// contact_force's pass, prepared for a step: its columns (sized, the unused ones released, the
-/// particle records filled unless `records_filled`), its constants, and where its stress sums go
-/// (null: none). contact_force runs it over slot blocks; contact_gather over each particle
-/// block's slots.
-struct ContactPass {
-  kern::ContactColumns cols;
-  kern::ContactConstants k;
-  StressPartials* stress = nullptr; ///< rebuilds and slots set; the blocks are the caller's
-};
-ContactPass prepare_contact_pass(const ContactForceParams& prm, World& w);
-
-/// The pass over slots [b, e); with stress sums, into `stress` (zeroed first).
-void run_contact_range(const ContactPass& pass, kern::StressLanes* stress, std::size_t b,
-                       std::size_t e);
 inline Access contact_force_access(const ContactForceParams& p) {
   using D = Data;
   using M = kern::TangentialMode;

@@ -163,11 +163,6 @@ void gather_block(const ForceAccumulateParams& prm, const ContactStore& c, Parti
 
 } // namespace
 
-void gather_record_range(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
-                         double h, std::size_t b, std::size_t e) {
-  gather_block(prm, c, p, h, true, b, e);
-}
-
 void force_accumulate(const ForceAccumulateParams& prm, World& w) {
   ParticleStore& p = w.particles;
   const ContactStore& c = w.contacts;

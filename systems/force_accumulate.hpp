@@ -33,12 +33,6 @@ struct ForceAccumulateParams {
 /// Reads geometry, normal_force, tangential_force, pairs, static props. Writes forces, torques;
 /// with `kick` also velocities and spins.
 void force_accumulate(const ForceAccumulateParams& prm, World& w);
-/// force_accumulate's sums (and, with `kick`, its kick) for particles [b, e) from the pass's
-/// records, which must be current for every slot of those particles: contact_gather's part,
-/// with no kinetic lanes (the caller forms them once a block is done). h = dt / 2.
-void gather_record_range(const ForceAccumulateParams& prm, const ContactStore& c, ParticleStore& p,
-                         double h, std::size_t b, std::size_t e);
-
 /// The force records or the slot columns they replace; with `kick`, the velocities (and spins).
 inline Access force_accumulate_access(const ForceAccumulateParams& p) {
   using D = Data;

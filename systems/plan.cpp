@@ -5,7 +5,6 @@
 
 #include "systems/affine_shear.hpp"
 #include "systems/contact_force.hpp"
-#include "systems/contact_gather.hpp"
 #include "systems/contact_pipeline.hpp"
 #include "systems/force_accumulate.hpp"
 #include "systems/integrate.hpp"
@@ -110,43 +109,27 @@ Plan make_plan(const SceneConfig& scene, const Derived& d, RunFile* out) {
           neighbor_update(w);
       },
       {}, "when a pair may have closed the skin; re-sorts particles in cell order"));
-  const std::string gather_note = std::string("per-particle gather") +
-                                  (final_forces ? " of the force records" : "") +
-                                  " + velocity Verlet second half kick" +
-                                  (e.stress_every_step ? " + kinetic energy lanes" : "");
-  if (final_forces) {
-    // The pass and the gather block by block, the records still in cache (contact_gather).
-    const ContactGatherParams cg{.force = cf, .gather = fa};
+  v.push_back(entry(
+      "contact_force", contact_force_access(cf),
+      [cf, st](World& w) {
+        ContactForceParams p = cf;
+        p.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
+        st->records_rebuilds = -1;
+        contact_force(p, w);
+      },
+      {},
+      steps.force_note + (fused_stress ? " + stress sums" : "") +
+          (final_forces ? " + per-slot force records" : "") + ", one SIMD pass"));
+  if (steps.projection)
     v.push_back(entry(
-        "contact_gather", contact_gather_access(cg),
-        [cg, st](World& w) {
-          ContactGatherParams p = cg;
-          p.force.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
-          st->records_rebuilds = -1;
-          contact_gather(p, w);
-        },
-        {},
-        "per particle block: " + steps.force_note + (fused_stress ? " + stress sums" : "") +
-            " + per-slot force records over its particles' slots (one SIMD pass), then " +
-            gather_note + " of each particle whose slots are done"));
-  } else {
-    v.push_back(entry(
-        "contact_force", contact_force_access(cf),
-        [cf, st](World& w) {
-          ContactForceParams p = cf;
-          p.records_filled = st->records_rebuilds == w.neighbor.rebuilds;
-          st->records_rebuilds = -1;
-          contact_force(p, w);
-        },
-        {}, steps.force_note + ", one SIMD pass"));
-    if (steps.projection)
-      v.push_back(entry(
-          "tangential_force", tangential_force_access(fp),
-          [fp](World& w) { tangential_force(fp, w); }, {}, steps.projection_note));
-    v.push_back(entry(
-        "force_accumulate", force_accumulate_access(fa),
-        [fa](World& w) { force_accumulate(fa, w); }, {}, gather_note + ", one sweep"));
-  }
+        "tangential_force", tangential_force_access(fp),
+        [fp](World& w) { tangential_force(fp, w); }, {}, steps.projection_note));
+  v.push_back(entry(
+      "force_accumulate", force_accumulate_access(fa), [fa](World& w) { force_accumulate(fa, w); },
+      {},
+      std::string("per-particle gather") + (final_forces ? " of the force records" : "") +
+          " + velocity Verlet second half kick" +
+          (e.stress_every_step ? " + kinetic energy lanes" : "") + ", one sweep"));
   v.push_back({"advance_clock",
                bits(D::box),
                bits(D::box),

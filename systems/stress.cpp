@@ -12,11 +12,8 @@ namespace {
 // The partials describe the current pair list: the same rebuild and slot count.
 bool current(const StressPartials* s, const World& w) {
   const std::size_t n = w.contacts.size();
-  if (!s || s->rebuilds != w.neighbor.rebuilds || s->slots != n)
-    return false;
-  if (s->particles)
-    return s->particles == w.particles.size() && s->blocks.size() == block_count(s->particles);
-  return s->blocks.size() == block_count(n);
+  return s && s->rebuilds == w.neighbor.rebuilds && s->slots == n &&
+         s->blocks.size() == block_count(n);
 }
 
 } // namespace

@@ -18,9 +18,6 @@ struct StressPartials {
   std::vector<kern::StressLanes> blocks;
   std::int64_t rebuilds = -1; ///< NeighborState::rebuilds of the pair list they sum over
   std::size_t slots = 0;      ///< slots summed
-  /// 0: one block of sums per slot block (contact_force). Otherwise the particle count: one
-  /// block per particle block, summing the slots of its particles (contact_gather).
-  std::size_t particles = 0;
 };
 
 /// The kinetic energy lanes of each particle block, as the plan's force gather leaves them right

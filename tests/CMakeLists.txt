@@ -14,7 +14,6 @@ add_executable(test_engine
   engine/test_schedule.cpp
   systems/test_collision.cpp
   systems/test_contact_force.cpp
-  systems/test_contact_gather.cpp
   systems/test_contact_laws.cpp
   systems/test_friction.cpp
   systems/test_friction_variants.cpp

@@ -50,14 +50,11 @@ TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   CHECK_FALSE(has(p0, "tangential_force"));
   CHECK_FALSE(p0.effects.rotation);
   CHECK((get(p0, "kick_drift_shear").writes & static_cast<std::uint32_t>(Data::spins)) == 0);
-  // The pass and the gather in one sweep over the particle blocks (contact_gather).
-  CHECK_FALSE(has(p0, "contact_force"));
-  CHECK_FALSE(has(p0, "force_accumulate"));
-  CHECK((get(p0, "contact_gather").writes & static_cast<std::uint32_t>(Data::torques)) == 0);
-  CHECK((get(p0, "contact_gather").writes & static_cast<std::uint32_t>(Data::velocities)) != 0);
+  CHECK((get(p0, "force_accumulate").writes & static_cast<std::uint32_t>(Data::torques)) == 0);
+  CHECK((get(p0, "force_accumulate").writes & static_cast<std::uint32_t>(Data::velocities)) != 0);
   CHECK(has(p0, "kick_drift_shear")); // the half kick, drift and affine step in one sweep
   CHECK_FALSE(has(p0, "affine_shear"));
-  CHECK_FALSE(has(p0, "integrate_second_half")); // the kick is in contact_gather's sweep
+  CHECK_FALSE(has(p0, "integrate_second_half")); // the kick is in force_accumulate's sweep
   CHECK(has(p0, "avalanche_tracker"));
 
   // Under the standard law the contact pass computes the whole tangential law (and the stress
@@ -65,16 +62,13 @@ TEST_CASE("the plan for mu = 0 has no friction projection and no rotation") {
   const SceneConfig s1 = small_scene(0.1);
   const sys::Plan p1 = sys::make_plan(s1, derive(s1), nullptr);
   CHECK_FALSE(has(p1, "tangential_force"));
-  CHECK((get(p1, "contact_gather").writes & static_cast<std::uint32_t>(Data::tangential_force)) !=
+  CHECK((get(p1, "contact_force").writes & static_cast<std::uint32_t>(Data::tangential_force)) !=
         0);
   CHECK(p1.effects.rotation);
   SceneConfig variant = s1;
   variant.contact.slide_direction = "velocity";
   const sys::Plan pv = sys::make_plan(variant, derive(variant), nullptr);
-  CHECK(has(pv, "tangential_force")); // between the pass and the gather: two systems again
-  CHECK(has(pv, "contact_force"));
-  CHECK(has(pv, "force_accumulate"));
-  CHECK_FALSE(has(pv, "contact_gather"));
+  CHECK(has(pv, "tangential_force"));
   CHECK((get(pv, "contact_force").writes & static_cast<std::uint32_t>(Data::tangential_force)) ==
         0);
 
@@ -97,7 +91,7 @@ TEST_CASE("a frictionless scene with every system forced on follows the same tra
   const SceneConfig lean = small_scene(0.0);
   SceneConfig full = lean;
   full.effects.force_all = true;
-  CHECK((get(sys::make_plan(full, derive(full), nullptr), "contact_gather").writes &
+  CHECK((get(sys::make_plan(full, derive(full), nullptr), "contact_force").writes &
          static_cast<std::uint32_t>(Data::tangential_force)) != 0);
   const World a = run(lean, 300), b = run(full, 300);
   REQUIRE(a.particles.size() == b.particles.size());
@@ -234,11 +228,8 @@ TEST_CASE("the plan's fused sweeps follow the separate systems' trajectory bit f
     CHECK(history);
     CHECK(fused.box.strain == separate.box.strain);
     CHECK(fused.box.offset == separate.box.offset);
-    // The plan's stress sums are per particle block (contact_gather), the stress system's own
-    // per slot block: the same terms in another fixed tree, equal within round-off.
-    CHECK(std::abs(fused.obs.sigma - separate.obs.sigma) <= 1e-13 * std::abs(separate.obs.sigma));
-    CHECK(std::abs(fused.obs.sigma_n - separate.obs.sigma_n) <=
-          1e-13 * std::abs(separate.obs.sigma_n));
+    CHECK(fused.obs.sigma == separate.obs.sigma);
+    CHECK(fused.obs.sigma_n == separate.obs.sigma_n);
     CHECK(fused.obs.kinetic_energy == separate.obs.kinetic_energy);
   }
 }

@@ -126,7 +126,7 @@ TEST_CASE("the schedule's levels: the contact pipeline is a chain; run_step == s
       level_of[k] = l;
   std::vector<std::size_t> chain;
   for (std::size_t k = 0; k < plan.systems.size(); ++k)
-    for (const char* name : {"neighbor_rebuild", "contact_gather", "stress"})
+    for (const char* name : {"neighbor_rebuild", "contact_force", "force_accumulate"})
       if (plan.systems[k].name == name)
         chain.push_back(level_of[k]);
   REQUIRE(chain.size() == 3);
