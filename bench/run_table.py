@@ -277,14 +277,26 @@ def profile_table(columns):
         "profile_ns_per_particle_step" in r for r in rows)]
     if not cols:
         return ["(no profile)"]
-    first = cols[0][1][0]
-    systems = first.get("systems") or sorted(first["profile_ns_per_particle_step"])
-    prof = [{s: statistics.median(r["profile_ns_per_particle_step"].get(s, 0.0) for r in rows)
-             for s in systems} for _, rows in cols]
+    # Every column's systems in plan order: two binaries' plans may name different systems (a
+    # system one of them does not run shows as "-" there, not as 0).
+    systems = []
+    for _, rows in cols:
+        names = rows[0].get("systems") or sorted(rows[0]["profile_ns_per_particle_step"])
+        at = 0
+        for s in names:
+            if s in systems:
+                at = systems.index(s) + 1
+            else:
+                systems.insert(at, s)
+                at += 1
+    prof = [{s: statistics.median(r["profile_ns_per_particle_step"][s] for r in rows)
+             for s in systems if s in rows[0]["profile_ns_per_particle_step"]}
+            for _, rows in cols]
     out = ["| system | " + " | ".join(label for label, _ in cols) + " |",
            "|---|" + "---|" * len(cols)]
     for s in systems:
-        out.append(f"| {s} | " + " | ".join(f"{p[s]:.2f}" for p in prof) + " |")
+        out.append(f"| {s} | " + " | ".join(f"{p[s]:.2f}" if s in p else "-" for p in prof)
+                   + " |")
     out.append("| sum of systems | " + " | ".join(f"{sum(p.values()):.1f}" for p in prof) + " |")
     out.append("| whole step (timed run, 1e9 / particle-steps/s) | " + " | ".join(
         f"{1e9 / median(rows, 'particle_steps_per_second'):.1f}" for _, rows in cols) + " |")
