@@ -13,6 +13,19 @@ import subprocess
 REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 BUILT = os.path.join("build", "release", "app", "avalanche")  # the release preset's binary
 
+# campaigns/paper-full's layout: its waves in the order they run ("literal" is mu = 0.1 by the
+# paper's literal protocol), and where each wave's collected results go (plan.py writes the
+# commands and the status from it, report.py says how far the campaign is).
+FULL_WAVES = ("mu0.1", "weak", "mu0", "sizes", "long", "literal")
+FULL_RESULTS = os.path.join("campaigns", "paper-full", "results")
+
+
+def full_wave_results(wave):
+    """A paper-full wave's collected results (absolute): results/waves/<wave>, the literal one
+    results/literal."""
+    return os.path.join(REPO, FULL_RESULTS, "literal" if wave == "literal" else
+                        os.path.join("waves", wave))
+
 
 def repo_path(p):
     """An absolute path of p, taken relative to the repository root unless it is absolute."""

@@ -1141,14 +1141,12 @@ class Page:
             w("")
 
     @staticmethod
-    def full_progress(res):
+    def full_progress():
         """How far campaigns/paper-full is: merged (results/grid.json), or the waves collected
-        so far (results/waves/<wave>, results/literal), or not run."""
-        if os.path.exists(os.path.join(res, "grid.json")):
-            return ", collected in `campaigns/paper-full/results`"
-        waves = sorted(os.listdir(os.path.join(res, "waves"))) if os.path.isdir(
-            os.path.join(res, "waves")) else []
-        waves += ["literal"] if os.path.isdir(os.path.join(res, "literal")) else []
+        so far (common.full_wave_results), or not run."""
+        if os.path.exists(os.path.join(REPO, common.FULL_RESULTS, "grid.json")):
+            return f", collected in `{common.FULL_RESULTS}`"
+        waves = [v for v in common.FULL_WAVES if os.path.isdir(common.full_wave_results(v))]
         if waves:
             return (", run in waves (collected so far: " + ", ".join(f"`{w}`" for w in waves)
                     + "; `campaigns/paper-full/STATUS.md`)")
@@ -1164,7 +1162,7 @@ class Page:
             w("The paper's protocol end to end at N = 8192 (strain >= 1 of steady state per mu, "
               "three packings, 1e6 events at mu = 0.2, mu = 0.1 by the literal protocol, N up to "
               "16384) is configured in `campaigns/paper-full`"
-              + self.full_progress(os.path.join(os.path.dirname(plan), "results"))
+              + self.full_progress()
               + ": `campaigns/paper-full/README.md` gives its commands, the strain each group "
               "needs and its cost.")
             w("")

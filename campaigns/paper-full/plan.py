@@ -34,8 +34,7 @@ import grid  # noqa: E402  (campaigns/grid.py)
 import report  # noqa: E402  (campaigns/report.py: the orders of the means)
 from common import REPO, fmt  # noqa: E402
 
-# The waves, in the order they run; "literal" is mu = 0.1 by the paper's literal protocol.
-WAVES = ("mu0.1", "weak", "mu0", "sizes", "long", "literal")
+WAVES = common.FULL_WAVES  # in the order they run
 
 
 def wave_config(wave):
@@ -55,7 +54,7 @@ MIN_STRAIN = 1.0      # steady strain per run: the paper's strain 1 to 2
 MARGIN = 1.1          # on a measured rate: the event rate may drift with strain and packing
 
 
-RESULTS = "campaigns/paper-full/results"
+RESULTS = common.FULL_RESULTS
 WAVE_WHAT = {"mu0.1": "mu = 0.1 at N = 8192, three packings",
              "weak": "mu in {1e-4, 1e-3, 1e-2} at N = 8192",
              "mu0": "mu = 0 at N = 8192, three packings",
@@ -64,9 +63,7 @@ WAVE_WHAT = {"mu0.1": "mu = 0.1 at N = 8192, three packings",
              "literal": "mu = 0.1 by the literal protocol"}
 
 
-def wave_results(wave):
-    """Where a wave's collected results go (the page reads the literal one there)."""
-    return os.path.join(REPO, RESULTS, "literal" if wave == "literal" else f"waves/{wave}")
+wave_results = common.full_wave_results
 
 
 def snakemake(wave):
