@@ -52,3 +52,9 @@ def point_sets(config, mu, n, seed):
             own = these
     sets.update(own or {})
     return sets
+
+
+def threads(config, n):
+    """Worker threads of one run of size N: the config's `threads_by_n`, else 1."""
+    return int({int(k): v for k, v in (config.get("threads_by_n", {}) or {}).items()}.get(
+        int(n), 1))

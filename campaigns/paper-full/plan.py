@@ -230,18 +230,26 @@ def readme():
     w("")
     w(f"## Cost (`campaigns/cost.py CONFIG {BENCH}`)")
     w("")
-    w(f"On the single-thread throughput of that bench file (commit {RUN_COMMIT}'s engine, the one "
-      "the campaign runs: the median of three avalanche-bench runs of 5000 steps per (N, mu) on "
-      "an idle machine).")
+    w(f"On the throughput of that bench file (commit {RUN_COMMIT}'s engine, the one the campaign "
+      "runs: per (N, mu, threads) the median of three avalanche-bench runs of 5000 steps on an "
+      "idle machine; one thread at 05:49 UTC, two threads at N = 8192 and 16384 at 09:28 UTC "
+      "with the campaign paused), each run at the threads its config gives its N.")
     w("")
+    bench = bench_lines()
+    speedup = [f"{fmt(r2['particle_steps_per_second'] / r1['particle_steps_per_second'])} "
+               f"(N = {r2['n']}, mu = {fmt(r2['mu'])})"
+               for r2 in bench if r2.get("threads") == 2
+               for r1 in bench if r1.get("threads", 1) == 1
+               and (r1["n"], r1["mu"]) == (r2["n"], r2["mu"])]
     longest = max((run_seconds(path, p) for path in CONFIGS for p in points(path)))
-    w(f"The longest single run takes {fmt(longest[0] / 3600)} h of one core (mu = {longest[1]}, "
-      f"N = {longest[2]}). Every run of N >= 8192 runs on two threads (the same bits as one), one "
-      "at a time: at N = 8192 two threads go 1.46 (mu = 0) to 1.63 (mu = 0.1) times as fast as "
-      "one (bench/RESULTS.md), and two one-thread runs side by side each go slower than one "
-      "alone: a wave's runs finish one by one, at a throughput close to (not above) two "
-      "one-thread runs side by side. The wall time of such a wave is about its core-hours over "
-      "1.6, not over 2 as cost.py's last line assumes.")
+    w(f"The longest single run takes {fmt(longest[0] / 3600)} h on {longest[3]} thread(s) "
+      f"(mu = {longest[1]}, N = {longest[2]}). Every run of N >= 8192 runs on two threads (the "
+      "same bits as one), one at a time, so that a wave's runs finish one by one with no core "
+      "idle at its end. Two threads against one in the file: " + ", ".join(speedup) + "; the "
+      "two sittings are an hour apart, and this host has slow and quiet periods (the one-thread "
+      "rates vary by up to 30% between them, bench/RESULTS.md). In production the runs went "
+      "slower than the bench: one N = 8192, mu = 0.1 run on two threads went 5.6e7 "
+      "particle-steps/s against the file's 6.7e7 (wave mu0.1's runs, 06:14 - 06:17 UTC).")
     w("")
     for path in CONFIGS:
         res = subprocess.run([sys.executable, os.path.join(REPO, "campaigns", "cost.py"),
@@ -261,18 +269,19 @@ def points(path):
     return [(cfg, mu, n, seed) for mu, n, seed in grid.points(cfg)]
 
 
+def bench_lines():
+    return [json.loads(l) for l in open(os.path.join(REPO, BENCH)) if l.strip()]
+
+
 def run_seconds(path, point):
-    """(seconds, mu, N) of one run of a config at cost.py's throughput on BENCH."""
+    """(wall seconds, mu, N, threads) of one run of a config at cost.py's throughput on BENCH."""
     import tomllib
 
     import cost  # campaigns/cost.py
 
     cfg, mu, n, seed = point
-    bench = [json.loads(l) for l in open(os.path.join(REPO, BENCH)) if l.strip()]
     scene = tomllib.load(open(common.repo_path(cfg["base_scene"]), "rb"))
-    steps, pack = cost.point_steps(scene, grid.point_sets(cfg, mu, n, seed))
-    t = steps * n / cost.rate(bench, n, float(mu) > 0) + pack * n / cost.rate(bench, n, False)
-    return t, mu, n
+    return cost.point_seconds(scene, cfg, bench_lines(), mu, n, seed), mu, n, grid.threads(cfg, n)
 
 
 def run_states(run_dir, config):
