@@ -238,9 +238,19 @@ def save(fig, out, name, dpi):
     print("wrote", os.path.join(out, name))
 
 
+def shade(ax, window, what="fit window"):
+    """Shades the fit window [lo, hi] on the x axis (the paper's, unless the analysis was given
+    another) and names it in the legend."""
+    lo, hi = window
+    if finite(lo) and finite(hi) and 0 < lo < hi:
+        ax.axvspan(lo, hi, color="0.9", lw=0, zorder=0, label=f"shaded: {what}")
+
+
 def pdf_panel(ax, groups, key, xlabel, fit_key=None, shift=True):
-    """Log-log PDFs by mu; groups after the first are shifted down by 10^-k (as the paper)."""
+    """Log-log PDFs by mu; groups after the first are shifted down by 10^-k (as the paper);
+    the fit window shaded."""
     drawn = 0
+    window = None
     cs = colors(len(groups))
     for k, g in enumerate(groups):
         p = g.get("pdfs", {}).get(key)
@@ -253,6 +263,7 @@ def pdf_panel(ax, groups, key, xlabel, fit_key=None, shift=True):
         fit = g.get("fits", {}).get(fit_key or key)
         if fit is not None and finite(attr(fit, "exponent_mle")):
             lo, hi = attr(fit, "window")
+            window = window or (lo, hi)
             tau = float(attr(fit, "exponent_mle"))
             x = np.geomspace(lo, hi, 20)
             # anchor the line on the PDF at the window's geometric centre
@@ -264,6 +275,8 @@ def pdf_panel(ax, groups, key, xlabel, fit_key=None, shift=True):
     if drawn == 0:
         na(ax, f"no {key} samples")
     else:
+        if window:
+            shade(ax, window)
         ax.legend(fontsize=7)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(f"P({key.replace('_', '$_')}{'$' if '_' in key else ''})")
@@ -325,6 +338,8 @@ def fig2(groups, out, dpi):
         fit = g["fits"].get("spectrum", {})
         if finite(attr(fit, "exponent_lsq")):
             lo, hi = attr(fit, "window")
+            if drawn == 0:
+                shade(ax, (lo, hi), "slope window")
             x = np.geomspace(lo, hi, 10)
             yc = np.interp(math.log(math.sqrt(lo * hi)), np.log(w[m]), np.log(p[m]))
             ax.loglog(x, np.exp(yc) * (x / math.sqrt(lo * hi)) ** -2.0 * fac * 2, "k--", lw=1)
@@ -365,6 +380,7 @@ def fig3(groups, out, dpi):
         binned_line(ax, g["binned"][f"{key}_vs_S"], "C3", "bin averages")
         fit = g["fits"][f"{key}_vs_S"]
         lo, hi = attr(fit, "window")
+        shade(ax, (lo, hi))
         if finite(attr(fit, "exponent_lsq")):
             x = np.geomspace(lo, hi, 10)
             ax.loglog(x, attr(fit, "prefactor") * x ** attr(fit, "exponent_lsq"), "k-", lw=1.5,
@@ -506,6 +522,7 @@ def fig6(groups, out, dpi):
     fit = g["fits"]["S_t"]
     if finite(attr(fit, "exponent_mle")):
         lo, hi = attr(fit, "window")
+        shade(ax, (lo, hi))
         tau = attr(fit, "exponent_mle")
         p = g["pdfs"]["S_t"]
         m = p["counts"] > 0
