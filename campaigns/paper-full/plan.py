@@ -21,6 +21,7 @@ import argparse
 import datetime
 import json
 import math
+import statistics
 import os
 import subprocess
 import sys
@@ -241,15 +242,18 @@ def readme():
                for r2 in bench if r2.get("threads") == 2
                for r1 in bench if r1.get("threads", 1) == 1
                and (r1["n"], r1["mu"]) == (r2["n"], r2["mu"])]
-    longest = max((run_seconds(path, p) for path in CONFIGS for p in points(path)))
+    longest = max((run_seconds(p, bench) for path in CONFIGS for p in points(path)))
+    ratios = sorted(production_ratios(bench))
     w(f"The longest single run takes {fmt(longest[0] / 3600)} h on {longest[3]} thread(s) "
       f"(mu = {longest[1]}, N = {longest[2]}). Every run of N >= 8192 runs on two threads (the "
       "same bits as one), one at a time, so that a wave's runs finish one by one with no core "
-      "idle at its end. Two threads against one in the file: " + ", ".join(speedup) + "; the "
-      "two sittings are an hour apart, and this host has slow and quiet periods (the one-thread "
-      "rates vary by up to 30% between them, bench/RESULTS.md). In production the runs went "
-      "slower than the bench: one N = 8192, mu = 0.1 run on two threads went 5.6e7 "
-      "particle-steps/s against the file's 6.7e7 (wave mu0.1's runs, 06:14 - 06:17 UTC).")
+      "idle at its end. Two threads against one in the file: " + ", ".join(speedup) + " (the "
+      "two sittings hours apart, on a host with slow and quiet periods)."
+      + (f" In production the collected waves' {len(ratios)} timed two-thread runs went "
+         f"{fmt(statistics.median(ratios))} ({fmt(ratios[0])} - {fmt(ratios[-1])}) times the "
+         "file's rate at their N, mu and threads (steps over wall time, each run's pauses and "
+         "the other work on the machine included, collect.py's walls.json)" if ratios else "")
+      + ".")
     w("")
     for path in CONFIGS:
         res = subprocess.run([sys.executable, os.path.join(REPO, "campaigns", "cost.py"),
@@ -273,15 +277,37 @@ def bench_lines():
     return [json.loads(l) for l in open(os.path.join(REPO, BENCH)) if l.strip()]
 
 
-def run_seconds(path, point):
-    """(wall seconds, mu, N, threads) of one run of a config at cost.py's throughput on BENCH."""
+def run_seconds(point, bench):
+    """(wall seconds, mu, N, threads) of one run of a config at cost.py's throughput on bench."""
     import tomllib
 
     import cost  # campaigns/cost.py
 
     cfg, mu, n, seed = point
     scene = tomllib.load(open(common.repo_path(cfg["base_scene"]), "rb"))
-    return cost.point_seconds(scene, cfg, bench_lines(), mu, n, seed), mu, n, grid.threads(cfg, n)
+    return cost.point_seconds(scene, cfg, bench, mu, n, seed), mu, n, grid.threads(cfg, n)
+
+
+def production_ratios(bench):
+    """Per timed run of the collected waves on two threads: its rate as run (shear and packing
+    steps over its wall time, pauses and other work on the machine included) over the bench
+    file's at its N, mu and threads."""
+    import cost  # campaigns/cost.py
+
+    out = []
+    for wave in WAVES:
+        walls = os.path.join(wave_results(wave), "walls.json")
+        if not os.path.exists(walls):
+            continue
+        cfg = yaml.safe_load(open(os.path.join(REPO, wave_config(wave))))
+        for r in json.load(open(walls))["runs"].values():
+            threads = grid.threads(cfg, r["n"])
+            if threads != 2 or r.get("sessions_unrecorded") or not r.get("wall_s"):
+                continue
+            steps = r["shear_steps"] + r.get("packing_steps", 0)
+            out.append(r["n"] * steps / r["wall_s"]
+                       / cost.rate(bench, r["n"], r["mu"] > 0, threads))
+    return out
 
 
 def run_states(run_dir, config):
