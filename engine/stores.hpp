@@ -98,7 +98,7 @@ struct ContactStore {
   /// released otherwise; derived every step, not part of the state.
   Column<double> pair_force;
 
-  /// Scratch of the contact pass: its per-particle records (kern::fill_records, 8 doubles a
+  /// Scratch of the contact pass: its per-particle records (kern::fill_records, 6 doubles a
   /// particle), rewritten every pass; not part of the state.
   Column<double> records;
 

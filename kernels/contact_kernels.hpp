@@ -46,9 +46,9 @@ struct StressLanes {
   }
 };
 
-/// A particle as the contact pass reads it: one record of `record::stride` doubles (64 bytes,
-/// one cache line when the array is 64-byte aligned) per particle, so that a slot's two
-/// particles cost two lines instead of a dozen columns' worth.
+/// A particle as the contact pass reads it: one record of `record::stride` doubles (48 bytes)
+/// per particle, so that a slot's two particles cost one or two cache lines each instead of a
+/// dozen columns' worth.
 namespace record {
 enum Field : std::size_t {
   x,      ///< position (d0)
@@ -57,7 +57,7 @@ enum Field : std::size_t {
   vy,     ///< as vx
   omega,  ///< spin predicted to the end of the step, omega + (dt/2) T/I (1/t0); 0 without spins
   radius, ///< (d0)
-  stride = 8
+  stride = 6
 };
 } // namespace record
 
