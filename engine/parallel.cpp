@@ -82,11 +82,12 @@ bool BlockTeam::take(int share, std::uint64_t epoch, bool front, std::size_t& bl
 
 void BlockTeam::work(int who, std::uint64_t epoch) {
   const int n = threads();
-  std::size_t block = 0;
+  std::size_t block = 0, did = 0;
   for (int k = 0; k < n; ++k) { // its own share from the front, then the others' from the back
     const int share = (who + k) % n;
     while (take(share, epoch, k == 0, block)) {
-      // A taken block keeps its loop from ending, so body_ and ctx_ are that loop's.
+      // A taken block keeps its loop from ending (it is counted done only below, after it ran),
+      // so body_ and ctx_ are that loop's.
       if (!failed_.load(std::memory_order_relaxed)) {
         try {
           body_(ctx_, block);
@@ -95,9 +96,13 @@ void BlockTeam::work(int who, std::uint64_t epoch) {
             error_ = std::current_exception();
         }
       }
-      done_.fetch_add(1, std::memory_order_release);
+      ++did;
     }
   }
+  // One add per thread and loop, not one per block: done_ is the one line both threads write,
+  // and an add per block moved it between the cores some eight times a loop each.
+  if (did)
+    done_.fetch_add(did, std::memory_order_release);
 }
 
 void BlockTeam::helper(int who) {
