@@ -32,6 +32,7 @@ PAPER = {
     "tau_0": 0.98, "tau_01": 1.33, "kappa_01": 1.30, "corner_0": 1e-1, "corner_01": 1e-3,
     "beta": 2.0, "x_TS": 0.5, "x_MS": 0.5, "alpha": 0.31, "chi": 0.62, "d_f": 0.58,
     "tau_pred": 0.93, "events": 1e6, "steady_strain": 1.0, "steps_per_run": 2e7, "mu_c": 1e-5,
+    "n": 8192,
 }
 
 # The sizes the paper's figures reach (SPEC "Numbers the paper reports"): P(S) past S = 1 with a
@@ -307,7 +308,7 @@ class Page:
         self.gr = Grid(self.grid)
         self.rel = os.path.relpath(os.path.abspath(results), os.path.join(REPO, "docs"))
         self.res_rel = common.repo_rel(results)
-        self.big = max(g["n"] for g in self.gr.groups)
+        self.big = self.friction_size()
         self.mus = self.gr.mus(self.big)
         self.sizes0 = self.gr.sizes(0.0)
         self.runs = self.walls["runs"]
@@ -315,6 +316,15 @@ class Page:
         self.out, self.why = [], []
         self.strains = sorted({(g["n"], round(g["steady_strain"] / len(g["runs"]), 6))
                                for g in self.gr.groups})
+
+    def friction_size(self):
+        """The N the page compares with the paper: the paper's (SPEC: 8192) when a group has it,
+        else the N run at the most friction coefficients (the larger on a tie). Not simply the
+        largest N: the finite-size scaling adds sizes at mu = 0 alone (paper-full: 16384)."""
+        ns = {g["n"] for g in self.gr.groups}
+        if PAPER["n"] in ns:
+            return PAPER["n"]
+        return max(ns, key=lambda n: (len(self.gr.mus(n)), n))
 
     def w(self, line):
         self.out.append(line)

@@ -49,15 +49,15 @@ merged = json.load(open(r + "/grid.json"))
 waves = [json.load(open(f"{r}/waves/{w}/grid.json")) for w in ("sizes", "friction")]
 assert [(g["mu"], g["n"]) for g in merged["groups"]] == sorted(
     (g["mu"], g["n"]) for d in waves for g in d["groups"]), "the merged groups are the waves'"
-assert [g["id"] for g in merged["groups"]] == [f"g{i:03d}" for i in range(4)]
-assert [f["mu"] for f in merged["across"]] == [0.0], merged["across"]  # sizes 32 and 64
+assert [g["id"] for g in merged["groups"]] == [f"g{i:03d}" for i in range(5)]
+assert [f["mu"] for f in merged["across"]] == [0.0], merged["across"]  # sizes 32, 64, 128
 walls = json.load(open(r + "/walls.json"))
-assert len(walls["runs"]) == 6, walls["runs"]
+assert len(walls["runs"]) == 7, walls["runs"]
 assert {s.split("/")[0] for s in walls["snakemake_sessions"]} == {"sizes", "friction"}
 camp = json.load(open(r + "/campaign.json"))
 assert [w["name"] for w in camp["waves"]] == ["sizes", "friction"], camp["waves"]
 units = json.load(open(r + "/units/grid.pressure.json"))
-assert len(units["groups"]) == 4
+assert len(units["groups"]) == 5
 PY
 /usr/bin/python3 campaigns/report.py "$out/results" > "$out/page.md"
 /usr/bin/python3 - "$out/page.md" <<'PY'
