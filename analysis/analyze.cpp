@@ -446,51 +446,21 @@ std::string rate_units(const std::string& unit) {
   return unit == "stress" ? "m/t0^3" : unit == "mixed" ? "mixed" : "1/t0";
 }
 
-AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt) {
-  AnalysisResult res;
-  res.options = opt;
-  if (paths.empty())
-    throw std::runtime_error("no run files given");
-  std::vector<Run> runs;
-  runs.reserve(paths.size());
-  for (const auto& p : paths)
-    runs.push_back(read_run(p));
-
-  // Group by scene identity, keeping the order of first appearance, then sort by (mu, N).
-  std::vector<std::pair<std::string, std::vector<const Run*>>> groups;
-  for (const Run& r : runs) {
-    const std::string key = scene_key(r, opt);
-    auto it = std::find_if(groups.begin(), groups.end(), [&](auto& g) { return g.first == key; });
-    if (it == groups.end())
-      groups.push_back({key, {&r}});
-    else
-      it->second.push_back(&r);
-  }
-  std::stable_sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) {
-    const Run &x = *a.second.front(), &y = *b.second.front();
-    return x.mu != y.mu ? x.mu < y.mu : x.n < y.n;
-  });
-  for (std::size_t i = 0; i < groups.size(); ++i) {
-    GroupStats g = analyze_group(groups[i].second, opt);
-    g.key = groups[i].first;
-    char id[32];
-    std::snprintf(id, sizeof id, "g%03zu", i);
-    g.id = id;
-    res.groups.push_back(std::move(g));
-  }
-
-  // Finite-size scaling at every mu with at least two system sizes.
+std::vector<FssResult> finite_size_scaling(const std::vector<GroupStats>& groups) {
+  std::vector<FssResult> out;
   std::set<double> mus;
-  for (const auto& g : res.groups)
+  for (const auto& g : groups)
     mus.insert(g.mu);
   for (double mu : mus) {
     std::vector<const GroupStats*> at;
     std::set<std::int64_t> seen;
-    for (const auto& g : res.groups)
+    for (const auto& g : groups)
       if (g.mu == mu && seen.insert(g.n).second && std::isfinite(g.means.at("S").mean))
         at.push_back(&g);
     if (at.size() < 2)
       continue;
+    std::stable_sort(at.begin(), at.end(),
+                     [](const GroupStats* a, const GroupStats* b) { return a->n < b->n; });
     FssResult f;
     f.mu = mu;
     f.size_unit = at.front()->size_unit;
@@ -534,8 +504,84 @@ AnalysisResult analyze_runs(const std::vector<std::string>& paths, const Analyze
     f.tau_fit_mle = fs.mle.ok ? fs.mle.tau : kNaN;
     f.tau_fit_mle_lo = fs.mle.ok ? fs.mle.ci_lo : kNaN;
     f.tau_fit_mle_hi = fs.mle.ok ? fs.mle.ci_hi : kNaN;
-    res.fss.push_back(std::move(f));
+    out.push_back(std::move(f));
   }
+  return out;
+}
+
+std::vector<GroupStats> groups_for_fss(const nlohmann::json& summary, const std::string& name) {
+  if (!summary.is_object() || summary.value("format", std::string()) != summary_format)
+    throw std::runtime_error(name + ": not a JSON summary of avalanche analyze (format '" +
+                             std::string(summary_format) + "')");
+  const auto number = [](const nlohmann::json& v) { // null: what the summary writes for NaN
+    return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<GroupStats> out;
+  try {
+    for (const auto& g : summary.at("groups")) {
+      GroupStats s;
+      s.id = g.at("id").get<std::string>();
+      s.mu = g.at("mu").get<double>();
+      s.n = g.at("n").get<std::int64_t>();
+      s.size_unit = g.at("size_unit").get<std::string>();
+      for (const char* k : {"S", "S_c", "dgamma"}) {
+        const auto& m = g.at("means").at(k);
+        s.means[k] =
+            MeanSe{number(m.at("mean")), number(m.at("se")), m.at("count").get<std::size_t>()};
+      }
+      const auto& f = g.at("fits").at("S");
+      ExponentFit& e = s.fits["S"];
+      e.lsq.ok = f.at("lsq_ok").get<bool>();
+      e.lsq.tau = number(f.at("exponent_lsq"));
+      e.mle.ok = f.at("mle_ok").get<bool>();
+      e.mle.tau = number(f.at("exponent_mle"));
+      if (e.mle.ok) {
+        e.mle.ci_lo = number(f.at("ci95_mle").at(0));
+        e.mle.ci_hi = number(f.at("ci95_mle").at(1));
+      }
+      out.push_back(std::move(s));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(name + ": " + e.what());
+  }
+  return out;
+}
+
+AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt) {
+  AnalysisResult res;
+  res.options = opt;
+  if (paths.empty())
+    throw std::runtime_error("no run files given");
+  std::vector<Run> runs;
+  runs.reserve(paths.size());
+  for (const auto& p : paths)
+    runs.push_back(read_run(p));
+
+  // Group by scene identity, keeping the order of first appearance, then sort by (mu, N).
+  std::vector<std::pair<std::string, std::vector<const Run*>>> groups;
+  for (const Run& r : runs) {
+    const std::string key = scene_key(r, opt);
+    auto it = std::find_if(groups.begin(), groups.end(), [&](auto& g) { return g.first == key; });
+    if (it == groups.end())
+      groups.push_back({key, {&r}});
+    else
+      it->second.push_back(&r);
+  }
+  std::stable_sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) {
+    const Run &x = *a.second.front(), &y = *b.second.front();
+    return x.mu != y.mu ? x.mu < y.mu : x.n < y.n;
+  });
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    GroupStats g = analyze_group(groups[i].second, opt);
+    g.key = groups[i].first;
+    char id[32];
+    std::snprintf(id, sizeof id, "g%03zu", i);
+    g.id = id;
+    res.groups.push_back(std::move(g));
+  }
+
+  // Finite-size scaling at every mu with at least two system sizes.
+  res.fss = finite_size_scaling(res.groups);
   if (res.fss.empty())
     res.notes.push_back("finite-size scaling n/a: no mu with two or more system sizes N");
   return res;

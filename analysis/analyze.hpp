@@ -139,6 +139,18 @@ std::string rate_units(const std::string& unit);
 /// Reads and analyses the runs; throws std::runtime_error on unreadable input.
 AnalysisResult analyze_runs(const std::vector<std::string>& paths, const AnalyzeOptions& opt);
 
+/// Finite-size scaling at every mu with at least two system sizes among `groups` (the first
+/// group of each (mu, N) in their order; those with a finite <S>): what analyze_runs fits over
+/// its groups. Throws std::runtime_error when the sizes of one mu are in different units.
+std::vector<FssResult> finite_size_scaling(const std::vector<GroupStats>& groups);
+
+/// The groups of a JSON summary (summary_json) with the fields finite_size_scaling reads: mu,
+/// N, the size unit, the means of S, S_c and dgamma, and the fit of P(S). The fits of grids
+/// analysed apart (the waves of a campaign) are then those of one analysis of all their runs,
+/// since a group's numbers depend on its own runs only. `name` names the summary in errors;
+/// throws std::runtime_error on another format or a missing field.
+std::vector<GroupStats> groups_for_fss(const nlohmann::json& summary, const std::string& name);
+
 /// The JSON summary's (and the Python dicts') format name and version: 1 is still what readers
 /// get, the fields of analysis/result_fields.hpp under the names version 1 always had.
 inline constexpr const char* summary_format = "avalanche-summary";

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -29,6 +30,54 @@ Window window_from(const std::vector<double>& v, Window fallback, const char* wh
   if (v.size() != 2 || !(v[0] > 0) || !(v[1] > v[0]))
     throw std::runtime_error(std::string(what) + " needs two values 0 < lo < hi");
   return {v[0], v[1]};
+}
+
+struct FssArgs {
+  std::vector<std::string> summaries;
+  std::string out, json;
+  bool quiet = false;
+};
+
+/// `avalanche fss`: the finite-size fits over the groups of several JSON summaries, as one
+/// analysis of all their runs would fit them (analysis::groups_for_fss).
+void do_fss(const FssArgs& a) {
+  std::vector<GroupStats> groups;
+  for (const std::string& path : a.summaries) {
+    std::ifstream in(path);
+    if (!in)
+      throw std::runtime_error("cannot read '" + path + "'");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(path + ": not JSON: " + e.what());
+    }
+    for (GroupStats& g : groups_for_fss(j, path))
+      groups.push_back(std::move(g));
+  }
+  // analyze_runs' order of groups: by mu, then N (a (mu, N) in two summaries: the first's).
+  std::stable_sort(groups.begin(), groups.end(), [](const GroupStats& x, const GroupStats& y) {
+    return x.mu != y.mu ? x.mu < y.mu : x.n < y.n;
+  });
+  AnalysisResult r;
+  r.fss = finite_size_scaling(groups);
+  if (r.fss.empty())
+    r.notes.push_back("finite-size scaling n/a: no mu with two or more system sizes N");
+  if (!a.out.empty())
+    write_stats(r, a.out);
+  if (!a.json.empty()) {
+    const nlohmann::json full = summary_json(r);
+    nlohmann::json j = {{"format", full.at("format")},
+                        {"format_version", full.at("format_version")},
+                        {"across", full.at("across")},
+                        {"notes", full.at("notes")}};
+    std::ofstream js(a.json);
+    if (!js)
+      throw std::runtime_error("cannot write '" + a.json + "'");
+    js << j.dump(2) << "\n";
+  }
+  if (!a.quiet)
+    print_summary(r, std::cout);
 }
 
 struct FiguresArgs {
@@ -170,6 +219,29 @@ void register_commands(CLI::App& app) {
       throw; // the CLI's I/O status (4)
     } catch (const std::exception& e) {
       fail("analyze", e);
+    }
+  });
+
+  auto fsa = std::make_shared<FssArgs>();
+  CLI::App* fss = app.add_subcommand(
+      "fss", "Finite-size scaling over the groups of JSON summaries of analyses made apart");
+  fss->add_option("summaries", fsa->summaries, "JSON summaries of `avalanche analyze --json`")
+      ->required()
+      ->check(CLI::ExistingFile);
+  fss->add_option("-o,--output", fsa->out,
+                  "also write the fits as a STATS.h5 with no groups (for `avalanche figures`)");
+  fss->add_option("--json", fsa->json,
+                  "write the fits here: the summary's 'across' and 'notes', as analyze names them");
+  fss->add_flag("-q,--quiet", fsa->quiet, "no table on stdout");
+  fss->callback([fsa] {
+    try {
+      do_fss(*fsa);
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const h5::IoError&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("fss", e);
     }
   });
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file commands.hpp
-/// The analysis subcommands of the `avalanche` CLI: analyze, figures, export.
+/// The analysis subcommands of the `avalanche` CLI: analyze, fss, figures, export, events.
 
 #include <CLI/CLI.hpp>
 
@@ -29,8 +29,8 @@ struct AnalyzeArgs {
 /// (naming its flag).
 AnalyzeOptions analyze_options(const AnalyzeArgs& a);
 
-/// Adds `analyze`, `figures` and `export` to the app. Each callback prints a clear message on
-/// stderr and throws CLI::RuntimeError(1) on failure.
+/// Adds `analyze`, `fss`, `figures`, `export` and `events` to the app. Each callback prints a clear
+/// message on stderr and throws CLI::RuntimeError(1) on failure.
 void register_commands(CLI::App& app);
 
 /// Runs analysis/figures.py on the stats files with `/usr/bin/python3`; returns its exit status.

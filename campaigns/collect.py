@@ -15,6 +15,7 @@ them are relative to the repository root or to the campaign directory, never the
 a campaign's waves (configs run and collected one after another, each within a session), read by
 the page as if one config had run them all; from the committed JSON and figures.h5 alone.
 """
+import atexit
 import datetime
 import glob
 import json
@@ -24,6 +25,7 @@ import shlex
 import shutil
 import subprocess
 import sys
+import tempfile
 
 import common
 from common import REPO
@@ -436,12 +438,46 @@ def merge_lists(docs, key):
     return [x for d in docs for x in (d or {}).get(key, [])]
 
 
-def merge(dst, waves):
+FSS_NA = "finite-size scaling n/a"  # the analysis' note when a grid has no fit across N
+
+
+def fss_across(binary, waves, scratch):
+    """The finite-size fits over the groups of all the waves (`avalanche fss` on their
+    grid.json): those of one analysis of all their runs, so that a mu whose sizes lie in two
+    waves (paper-full: N = 8192 in mu0, the others in sizes) is fitted over all of them. Returns
+    its JSON and the STATS.h5 of the fits alone, for the figures."""
+    if not binary or not os.path.exists(binary):
+        sys.exit(f"report.py: error: --merge runs `avalanche fss` for the fits across the waves: "
+                 f"no binary at '{binary}' (build it, or give --binary)")
+    out = os.path.join(scratch, "across")
+    subprocess.run([binary, "fss", *[os.path.join(w, "grid.json") for w in waves], "-q",
+                    "--json", out + ".json", "-o", out + ".h5"], check=True)
+    return json.load(open(out + ".json")), out + ".h5"
+
+
+def figures_inputs(waves, fss_h5, scratch):
+    """The waves' figures.h5 without their own fits across N (each wave's, over its sizes alone),
+    and the fits across all of them: what analysis/figures.py draws the merged figures from."""
+    import h5py
+
+    paths = []
+    for k, w in enumerate(waves):
+        p = os.path.join(scratch, f"wave{k}.h5")
+        shutil.copy(os.path.join(w, "figures.h5"), p)
+        with h5py.File(p, "r+") as f:
+            if "across" in f:
+                del f["across"]
+        paths.append(p)
+    return paths + [fss_h5]
+
+
+def merge(dst, waves, binary):
     """Fill RESULTS (dst) from the results folders of a campaign's waves (each a --collect of
     one config of the campaign: disjoint groups, one binary, one scene, one common `set`): the
-    groups and their finite-size fits, the walls, stress scales, stability and unit fits side by
-    side; the configs' headers; the figures drawn again from the waves' figures.h5 together. Reads
-    no run file, so it runs on a checkout that holds the committed waves only."""
+    groups, the finite-size fits over all of them (fss_across, with `binary`), the walls, stress
+    scales, stability and unit fits side by side; the configs' headers; the figures drawn again
+    from the waves' figures.h5 together. Reads no run file, so it runs on a checkout that holds
+    the committed waves only."""
     if not waves:
         sys.exit("report.py: error: --merge needs at least one wave's results folder")
     names = [os.path.basename(os.path.normpath(w)) for w in waves]
@@ -479,10 +515,14 @@ def merge(dst, waves):
         sys.exit("report.py: error: --merge: a (mu, N) group is in two waves")
     for i, g in enumerate(groups):
         g["id"] = f"g{i:03d}"
+    scratch = tempfile.mkdtemp(prefix="avalanche-merge-")  # outside RESULTS, gone however we end
+    atexit.register(shutil.rmtree, scratch, True)
+    across, fss_h5 = fss_across(binary, waves, scratch)
+    # A wave's own "no fit across N" note says nothing of the merged grid, whose fits are these.
     grid = {"format": grids[0]["format"], "format_version": grids[0]["format_version"],
-            "groups": groups,
-            "across": sorted(merge_lists(grids, "across"), key=lambda f: f["mu"]),
-            "notes": [f"{n_}: {note}" for n_, d in zip(names, grids) for note in d.get("notes", [])]}
+            "groups": groups, "across": across["across"],
+            "notes": [f"{n_}: {note}" for n_, d in zip(names, grids) for note in d.get("notes", [])
+                      if not note.startswith(FSS_NA)] + across["notes"]}
     dump(grid, os.path.join(dst, "grid.json"))
     for w in waves:
         for p in sorted(glob.glob(os.path.join(w, "groups", "*.json"))):
@@ -538,12 +578,11 @@ def merge(dst, waves):
         yaml_waves = "".join(f"  {n_}: {c['config']}\n" for n_, c in zip(names, camps))
         f.write("waves:\n" + yaml_waves)
 
-    scratch = os.path.join(dst, ".figures.tmp")
+    drawn = os.path.join(scratch, "figures")
     subprocess.run([sys.executable, os.path.join(REPO, "analysis", "figures.py"),
-                    *[os.path.join(w, "figures.h5") for w in waves], "-o", scratch], check=True,
+                    *figures_inputs(waves, fss_h5, scratch), "-o", drawn], check=True,
                    stdout=subprocess.DEVNULL)
-    figures = copy_figures(scratch, os.path.join(dst, "figures"))
-    shutil.rmtree(scratch)
+    figures = copy_figures(drawn, os.path.join(dst, "figures"))
     parts = draw_parts(grid, 0.1, os.path.join(dst, "figures"))
     run_dirs = [c["run_dir"] for c in camps]
     base = os.path.dirname(run_dirs[0])

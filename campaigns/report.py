@@ -1205,7 +1205,9 @@ def main():
                    help="commit the campaign's binary was built from")
     p.add_argument("--binary", default="",
                    help="the campaign's avalanche binary: named in the record by --commit and its "
-                        "build flags, and run for the fits in other windows and units")
+                        "build flags, and run for the fits in other windows and units; with "
+                        "--merge, the binary run for the fits across the waves (`avalanche fss`; "
+                        "default build/release/app/avalanche)")
     p.add_argument("--build-flags", default="",
                    help="the binary's build flags, when it is not in a build tree whose "
                         "CMakeCache.txt says them (e.g. a copy)")
@@ -1248,7 +1250,8 @@ def main():
     elif a.merge:
         import collect  # campaigns/collect.py
 
-        collect.merge(a.merge[0], a.merge[1:])
+        collect.merge(a.merge[0], a.merge[1:],
+                      a.binary or os.path.join(REPO, "build", "release", "app", "avalanche"))
     elif a.source and os.path.isdir(a.source):
         sys.stdout.write(page(a.source))
     elif a.source:

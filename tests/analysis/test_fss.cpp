@@ -8,6 +8,7 @@
 #include "analysis/analyze.hpp"
 #include "synthetic_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -18,20 +19,24 @@ using av::analysis::testing::SyntheticRun;
 using av::analysis::testing::write_synthetic_run;
 namespace fs = std::filesystem;
 
-TEST_CASE("finite-size scaling of synthetic runs gives back the planted alpha, chi and d_f") {
-  // The paper's frictionless exponents (SPEC "Numbers"): <S> ~ N^alpha, <dgamma> ~ N^-chi,
-  // S_c ~ N^(d_f/d) with d = 2, and the prediction tau = 2 - alpha d/d_f = 0.931.
-  const double alpha = 0.31, chi = 0.62, d_f = 0.58;
-  const double tau_pred = 2.0 - alpha * 2.0 / d_f;
-  // Lognormal sizes: ln <S> = m + s^2/2 and ln S_c = m + 3 s^2/2, so s^2 = ln(S_c/<S>) and m
-  // follow from the two planted powers of N. S_c/<S> = e^0.3 (N/1024)^(d_f/2 - alpha).
-  const double ln_mean0 = std::log(0.05), ln_ratio0 = 0.3;
-  const fs::path dir =
-      fs::temp_directory_path() / ("avalanche-analysis-test-fss-" + std::to_string(getpid()));
+namespace {
+
+// The paper's frictionless exponents (SPEC "Numbers"): <S> ~ N^alpha, <dgamma> ~ N^-chi,
+// S_c ~ N^(d_f/d) with d = 2, and the prediction tau = 2 - alpha d/d_f = 0.931.
+constexpr double alpha = 0.31, chi = 0.62, d_f = 0.58;
+// Lognormal sizes: ln <S> = m + s^2/2 and ln S_c = m + 3 s^2/2, so s^2 = ln(S_c/<S>) and m
+// follow from the two planted powers of N. S_c/<S> = e^0.3 (N/1024)^(d_f/2 - alpha).
+const double ln_mean0 = std::log(0.05), ln_ratio0 = 0.3;
+
+/// Synthetic frictionless runs at `sizes` whose <S>, S_c and <dgamma> follow the planted powers
+/// of N, in a fresh directory named by `tag`; returns their paths (each named by N).
+std::vector<std::string> planted_runs(const std::string& tag,
+                                      const std::vector<std::int64_t>& sizes, std::size_t events) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("avalanche-analysis-test-" + tag + "-" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::vector<std::string> runs;
-  const std::vector<std::int64_t> sizes{1024, 2048, 4096, 8192, 16384};
   for (std::int64_t n : sizes) {
     const double ln_n = std::log(static_cast<double>(n) / 1024);
     const double ln_mean = ln_mean0 + alpha * ln_n;
@@ -43,13 +48,22 @@ TEST_CASE("finite-size scaling of synthetic runs gives back the planted alpha, c
     c.spectrum = false;
     c.snapshots = false;
     c.series = false;
-    c.events = 50000;
+    c.events = events;
     c.size_log_sd = std::sqrt(s2);
     c.size_log_mean = ln_mean - s2 / 2;
     c.mean_interval = 1e-3 * std::pow(static_cast<double>(n) / 1024, -chi);
-    const fs::path file = dir / (std::to_string(n) + ".h5"); // named by N
+    const fs::path file = dir / (std::to_string(n) + ".h5");
     runs.push_back(write_synthetic_run(file.string(), c));
   }
+  return runs;
+}
+
+} // namespace
+
+TEST_CASE("finite-size scaling of synthetic runs gives back the planted alpha, chi and d_f") {
+  const double tau_pred = 2.0 - alpha * 2.0 / d_f;
+  const std::vector<std::int64_t> sizes{1024, 2048, 4096, 8192, 16384};
+  const std::vector<std::string> runs = planted_runs("fss", sizes, 50000);
   AnalyzeOptions opt;
   opt.mle.bootstrap = 20;
   opt.mle.scan_xlo = false;
@@ -102,4 +116,46 @@ TEST_CASE("finite-size scaling of synthetic runs gives back the planted alpha, c
     CHECK(f.mean_dg[k] ==
           doctest::Approx(1e-3 * std::pow(f.n[k] / 1024, -chi)).epsilon(0.025).scale(0));
   }
+}
+
+TEST_CASE("the finite-size fits of grids analysed apart, from their JSON summaries, are those of "
+          "one analysis of all their runs (avalanche fss)") {
+  // A campaign's waves: sizes 1024, 4096 and 16384 in one grid, 2048 and 8192 in another (as
+  // paper-full's wave mu0 holds N = 8192 and wave sizes the others), each analysed on its own.
+  const std::vector<std::string> runs =
+      planted_runs("fss-apart", {1024, 2048, 4096, 8192, 16384}, 4000);
+  AnalyzeOptions opt;
+  opt.mle.bootstrap = 20;
+  opt.mle.scan_xlo = false;
+  const AnalysisResult all = analyze_runs(runs, opt);
+  REQUIRE(all.fss.size() == 1);
+  const AnalysisResult a = analyze_runs({runs[0], runs[2], runs[4]}, opt);
+  const AnalysisResult b = analyze_runs({runs[1], runs[3]}, opt);
+  std::vector<GroupStats> groups;
+  for (const AnalysisResult* r : {&b, &a}) { // either order: the groups are sorted by N
+    // Through the text of the summary, as `avalanche fss` reads the files.
+    const nlohmann::json j = nlohmann::json::parse(summary_json(*r).dump(2));
+    for (GroupStats& g : groups_for_fss(j, "wave.json"))
+      groups.push_back(std::move(g));
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const GroupStats& x, const GroupStats& y) { return x.n < y.n; });
+  AnalysisResult apart;
+  apart.fss = finite_size_scaling(groups);
+  REQUIRE(apart.fss.size() == 1);
+  CHECK(apart.fss[0].n == std::vector<double>{1024, 2048, 4096, 8192, 16384});
+  // The same fits to the last bit: the JSON's 17 digits carry every double exactly.
+  CHECK(summary_json(apart).at("across") == summary_json(all).at("across"));
+  CHECK(apart.fss[0].alpha == all.fss[0].alpha);
+  CHECK(apart.fss[0].tau_fit_mle == all.fss[0].tau_fit_mle); // the N = 16384 group's fit
+  // Each grid alone fits its own sizes only (three here), not the five.
+  CHECK(a.fss.at(0).n.size() == 3);
+
+  // What is not a summary is refused, naming the file.
+  CHECK_THROWS_WITH_AS(groups_for_fss(nlohmann::json{{"format", "other"}}, "x.json"),
+                       doctest::Contains("x.json: not a JSON summary"), std::runtime_error);
+  nlohmann::json cut = summary_json(a);
+  cut["groups"][0]["means"].erase("S_c");
+  CHECK_THROWS_WITH_AS(groups_for_fss(cut, "cut.json"), doctest::Contains("cut.json: "),
+                       std::runtime_error);
 }

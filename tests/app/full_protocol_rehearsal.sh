@@ -31,7 +31,7 @@ collect literal "$out/results/literal"
 # The merge reads only what was collected: the run directories are gone, as on a new machine.
 rm -rf "$out/run"
 /usr/bin/python3 campaigns/report.py --merge "$out/results" "$out/results/waves/sizes" \
-  "$out/results/waves/friction"
+  "$out/results/waves/friction" --binary "$bin"
 for f in grid.json figures.h5 stability.json units/grid.k_n.json units/grid.pressure.json; do
   for wave in sizes friction; do
     [ -s "$out/results/waves/$wave/$f" ] || { echo "missing: results/waves/$wave/$f"; exit 1; }
@@ -51,6 +51,8 @@ assert [(g["mu"], g["n"]) for g in merged["groups"]] == sorted(
     (g["mu"], g["n"]) for d in waves for g in d["groups"]), "the merged groups are the waves'"
 assert [g["id"] for g in merged["groups"]] == [f"g{i:03d}" for i in range(5)]
 assert [f["mu"] for f in merged["across"]] == [0.0], merged["across"]  # sizes 32, 64, 128
+assert merged["across"][0]["n"] == [32, 64, 128], merged["across"][0]["n"]  # by avalanche fss
+assert not any("finite-size scaling n/a" in n for n in merged["notes"]), merged["notes"]
 walls = json.load(open(r + "/walls.json"))
 assert len(walls["runs"]) == 7, walls["runs"]
 assert {s.split("/")[0] for s in walls["snakemake_sessions"]} == {"sizes", "friction"}
