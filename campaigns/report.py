@@ -351,6 +351,24 @@ class Page:
           "(the analysis JSON of `avalanche analyze`, docs/ANALYSIS.md; the run wall times; the "
           "figures); nothing is typed by hand.")
         w("")
+        missing = self.waves_missing()
+        if missing:
+            merged = [v["name"] for v in self.camp.get("waves", [])]
+            w("**Not complete yet.** This page is made from the waves merged so far ("
+              + ", ".join(f"`{v}`" for v in merged) + "); still to run or collect: "
+              + ", ".join(f"`{v}`" for v in missing) + ". `campaigns/paper-full/STATUS.md` says "
+              "where each stands; the page is made again, with the same commands, when they are "
+              "in.")
+            w("")
+
+    def waves_missing(self):
+        """The waves of campaigns/paper-full a page made from its results does not hold yet: those
+        its merge (campaign.json) lacks, and literal when results/literal is absent."""
+        if self.res_rel != common.FULL_RESULTS:
+            return []
+        merged = {v["name"] for v in self.camp.get("waves", [])}
+        return [v for v in common.FULL_WAVES
+                if (self.literal is None if v == "literal" else v not in merged)]
 
     # ---- the unit of S -----------------------------------------------------------------------
     def unit_factors(self, g):
