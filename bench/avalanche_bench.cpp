@@ -14,9 +14,11 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -124,8 +126,12 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
   const auto t0 = Clock::now();
-  for (std::int64_t k = 0; k < steps; ++k)
+  std::set<int> cpus; // where the calling thread ran the timed steps, sampled every 64 steps
+  for (std::int64_t k = 0; k < steps; ++k) {
     sched.run_step(w);
+    if (k % 64 == 0)
+      cpus.insert(sched_getcpu());
+  }
   const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
   const double cpu = cpu_seconds() - c0;
   const double others = std::max(0.0, machine_busy_seconds() - busy0 - cpu) / sec;
@@ -147,6 +153,9 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   j["cpu_seconds"] = cpu;
   j["particle_steps_per_cpu_second"] = static_cast<double>(n) * static_cast<double>(steps) / cpu;
   j["rebuilds"] = rebuilds;
+  // A virtual machine's CPUs need not be alike (avalanche-machine-bench --per-cpu): a one-thread
+  // figure is the CPU's it ran on.
+  j["cpus"] = std::vector<int>(cpus.begin(), cpus.end());
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
   j["skin"] = w.neighbor.skin;

@@ -7,12 +7,15 @@
 //       own two arrays, repeated: GB/s in all (24 bytes an element) and per thread, from L1/L2
 //       sizes to DRAM, so a pass's loss at two threads can be set against what the caches allow.
 // Every thread allocates and first touches its own arrays, all threads start at a barrier, and
-// each case runs for at least --seconds.
+// each case runs for at least --seconds. With --per-cpu, the one-thread cases run again pinned to
+// each CPU the process may use in turn, with "cpu": K in their lines: the cores of a virtual
+// machine need not be alike (one may share its physical core's caches with another tenant).
 //   avalanche-machine-bench --threads 1,2 --kib 256,1024,4096,16384,131072
 #include <algorithm>
 #include <barrier>
 #include <chrono>
 #include <cstdio>
+#include <sched.h>
 #include <thread>
 #include <vector>
 
@@ -22,6 +25,19 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// The CPU the one-thread cases' threads are pinned to, or -1: not pinned.
+int pin_cpu = -1;
+
+/// Pins the calling thread to pin_cpu when set.
+void pin_this_thread() {
+  if (pin_cpu < 0)
+    return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(pin_cpu, &set);
+  sched_setaffinity(0, sizeof set, &set); // 0: the calling thread
+}
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -39,6 +55,7 @@ std::vector<double> rates(int threads, double min_seconds, std::vector<double>& 
     std::vector<std::thread> team;
     for (int k = 0; k < threads; ++k)
       team.emplace_back([&, k] {
+        pin_this_thread();
         start.arrive_and_wait();
         const auto t0 = Clock::now();
         sink[static_cast<std::size_t>(k)] += work(k, rounds);
@@ -79,22 +96,9 @@ double sum(const std::vector<double>& v) {
   return s;
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"avalanche-machine-bench: the arithmetic and bandwidth two threads get"};
-  std::vector<int> threads{1, 2};
-  std::vector<int> kib{256, 1024, 2048, 4096, 16384, 131072};
-  double min_seconds = 0.2;
-  app.add_option("--threads", threads, "thread counts (a list: 1,2)")
-      ->delimiter(',')
-      ->check(CLI::Range(1, 256));
-  app.add_option("--kib", kib, "triad working sets per thread, KiB (a list)")
-      ->delimiter(',')
-      ->check(CLI::Range(16, 1 << 22));
-  app.add_option("--seconds", min_seconds, "least time of a case")->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
-
+/// The arith case per thread count, then the triad per working set and thread count: one JSON
+/// line each (with "cpu" when pinned).
+void run_cases(const std::vector<int>& threads, const std::vector<int>& kib, double min_seconds) {
   for (int t : threads) {
     std::vector<double> sink(static_cast<std::size_t>(t), 0.0);
     const std::vector<double> r =
@@ -106,6 +110,8 @@ int main(int argc, char** argv) {
     j["gflops"] = 1e-9 * flops_per_round * sum(r);
     j["gflops_per_thread"] = 1e-9 * flops_per_round * sum(r) / t;
     j["checksum"] = sum(sink);
+    if (pin_cpu >= 0)
+      j["cpu"] = pin_cpu;
     std::printf("%s\n", j.dump().c_str());
   }
   for (int size : kib) {
@@ -115,6 +121,7 @@ int main(int argc, char** argv) {
       std::vector<std::thread> touch; // each thread's arrays first touched by that thread
       for (int k = 0; k < t; ++k)
         touch.emplace_back([&, k] {
+          pin_this_thread();
           a[static_cast<std::size_t>(k)].assign(n, 1.0);
           b[static_cast<std::size_t>(k)].assign(n, 2.0);
         });
@@ -137,8 +144,42 @@ int main(int argc, char** argv) {
       j["gbs"] = 1e-9 * bytes_per_round * sum(r);
       j["gbs_per_thread"] = 1e-9 * bytes_per_round * sum(r) / t;
       j["checksum"] = sum(sink);
+      if (pin_cpu >= 0)
+        j["cpu"] = pin_cpu;
       std::printf("%s\n", j.dump().c_str());
     }
+  }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"avalanche-machine-bench: the arithmetic and bandwidth two threads get"};
+  std::vector<int> threads{1, 2};
+  std::vector<int> kib{256, 1024, 2048, 4096, 16384, 131072};
+  double min_seconds = 0.2;
+  app.add_option("--threads", threads, "thread counts (a list: 1,2)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 256));
+  app.add_option("--kib", kib, "triad working sets per thread, KiB (a list)")
+      ->delimiter(',')
+      ->check(CLI::Range(16, 1 << 22));
+  app.add_option("--seconds", min_seconds, "least time of a case")->check(CLI::PositiveNumber);
+  bool per_cpu = false;
+  app.add_flag("--per-cpu", per_cpu,
+               "also run the one-thread cases pinned to each CPU in turn (lines with \"cpu\")");
+  CLI11_PARSE(app, argc, argv);
+
+  run_cases(threads, kib, min_seconds);
+  if (per_cpu) {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    sched_getaffinity(0, sizeof allowed, &allowed);
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &allowed)) {
+        pin_cpu = c;
+        run_cases({1}, kib, min_seconds);
+      }
   }
   return 0;
 }

@@ -226,6 +226,14 @@ def load_cell(rows):
     return f"**{text}**" if bad or len(known) < len(rows) else text
 
 
+def cpus_cell(rows):
+    """The CPUs the runs' calling threads ran their timed steps on ("-": not recorded). A one-
+    thread figure is that CPU's: a virtual machine's CPUs need not be alike
+    (avalanche-machine-bench --per-cpu)."""
+    seen = sorted({c for r in rows for c in r.get("cpus", [])})
+    return ", ".join(str(c) for c in seen) if seen else "-"
+
+
 def command_name(process):
     """"cc1plus[1234]" -> "cc1plus"."""
     return re.sub(r"\[\d+\]$", "", process)
@@ -320,8 +328,8 @@ def matrix_tables(groups):
     """The table of medians and the ratios the targets name."""
     med = {}
     out = ["| N | mu | threads | simd | particle-steps/s (median) | min - max | per CPU-second, "
-           "all threads | ns/particle-step | bytes/particle | runs | load |",
-           "|---|---|---|---|---|---|---|---|---|---|---|"]
+           "all threads | ns/particle-step | bytes/particle | runs | load | CPUs |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for k in sorted(groups, key=key_order):
         g = groups[k]
         ps = [r["particle_steps_per_second"] for r in g]
@@ -330,7 +338,7 @@ def matrix_tables(groups):
         n, mu, t, s = k
         out.append(f"| {n} | {mu:g} | {t} | {s} | {m:.3g} | {min(ps):.3g} - {max(ps):.3g} | "
                    f"{cpu:.3g} | {1e9 / m:.1f} | {g[0]['bytes_per_particle']} | {len(g)} | "
-                   f"{load_cell(g)} |")
+                   f"{load_cell(g)} | {cpus_cell(g)} |")
 
     def get(n, mu, t, vec):
         for (kn, kmu, kt, ks), v in med.items():
@@ -373,7 +381,8 @@ def readme_block(groups, a, t0, tree):
             f"dt = 0.1 and strain step 1e-7, avalanche tracking on), medians of {a.repeat} run(s) "
             f"on {cpu_model()} ({os.cpu_count()} logical CPUs), tree `{tree}`, "
             f"{t0.strftime('%Y-%m-%d')}; `simd` is the kernel actually dispatched; the command, "
-            "the load and the profile are in [bench/RESULTS.md](bench/RESULTS.md)")
+            "the load and the profile are in [bench/RESULTS.md](bench/RESULTS.md), with the CPU "
+            "each (N, mu)'s one-thread runs ran on and what one thread gets on each CPU")
     text += (f". **{len(loaded)} results were loaded or carry no load record (marked *): not a "
              "measurement.**" if loaded else
              ", machine idle during every case (the bench's load record):")
@@ -402,6 +411,38 @@ def replace_block(path, lines):
         f.write(text[:i + len(MARK_BEGIN)] + "\n" + "\n".join(lines) + "\n" + text[j:])
 
 
+MACHINE_KIB = (256, 4096, 65536)  # in L2, in L3, from memory
+
+
+def machine_cpus(bench, log):
+    """The machine's CPUs one by one (avalanche-machine-bench --per-cpu, beside the bench binary):
+    the rate of one thread pinned to each, since a virtual machine's CPUs need not be alike and a
+    one-thread figure is then the CPU's it ran on (the table's CPUs column). [] without it."""
+    machine = os.path.join(os.path.dirname(bench), "avalanche-machine-bench")
+    if not os.access(machine, os.X_OK):
+        return []
+    cmd = [machine, "--threads", "1", "--kib", ",".join(map(str, MACHINE_KIB)), "--seconds",
+           "0.3", "--per-cpu"]
+    print(" ".join(cmd), file=sys.stderr)
+    res = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    lines = [json.loads(x) for x in res.stdout.splitlines() if x.startswith("{")]
+    for r in lines:
+        log.write(json.dumps(dict(r, machine_bench=True)) + "\n")
+    pinned = [r for r in lines if "cpu" in r]
+    if not pinned:
+        return []
+    out = ["", f"One thread pinned to each CPU (`{rel(machine)} {' '.join(cmd[1:])}`, in the same "
+           "sitting): multiply-adds, and a[i] += s b[i] over a working set in L2, in L3 and from "
+           "memory.", "", "| CPU | arith, GFlop/s | " + " | ".join(
+               f"triad {k} KiB, GB/s" for k in MACHINE_KIB) + " |",
+           "|---|---|" + "---|" * len(MACHINE_KIB)]
+    for c in sorted({r["cpu"] for r in pinned}):
+        at = {(r["test"], r.get("kib")): r for r in pinned if r["cpu"] == c}
+        out.append(f"| {c} | {at[('arith', None)]['gflops']:.1f} | " + " | ".join(
+            f"{at[('triad', k)]['gbs']:.1f}" for k in MACHINE_KIB) + " |")
+    return out
+
+
 def run_matrix(a, log):
     tree, bench = a.tree, a.described[a.bench]
     ns = [int(x) for x in a.n.split(",")]
@@ -416,6 +457,7 @@ def run_matrix(a, log):
     if not prof:  # the matrix did not hold the profile's case: run it alone
         prof = run_bench(a.bench, PROFILE_N, PROFILE_MU, "1,2", "auto", a.repeat, a, True, log,
                          dict(profile_case=True))
+    cpus = machine_cpus(a.bench, log)
     t1, load1 = now(), loadavg()
 
     groups = group(rows)
@@ -428,6 +470,7 @@ def run_matrix(a, log):
              "counts its runs taken while anything else used the cores. The raw JSON lines are "
              "what `run_table.py --jsonl` keeps."), ""]
     page += matrix_tables(groups)
+    page += cpus
     page += ["", f"## Profile (N = {PROFILE_N}, mu = {PROFILE_MU}, `avalanche-bench --profile`, "
              f"ns per particle-step of wall time, median over {a.repeat} run(s))", ""]
     page += profile_table([(thread_label(t), [r for r in vec if r["threads"] == t
@@ -487,11 +530,12 @@ def run_ab(a, log):
                     f"{max(ratios):.3f}) | {load_cell(ga)} | "
                     f"{load_cell(gb)} |")
     page += ["", "Every run in order:", "",
-             "| pair | binary | N | mu | threads | simd | particle-steps/s | other processes, "
-             "cores | competing processes | loaded |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "| pair | binary | N | mu | threads | simd | particle-steps/s | CPUs | other "
+             "processes, cores | competing processes | loaded |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         page.append(f"| {r['pair']} | {r['ab']} | {r['n']} | {r['mu']:g} | {r['threads']} | "
-                    f"{r['simd']} | {r['particle_steps_per_second']:.3g} | "
+                    f"{r['simd']} | {r['particle_steps_per_second']:.3g} | {cpus_cell([r])} | "
                     + (f"{r['other_cpu_cores']:.2f} | "
                        f"{processes(r['competing_processes']) or 'none'} | "
                        f"{'**yes**' if r['loaded'] else 'no'} |" if is_loaded(r) is not None

@@ -12,12 +12,16 @@ trap 'rm -f "$out"' EXIT
   --profile --isolate 3 > "$out"
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys
+import os
 lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+allowed = os.sched_getaffinity(0)
 assert [r["threads"] for r in lines] == [1, 2], lines
 for r in lines:
     assert r["n"] == 256 and r["mu"] == 0.1 and r["steps"] == 40, r
     assert r["particle_steps_per_second"] > 0 and r["seconds"] > 0, r
     assert isinstance(r["loaded"], bool), r
+    # the CPUs the calling thread ran the timed steps on: some of the process's own
+    assert r["cpus"] and set(r["cpus"]) <= allowed, (r["cpus"], allowed)
     systems = r["systems"]
     for name in ("kick_drift_shear", "neighbor_rebuild", "contact_force", "force_accumulate"):
         assert name in systems, systems
@@ -37,12 +41,15 @@ if "$bin" --n 256 --isolate -1 > /dev/null 2>&1; then
   echo "--isolate -1 was accepted"
   exit 1
 fi
-"$machine" --threads 1,2 --kib 64 --seconds 0.01 > "$out"
+"$machine" --threads 1,2 --kib 64 --seconds 0.01 --per-cpu > "$out"
 /usr/bin/python3 - "$out" <<'PY'
-import json, sys
+import json, os, sys
 lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-assert [(r["test"], r["threads"]) for r in lines] == [
-    ("arith", 1), ("arith", 2), ("triad", 1), ("triad", 2)], lines
+cpus = sorted(os.sched_getaffinity(0))
+# the unpinned cases, then the one-thread cases pinned to each CPU in turn (--per-cpu)
+assert [(r["test"], r["threads"], r.get("cpu")) for r in lines] == [
+    ("arith", 1, None), ("arith", 2, None), ("triad", 1, None), ("triad", 2, None)] + [
+    (t, 1, c) for c in cpus for t in ("arith", "triad")], lines
 for r in lines:
     rate = r["gflops"] if r["test"] == "arith" else r["gbs"]
     assert rate > 0, r
