@@ -189,7 +189,11 @@ def readme():
     w("    --size-units k_n pressure --stability   # the literal wave into results/literal")
     w("```")
     w("")
-    w("Once every wave is collected (from the committed results alone: no run file is read):")
+    w("Once every wave is collected (from the committed results alone: no run file is read; the "
+      "merge fits the finite-size scaling over the waves' groups together with `avalanche fss` of "
+      "this checkout's build, `build/release/app/avalanche`, which the frozen binary predates; "
+      "the same commands with the waves collected so far make the page before, marked as not "
+      "complete):")
     w("")
     w("```sh")
     w(f"campaigns/report.py --merge {RESULTS} "
