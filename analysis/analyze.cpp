@@ -583,7 +583,7 @@ AnalysisResult analyze_runs(const std::vector<std::string>& paths, const Analyze
   // Finite-size scaling at every mu with at least two system sizes.
   res.fss = finite_size_scaling(res.groups);
   if (res.fss.empty())
-    res.notes.push_back("finite-size scaling n/a: no mu with two or more system sizes N");
+    res.notes.push_back(fss_none_note);
   return res;
 }
 

@@ -143,6 +143,9 @@ AnalysisResult analyze_runs(const std::vector<std::string>& paths, const Analyze
 /// group of each (mu, N) in their order; those with a finite <S>): what analyze_runs fits over
 /// its groups. Throws std::runtime_error when the sizes of one mu are in different units.
 std::vector<FssResult> finite_size_scaling(const std::vector<GroupStats>& groups);
+/// The note of a result with no such fit (campaigns/collect.py matches its start).
+inline constexpr const char* fss_none_note =
+    "finite-size scaling n/a: no mu with two or more system sizes N";
 
 /// The groups of a JSON summary (summary_json) with the fields finite_size_scaling reads: mu,
 /// N, the size unit, the means of S, S_c and dgamma, and the fit of P(S). The fits of grids

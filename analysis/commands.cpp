@@ -9,7 +9,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -55,14 +54,12 @@ void do_fss(const FssArgs& a) {
     for (GroupStats& g : groups_for_fss(j, path))
       groups.push_back(std::move(g));
   }
-  // analyze_runs' order of groups: by mu, then N (a (mu, N) in two summaries: the first's).
-  std::stable_sort(groups.begin(), groups.end(), [](const GroupStats& x, const GroupStats& y) {
-    return x.mu != y.mu ? x.mu < y.mu : x.n < y.n;
-  });
+  // In the summaries' order: finite_size_scaling orders each mu's sizes itself, and of a (mu, N)
+  // in two summaries it takes the first's.
   AnalysisResult r;
   r.fss = finite_size_scaling(groups);
   if (r.fss.empty())
-    r.notes.push_back("finite-size scaling n/a: no mu with two or more system sizes N");
+    r.notes.push_back(fss_none_note);
   if (!a.out.empty())
     write_stats(r, a.out);
   if (!a.json.empty()) {
@@ -95,6 +92,22 @@ struct ExportArgs {
 [[noreturn]] void fail(const std::string& cmd, const std::exception& e) {
   std::cerr << "avalanche " << cmd << ": error: " << e.what() << "\n";
   throw CLI::RuntimeError(1);
+}
+
+/// A subcommand's callback: runs body; CLI errors (their own status) and h5::IoError (the CLI's
+/// I/O status, 4) pass through, any other error is reported by fail() (status 1).
+template <class Body> auto guarded(const char* cmd, Body body) {
+  return [cmd, body] {
+    try {
+      body();
+    } catch (const CLI::Error&) {
+      throw;
+    } catch (const h5::IoError&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail(cmd, e);
+    }
+  };
 }
 
 void do_analyze(const AnalyzeArgs& a) {
@@ -210,17 +223,7 @@ void register_commands(CLI::App& app) {
                  "(/<p>); default: each run's analysis.size_unit")
       ->check(CLI::IsMember({"stress", "k_n", "pressure"}));
   an->add_flag("-q,--quiet", aa->quiet, "no summary table on stdout");
-  an->callback([aa] {
-    try {
-      do_analyze(*aa);
-    } catch (const CLI::Error&) {
-      throw;
-    } catch (const h5::IoError&) {
-      throw; // the CLI's I/O status (4)
-    } catch (const std::exception& e) {
-      fail("analyze", e);
-    }
-  });
+  an->callback(guarded("analyze", [aa] { do_analyze(*aa); }));
 
   auto fsa = std::make_shared<FssArgs>();
   CLI::App* fss = app.add_subcommand(
@@ -233,39 +236,21 @@ void register_commands(CLI::App& app) {
   fss->add_option("--json", fsa->json,
                   "write the fits here: the summary's 'across' and 'notes', as analyze names them");
   fss->add_flag("-q,--quiet", fsa->quiet, "no table on stdout");
-  fss->callback([fsa] {
-    try {
-      do_fss(*fsa);
-    } catch (const CLI::Error&) {
-      throw;
-    } catch (const h5::IoError&) {
-      throw;
-    } catch (const std::exception& e) {
-      fail("fss", e);
-    }
-  });
+  fss->callback(guarded("fss", [fsa] { do_fss(*fsa); }));
 
   auto fa = std::make_shared<FiguresArgs>();
   CLI::App* fi = app.add_subcommand("figures", "PNG figures 1-7 and a snapshot from STATS.h5");
   fi->add_option("stats", fa->stats, "STATS.h5 files")->required()->check(CLI::ExistingFile);
   fi->add_option("-o,--output", fa->out_dir, "output directory")->required();
   fi->add_option("--dpi", fa->dpi, "resolution (default 150)")->check(CLI::Range(30, 1200));
-  fi->callback([fa] {
-    try {
-      fs::create_directories(fa->out_dir);
-      const int rc = run_figures(fa->stats, fa->out_dir, fa->dpi);
-      if (rc == 4) // figures.py said which dataset of which file is damaged, in one line
-        throw CLI::RuntimeError(4);
-      if (rc != 0)
-        throw std::runtime_error("figures.py exited with status " + std::to_string(rc));
-    } catch (const CLI::Error&) {
-      throw;
-    } catch (const h5::IoError&) {
-      throw; // the CLI's I/O status (4)
-    } catch (const std::exception& e) {
-      fail("figures", e);
-    }
-  });
+  fi->callback(guarded("figures", [fa] {
+    fs::create_directories(fa->out_dir);
+    const int rc = run_figures(fa->stats, fa->out_dir, fa->dpi);
+    if (rc == 4) // figures.py said which dataset of which file is damaged, in one line
+      throw CLI::RuntimeError(4);
+    if (rc != 0)
+      throw std::runtime_error("figures.py exited with status " + std::to_string(rc));
+  }));
 
   auto ea = std::make_shared<ExportArgs>();
   CLI::App* ex = app.add_subcommand("export", "Write run snapshots in another format");
@@ -276,20 +261,12 @@ void register_commands(CLI::App& app) {
   ex->add_option("--species-names", ea->species,
                  "species column for species 0,1 (default H He, symbols ASE accepts)")
       ->expected(2);
-  ex->callback([ea] {
-    try {
-      const std::string out =
-          ea->out.empty() ? fs::path(ea->run).replace_extension(".xyz").string() : ea->out;
-      const std::size_t n = export_xyz(ea->run, out, ea->indices, ea->species);
-      std::cout << "wrote " << n << " frame(s) to " << out << "\n";
-    } catch (const CLI::Error&) {
-      throw;
-    } catch (const h5::IoError&) {
-      throw; // the CLI's I/O status (4)
-    } catch (const std::exception& e) {
-      fail("export", e);
-    }
-  });
+  ex->callback(guarded("export", [ea] {
+    const std::string out =
+        ea->out.empty() ? fs::path(ea->run).replace_extension(".xyz").string() : ea->out;
+    const std::size_t n = export_xyz(ea->run, out, ea->indices, ea->species);
+    std::cout << "wrote " << n << " frame(s) to " << out << "\n";
+  }));
   auto eo = std::make_shared<EventOptions>();
   auto ev_run = std::make_shared<std::string>();
   auto ev_json = std::make_shared<std::string>();
@@ -309,24 +286,16 @@ void register_commands(CLI::App& app) {
                   "the quantile of their D2_min taken as the floor (default 0.99)")
       ->check(CLI::Range(0.0, 1.0));
   evc->add_option("--json", *ev_json, "also write the report as JSON to this file");
-  evc->callback([eo, ev_run, ev_json] {
-    try {
-      const EventsReport r = analyze_events(*ev_run, *eo, false);
-      std::cout << events_table(r);
-      if (!ev_json->empty()) {
-        std::ofstream os(*ev_json);
-        os << events_json(r) << "\n";
-        if (!os)
-          throw std::runtime_error("cannot write " + *ev_json);
-      }
-    } catch (const CLI::Error&) {
-      throw;
-    } catch (const h5::IoError&) {
-      throw; // the CLI's I/O status (4)
-    } catch (const std::exception& e) {
-      fail("events", e);
+  evc->callback(guarded("events", [eo, ev_run, ev_json] {
+    const EventsReport r = analyze_events(*ev_run, *eo, false);
+    std::cout << events_table(r);
+    if (!ev_json->empty()) {
+      std::ofstream os(*ev_json);
+      os << events_json(r) << "\n";
+      if (!os)
+        throw std::runtime_error("cannot write " + *ev_json);
     }
-  });
+  }));
 }
 
 } // namespace av::analysis

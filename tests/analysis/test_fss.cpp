@@ -8,7 +8,6 @@
 #include "analysis/analyze.hpp"
 #include "synthetic_run.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -132,14 +131,12 @@ TEST_CASE("the finite-size fits of grids analysed apart, from their JSON summari
   const AnalysisResult a = analyze_runs({runs[0], runs[2], runs[4]}, opt);
   const AnalysisResult b = analyze_runs({runs[1], runs[3]}, opt);
   std::vector<GroupStats> groups;
-  for (const AnalysisResult* r : {&b, &a}) { // either order: the groups are sorted by N
+  for (const AnalysisResult* r : {&b, &a}) { // N = 2048, 8192, then 1024, 4096, 16384: unsorted
     // Through the text of the summary, as `avalanche fss` reads the files.
     const nlohmann::json j = nlohmann::json::parse(summary_json(*r).dump(2));
     for (GroupStats& g : groups_for_fss(j, "wave.json"))
       groups.push_back(std::move(g));
   }
-  std::stable_sort(groups.begin(), groups.end(),
-                   [](const GroupStats& x, const GroupStats& y) { return x.n < y.n; });
   AnalysisResult apart;
   apart.fss = finite_size_scaling(groups);
   REQUIRE(apart.fss.size() == 1);
