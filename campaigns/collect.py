@@ -240,13 +240,16 @@ S_SUBWINDOWS = ((1e-4, 1e-2), (1e-3, 1.0))
 # The last stretch of steady strain that the N = 8192 campaign recorded (0.2 per mu), for how far
 # tau moves between strain 0.2 and the whole steady state.
 LAST_STRAIN = 0.2
+# Steady strain (runs summed) past which a group of any mu gets the window and last-strain fits.
+LONG_STRAIN = 2.0
 
 
 def stability(binary, src, grid, scratch):
     """How the exponents move: per packing (each run of a group of several, alone), per
     sub-window of S (S_SUBWINDOWS), and over the last LAST_STRAIN of steady strain only
-    (`avalanche analyze --steady-from`), for the groups at the largest N and mu = 0 and 0.1
-    (every group for the packings)."""
+    (`avalanche analyze --steady-from`), for the groups at the largest N of mu = 0 and 0.1 and
+    of any mu run past LONG_STRAIN of steady strain (wave long's mu = 0.2, strain 3.9: does tau
+    move between its whole run and its last 0.2?); every group for the packings."""
     from report import Grid, fits_of_group as fits_of
 
     gr = Grid(grid)
@@ -256,7 +259,8 @@ def stability(binary, src, grid, scratch):
             for run in g["runs"]:
                 d, cmd = analyze(binary, src, [run], [], scratch)
                 out["seeds"].append(dict(fits_of(d["groups"][0]), command=cmd))
-    for mu in (0.0, 0.1):
+    long_mus = {g["mu"] for g in grid["groups"] if (g.get("steady_strain") or 0) > LONG_STRAIN}
+    for mu in sorted({0.0, 0.1} | long_mus):
         g = gr.group(mu)
         if g is None:
             continue
