@@ -19,9 +19,12 @@
 # paper-full, wave "sizes" (issue 24): mu = 0 at N = 512, 1024, 2048, 4096 and 16384 (8192 is
 # wave "mu0"), with at least 1e5 events each, for the finite-size scaling; two packings (seeds)
 # at 512 and 1024.
+# paper-full, wave "long" (issue 24): mu = 0.2 at N = 8192 continued to 1e6 avalanches (the
+# count the paper names), one packing.
 # Merged by campaigns/report.py --merge from the waves' results; each wave's own config is its results folder's config.yaml.
 waves:
   mu0.1: campaigns/paper-full/mu0.1.yaml
   weak: campaigns/paper-full/weak.yaml
   mu0: campaigns/paper-full/mu0.yaml
   sizes: campaigns/paper-full/sizes.yaml
+  long: campaigns/paper-full/long.yaml
