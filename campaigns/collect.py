@@ -259,7 +259,7 @@ def stability(binary, src, grid, scratch):
             for run in g["runs"]:
                 d, cmd = analyze(binary, src, [run], [], scratch)
                 out["seeds"].append(dict(fits_of(d["groups"][0]), command=cmd))
-    long_mus = {g["mu"] for g in grid["groups"] if (g.get("steady_strain") or 0) > LONG_STRAIN}
+    long_mus = {g["mu"] for g in gr.groups if (g.get("steady_strain") or 0) > LONG_STRAIN}
     for mu in sorted({0.0, 0.1} | long_mus):
         g = gr.group(mu)
         if g is None:

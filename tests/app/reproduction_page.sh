@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # docs/REPRODUCTION.md is generated: regenerate it from the committed campaign results
 # (campaigns/paper-full/results, merged from its collected waves; no run files needed) and fail
-# on any difference, with the diff,
-# or on an absolute machine path in the committed results and pages (page_check.sh).
+# on any difference, with the diff, or on an absolute machine path in the committed results and
+# pages (page_check.sh).
 # Usage: reproduction_page.sh REPO. Exit 77 (ctest: skipped) without a working /usr/bin/python3 (the
 # page needs only its standard library; --collect needs matplotlib, h5py and yaml).
 set -euo pipefail
