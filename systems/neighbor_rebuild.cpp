@@ -58,9 +58,12 @@ struct OldContact {
 };
 
 /// Reads the pair list (i, j), history (xi_t) and geometry (overlap); returns the pairs that
-/// touch or carry a history, before the list changes.
+/// touch or carry a history, before the list changes. Reserved for every slot at once: grown by
+/// doubling, the list was copied some twenty times at N = 2^20 (a quarter of the rebuild there,
+/// besides the pair search).
 std::vector<OldContact> capture_histories(const ContactStore& c) {
   std::vector<OldContact> old;
+  old.reserve(c.size());
   for (std::size_t k = 0; k < c.size(); ++k)
     if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
       old.push_back({c.i[k], c.j[k], c.xi_t[k]});
@@ -104,15 +107,23 @@ struct Pairs {
   std::vector<std::int8_t> sx, sy;
 };
 
+/// std::round(q) (halves away from zero, the sign of a zero kept), by comparisons for |q| < 2.5:
+/// the same value without the libm call, which the build's base ISA does not inline.
+inline double round_small(double q) {
+  if (q >= 0)
+    return q < 0.5 ? std::copysign(0.0, q) : q < 1.5 ? 1.0 : q < 2.5 ? 2.0 : std::round(q);
+  return q > -0.5 ? -0.0 : q > -1.5 ? -1.0 : q > -2.5 ? -2.0 : std::round(q);
+}
+
 /// Reads positions, radii and box; appends (i, j) with j's y image sy and the nearest x image
 /// to `out` when the pair is closer than r_i + r_j + skin.
-void consider(const ParticleStore& p, const Box& box, double skin, Pairs& out, std::uint32_t i,
-              std::uint32_t j, double sy) {
+inline void consider(const ParticleStore& p, const Box& box, double skin, Pairs& out,
+                     std::uint32_t i, std::uint32_t j, double sy) {
   const double L = box.length;
   double dx = p.x[i] - p.x[j] + sy * box.offset;
   const double dy = p.y[i] - p.y[j] + sy * L;
   // positions are in the box at a rebuild and |offset| < L: the image is -2 ... 2 boxes away
-  const double sx = -std::round(dx / L);
+  const double sx = -round_small(dx / L);
   dx += sx * L;
   const double cut = p.radius[i] + p.radius[j] + skin;
   if (dx * dx + dy * dy < cut * cut) {
@@ -174,6 +185,9 @@ struct CellGrid {
   int nc = 0;
   double cw = 0;
   std::vector<std::uint32_t> cell_of, start, members; ///< particle -> cell; the cells' lists
+  /// members[s] == s (the particles re-sorted into cell order): cell q holds the particles
+  /// start[q] .. start[q+1] - 1 themselves
+  bool in_cell_order = false;
 };
 
 /// Reads the (wrapped) positions; returns their grid of nc cells a side (nc >= 3), filled by a
@@ -235,6 +249,7 @@ std::vector<std::uint32_t> sort_into_cells(ParticleStore& p, CellGrid& g) {
       g.members[s] = s;
     }
   g.cell_of.swap(cell_new);
+  g.in_cell_order = true;
   return new_of_old;
 }
 
@@ -260,9 +275,23 @@ void pairs_of(const ParticleStore& p, const Box& box, const CellGrid& g, double 
     const double xc = p.x[i] + sy * box.offset;
     const int lo = static_cast<int>(std::floor((xc - cut_max + half) / g.cw));
     const int hi = static_cast<int>(std::floor((xc + cut_max + half) / g.cw));
-    for (int q = lo; q <= hi; ++q) {
-      const int col = ((q % nc) + nc) % nc;
+    // lo and hi lie within two boxes of the grid (|x_i| <= L/2, |offset| < L): the column
+    // wraps by adding or subtracting nc, not by two integer divisions per cell
+    int col = lo;
+    while (col < 0)
+      col += nc;
+    while (col >= nc)
+      col -= nc;
+    for (int q = lo; q <= hi; ++q, col = col + 1 == nc ? 0 : col + 1) {
       const std::uint32_t cell = static_cast<std::uint32_t>(row * nc + col);
+      if (g.in_cell_order) {
+        // the cell's particles are start[cell] ... in index order: those above i, and no
+        // member load or j > i test per candidate (half the candidates, whole cells below i's
+        // skipped; the same pairs in the same order)
+        for (std::uint32_t j = std::max(g.start[cell], i + 1); j < g.start[cell + 1]; ++j)
+          consider(p, box, skin, out, i, j, sy);
+        continue;
+      }
       for (std::uint32_t s = g.start[cell]; s < g.start[cell + 1]; ++s) {
         const std::uint32_t j = g.members[s];
         if (j > i)
@@ -299,14 +328,16 @@ void search_cells(const ParticleStore& p, const Box& box, const CellGrid& g, dou
 }
 
 /// Sizes every per-slot column to the new list and zeroes history (xi_t), geometry (overlap),
-/// forces (fn, ft) and the sliding flags.
+/// forces (fn, ft) and the sliding flags. Those five are emptied first, so that a list grown
+/// past their capacity does not copy the old list's values into the new allocation only to
+/// overwrite them (a third of the rebuilds at N = 2^20 spent 0.1 - 0.3 s there).
 void reset_slots(ContactStore& c) {
-  c.resize(c.i.size());
-  std::fill(c.xi_t.begin(), c.xi_t.end(), 0.0);
-  std::fill(c.overlap.begin(), c.overlap.end(), 0.0);
-  std::fill(c.fn.begin(), c.fn.end(), 0.0);
-  std::fill(c.ft.begin(), c.ft.end(), 0.0);
-  std::fill(c.sliding.begin(), c.sliding.end(), std::uint8_t{0});
+  c.xi_t.clear();
+  c.overlap.clear();
+  c.fn.clear();
+  c.ft.clear();
+  c.sliding.clear();
+  c.resize(c.i.size()); // fills the emptied columns with zeros
 }
 
 /// Reads i; writes slot_first, each particle's first own slot (the history search and the

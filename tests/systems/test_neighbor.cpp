@@ -1,4 +1,6 @@
-// The neighbor list equals a brute-force O(N^2) search with Lees-Edwards images.
+// The neighbor list equals a brute-force O(N^2) search with Lees-Edwards images, with the
+// particles kept in their order and re-sorted into cell order (the pair search then walks each
+// cell's index range and skips the particles below i).
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -13,7 +15,13 @@ using namespace av;
 
 namespace {
 
+/// Pairs by the particles' tags (smaller first): the same pairs before and after a re-sort.
 using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;
+
+std::pair<std::uint32_t, std::uint32_t> tags_of(const ParticleStore& p, std::uint32_t i,
+                                                std::uint32_t j) {
+  return std::minmax(p.tag[i], p.tag[j]);
+}
 
 PairSet brute_force(const World& w) {
   PairSet out;
@@ -24,7 +32,7 @@ PairSet brute_force(const World& w) {
       w.box.minimum_image(dx, dy);
       const double cut = p.radius[i] + p.radius[j] + w.neighbor.skin;
       if (dx * dx + dy * dy < cut * cut)
-        out.insert({i, j});
+        out.insert(tags_of(p, i, j));
     }
   return out;
 }
@@ -32,13 +40,16 @@ PairSet brute_force(const World& w) {
 void check_against_brute_force(World& w) {
   const PairSet expected = brute_force(w);
   sys::neighbor_rebuild(w);
-  const PairSet truth = brute_force(w); // positions were wrapped: same pairs
+  const PairSet truth = brute_force(w); // positions were wrapped (and re-sorted): same pairs
   CHECK(truth == expected);
   PairSet got;
   const ContactStore& c = w.contacts;
   const ParticleStore& p = w.particles;
   for (std::size_t k = 0; k < c.size(); ++k) {
-    got.insert({c.i[k], c.j[k]});
+    REQUIRE(c.i[k] < c.j[k]);
+    if (k > 0) // ordered by (i, j): the history search and the force gather rely on it
+      CHECK((c.i[k - 1] < c.i[k] || (c.i[k - 1] == c.i[k] && c.j[k - 1] < c.j[k])));
+    got.insert(tags_of(p, c.i[k], c.j[k]));
     // The stored image is the minimum image.
     const auto [dx, dy] = sys::slot_separation(w, k);
     double mx = p.x[c.i[k]] - p.x[c.j[k]], my = p.y[c.i[k]] - p.y[c.j[k]];
@@ -55,20 +66,23 @@ void check_against_brute_force(World& w) {
 
 TEST_CASE("neighbor list equals brute force, Lees-Edwards images included") {
   std::mt19937_64 rng(42);
-  for (double offset : {0.0, 3.3, 12.5, 24.999}) {
-    CAPTURE(offset);
-    const double L = 25.0;
-    std::uniform_real_distribution<double> pos(-0.5 * L, 0.5 * L), rad(0.4, 0.6);
-    std::vector<test::Disk> disks;
-    for (int k = 0; k < 500; ++k)
-      disks.push_back({pos(rng), pos(rng), rad(rng)});
-    World w = test::tiny_world(L, disks);
-    w.box.offset = offset;
-    // Unwrapped positions, as between rebuilds.
-    for (std::size_t k = 0; k < w.particles.size(); k += 7)
-      w.particles.x[k] += 0.4 * L;
-    check_against_brute_force(w);
-  }
+  for (const auto order : {sys::ParticleOrder::keep, sys::ParticleOrder::cells})
+    for (double offset : {0.0, 3.3, 12.5, 24.999, -24.999}) {
+      CAPTURE(offset);
+      CAPTURE(order == sys::ParticleOrder::cells);
+      const double L = 25.0;
+      std::uniform_real_distribution<double> pos(-0.5 * L, 0.5 * L), rad(0.4, 0.6);
+      std::vector<test::Disk> disks;
+      for (int k = 0; k < 500; ++k)
+        disks.push_back({pos(rng), pos(rng), rad(rng)});
+      World w = test::tiny_world(L, disks);
+      sys::neighbor_configure(w, w.neighbor.skin, order);
+      w.box.offset = offset;
+      // Unwrapped positions, as between rebuilds.
+      for (std::size_t k = 0; k < w.particles.size(); k += 7)
+        w.particles.x[k] += 0.4 * L;
+      check_against_brute_force(w);
+    }
 }
 
 TEST_CASE("neighbor list with an extreme size ratio 1:10 and a tiny grid") {
@@ -77,9 +91,13 @@ TEST_CASE("neighbor list with an extreme size ratio 1:10 and a tiny grid") {
   std::vector<test::Disk> disks;
   for (int k = 0; k < 300; ++k)
     disks.push_back({pos(rng), pos(rng), u(rng) < 0.05 ? 2.0 : 0.2});
-  World w = test::tiny_world(20.0, disks);
-  w.box.offset = 6.1;
-  check_against_brute_force(w);
+  for (const auto order : {sys::ParticleOrder::keep, sys::ParticleOrder::cells}) {
+    CAPTURE(order == sys::ParticleOrder::cells);
+    World w = test::tiny_world(20.0, disks);
+    sys::neighbor_configure(w, w.neighbor.skin, order);
+    w.box.offset = 6.1;
+    check_against_brute_force(w);
+  }
   // A box of barely two interaction ranges uses the O(N^2) fallback.
   World small = test::tiny_world(3.0, {{0.0, 0.0, 0.5}, {1.1, 0.2, 0.5}, {0.3, 1.4, 0.5}});
   small.box.offset = 1.7;
