@@ -15,6 +15,7 @@
 #include "engine/checkpoint.hpp"
 #include "engine/h5.hpp"
 #include "engine/world.hpp"
+#include "kernels/contact_kernels.hpp"
 
 namespace av::app {
 namespace {
@@ -31,9 +32,10 @@ static_assert(aggregate_fields<ContactStore>() == 19, "ContactStore changed: upd
 constexpr double pair_row = (2 * sizeof(std::uint32_t) + 2 * sizeof(std::int8_t) +
                              9 * sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t)) *
                             (1.0 + 1.0 / 32);
-// Per disk: x_ref, y_ref, a slot_first and an incident_first entry, and the contact pass's
-// record (8 doubles).
-constexpr double neighbor_row = 2 * sizeof(double) + 2 * sizeof(std::uint32_t) + 8 * sizeof(double);
+// Per disk: x_ref, y_ref, a slot_first and an incident_first entry (what a checkpoint holds),
+// and the contact pass's record (kern::record::stride doubles, rewritten every step).
+constexpr double reference_row = 2 * sizeof(double) + 2 * sizeof(std::uint32_t);
+constexpr double neighbor_row = reference_row + kern::record::stride * sizeof(double);
 // The rebuild's transients: the old pairs with their histories and the new pair lists (about
 // 48 bytes per pair), and the cell list (16 per disk).
 constexpr double rebuild_pair = 48, rebuild_particle = 16;
@@ -131,8 +133,9 @@ ResourceEstimate estimate_resources(const SceneConfig& s, const Derived& d,
         std::min(1e15, std::floor(strain_left / s.output.snapshot_every)));
   e.snapshot_bytes = static_cast<double>(e.snapshots) * per_snapshot;
   // A checkpoint holds the particle columns twice (the world and the last good state), the
-  // neighbor state and every pair column; the new copy is complete before the old one goes.
-  const double checkpoint = n * (2 * particle_row + neighbor_row) + pairs * pair_row;
+  // neighbor state (not the records) and every pair column; the new copy is complete before the
+  // old one goes.
+  const double checkpoint = n * (2 * particle_row + reference_row) + pairs * pair_row;
   e.checkpoint_bytes = (from_step > 0 ? 1 : 2) * checkpoint;
   // Event capture: the previous step's copy and the current drop's start (positions,
   // velocities, spins, tags; overlap, sliding and indices per slot), and the slid flags.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "engine/blow_up.hpp"
@@ -57,31 +58,54 @@ struct OldContact {
   double xi;
 };
 
+/// The pairs that touch or carry a history, one list per block of slots (in slot order).
+using OldContacts = std::vector<std::vector<OldContact>>;
+
 /// Reads the pair list (i, j), history (xi_t) and geometry (overlap); returns the pairs that
-/// touch or carry a history, before the list changes. Reserved for every slot at once: grown by
-/// doubling, the list was copied some twenty times at N = 2^20 (a quarter of the rebuild there,
-/// besides the pair search).
-std::vector<OldContact> capture_histories(const ContactStore& c) {
-  std::vector<OldContact> old;
-  old.reserve(c.size());
-  for (std::size_t k = 0; k < c.size(); ++k)
-    if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
-      old.push_back({c.i[k], c.j[k], c.xi_t[k]});
+/// touch or carry a history, before the list changes: the blocks of slots in parallel, each
+/// into its own list (a single list grown by doubling was copied some twenty times at N = 2^20,
+/// a quarter of the rebuild there besides the pair search).
+OldContacts capture_histories(const ContactStore& c) {
+  OldContacts old(block_count(c.size()));
+  parallel_blocks(c.size(), [&](std::size_t b, std::size_t e) {
+    std::vector<OldContact>& out = old[b / block_size];
+    out.reserve(e - b);
+    for (std::size_t k = b; k < e; ++k)
+      if (c.xi_t[k] != 0.0 || c.overlap[k] > 0.0)
+        out.push_back({c.i[k], c.j[k], c.xi_t[k]});
+  });
   return old;
 }
 
+/// The first particle (lowest index) with a non-finite position, as a reduction partial.
+struct FirstBad {
+  std::size_t k = std::numeric_limits<std::size_t>::max();
+  FirstBad& operator+=(const FirstBad& o) {
+    k = std::min(k, o.k);
+    return *this;
+  }
+};
+
 /// Reads and writes positions (wrapped into the primary box) and box (the Lees-Edwards offset
-/// reduced modulo L). Binning needs finite positions: throws BlowUp on a non-finite one, which
-/// means the state has already blown up.
+/// reduced modulo L). Binning needs finite positions: throws BlowUp on a non-finite one (the
+/// lowest index, whatever the threads), which means the state has already blown up.
 void wrap_into_box(ParticleStore& p, Box& box) {
   const std::size_t n = p.size();
   const double L = box.length;
-  for (std::size_t k = 0; k < n; ++k)
-    if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
-      throw BlowUp("particle " + std::to_string(k) + " has a non-finite position", box.step);
+  const FirstBad bad = deterministic_reduce<FirstBad>(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k)
+      if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k]))
+        return FirstBad{k};
+    return FirstBad{};
+  });
+  if (bad.k < n)
+    throw BlowUp("particle " + std::to_string(bad.k) + " has a non-finite position", box.step);
   box.offset -= std::floor(box.offset / L) * L;
-  for (std::size_t k = 0; k < n; ++k)
-    box.wrap(p.x[k], p.y[k]);
+  const Box& wrapped = box;
+  parallel_blocks(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k)
+      wrapped.wrap(p.x[k], p.y[k]);
+  });
 }
 
 /// Writes the pair list's identity columns (i, j, image_x, image_y): empties them for the new
@@ -204,8 +228,10 @@ CellGrid bin_particles(const ParticleStore& p, double L, int nc) {
     int q = static_cast<int>(std::floor((v + half) / g.cw));
     return std::clamp(q, 0, nc - 1);
   };
-  for (std::size_t k = 0; k < n; ++k)
-    g.cell_of[k] = static_cast<std::uint32_t>(cell_index(p.y[k]) * nc + cell_index(p.x[k]));
+  parallel_blocks(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k)
+      g.cell_of[k] = static_cast<std::uint32_t>(cell_index(p.y[k]) * nc + cell_index(p.x[k]));
+  });
   counting_sort(g.start, g.members, g.cell_of, static_cast<std::size_t>(nc) * nc);
   return g;
 }
@@ -214,8 +240,10 @@ CellGrid bin_particles(const ParticleStore& p, double L, int nc) {
 template <class T>
 void permute(Column<T>& col, const std::vector<std::uint32_t>& order, Column<T>& scratch) {
   scratch.resize(col.size());
-  for (std::size_t k = 0; k < order.size(); ++k)
-    scratch[k] = col[order[k]];
+  parallel_blocks(order.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k)
+      scratch[k] = col[order[k]];
+  });
   col.swap(scratch);
 }
 
@@ -349,25 +377,29 @@ void build_slot_first(ContactStore& c, std::size_t n) {
 }
 
 /// Reads `old` (through the re-sort `new_of_old`, empty when the particles kept their indices),
-/// j and slot_first; writes each old pair's history into its new slot. Throws BlowUp when a
-/// touching pair is not in the new list.
-void restore_histories(ContactStore& c, const std::vector<OldContact>& old,
+/// j and slot_first; writes each old pair's history into its new slot (a different slot for
+/// every old pair: the lists' blocks in parallel). Throws BlowUp when a touching pair is not in
+/// the new list.
+void restore_histories(ContactStore& c, const OldContacts& old,
                        const std::vector<std::uint32_t>& new_of_old, std::int64_t step) {
-  for (OldContact o : old) {
-    if (!new_of_old.empty()) {
-      o.i = new_of_old[o.i];
-      o.j = new_of_old[o.j];
-      if (o.i > o.j) // the history is symmetric: xi_t along t = (-n_y, n_x) keeps its value
-        std::swap(o.i, o.j);
+  parallel_blocks(old.size() * block_size, [&](std::size_t b, std::size_t e) {
+    (void)e; // one list per block
+    for (OldContact o : old[b / block_size]) {
+      if (!new_of_old.empty()) {
+        o.i = new_of_old[o.i];
+        o.j = new_of_old[o.j];
+        if (o.i > o.j) // the history is symmetric: xi_t along t = (-n_y, n_x) keeps its value
+          std::swap(o.i, o.j);
+      }
+      const auto lo = c.j.begin() + c.slot_first[o.i], hi = c.j.begin() + c.slot_first[o.i + 1];
+      const auto it = std::lower_bound(lo, hi, o.j);
+      if (it == hi || *it != o.j)
+        throw BlowUp("a touching pair moved apart by more than the skin within one step "
+                     "(time step too large, or the state is blowing up)",
+                     step);
+      c.xi_t[static_cast<std::size_t>(it - c.j.begin())] = o.xi;
     }
-    const auto lo = c.j.begin() + c.slot_first[o.i], hi = c.j.begin() + c.slot_first[o.i + 1];
-    const auto it = std::lower_bound(lo, hi, o.j);
-    if (it == hi || *it != o.j)
-      throw BlowUp("a touching pair moved apart by more than the skin within one step "
-                   "(time step too large, or the state is blowing up)",
-                   step);
-    c.xi_t[static_cast<std::size_t>(it - c.j.begin())] = o.xi;
-  }
+  });
 }
 
 /// Reads j; writes incident_first and incident: the slots where each particle is j, ascending.
@@ -398,7 +430,7 @@ void neighbor_rebuild(World& w) {
   // Touching pairs are remembered by particle index before the list changes; if the particles
   // are re-sorted, the indices are mapped through the permutation (the pair's identity is its
   // two particles, whose tags the permutation carries along).
-  const std::vector<OldContact> old = capture_histories(c);
+  const OldContacts old = capture_histories(c);
   const std::size_t previous_pairs = c.size();
   wrap_into_box(p, w.box);
 
