@@ -17,3 +17,4 @@ target_link_libraries(avalanche-memory-bench PRIVATE avalanche_app CLI11::CLI11
 add_executable(avalanche-machine-bench machine_bench.cpp)
 target_link_libraries(avalanche-machine-bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
                                               Threads::Threads avalanche_warnings)
+target_include_directories(avalanche-machine-bench PRIVATE ${PROJECT_SOURCE_DIR})

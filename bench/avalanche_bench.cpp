@@ -24,6 +24,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bench/core_round_trip.hpp"
 #include "engine/parallel.hpp"
 #include "engine/schedule.hpp"
 #include "kernels/dispatch.hpp"
@@ -122,6 +123,8 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   const std::int64_t rebuilds0 = w.neighbor.rebuilds;
   if (capture)
     capture->ready.clear();
+  // Before the clock: where the hypervisor has the two CPUs now (bench/core_round_trip.hpp).
+  const double round_trip = av::bench::core_round_trip_ns();
   const ProjectProcesses before = project_processes();
   const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
@@ -156,6 +159,9 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   // A virtual machine's CPUs need not be alike (avalanche-machine-bench --per-cpu): a one-thread
   // figure is the CPU's it ran on.
   j["cpus"] = std::vector<int>(cpus.begin(), cpus.end());
+  // How far apart two threads' cores were just before the case (0: one CPU); a two-thread
+  // figure is that placement's.
+  j["core_round_trip_ns"] = round_trip;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
   j["skin"] = w.neighbor.skin;

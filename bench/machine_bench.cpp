@@ -3,6 +3,8 @@
 //   {"test": "arith", "threads": T, ...}  independent multiply-adds (16 chains a thread, no
 //       memory): a total rate T times one thread's says the threads run on separate cores
 //       (hyperthreads of one core share its execution units and would not add up);
+//   {"test": "round_trip", "ns": X}  one cache line's round trip between two threads
+//       (bench/core_round_trip.hpp): how far apart the two CPUs are placed right now;
 //   {"test": "triad", "kib": S, "threads": T, ...}  a[i] += s b[i] over S KiB of each thread's
 //       own two arrays, repeated: GB/s in all (24 bytes an element) and per thread, from L1/L2
 //       sizes to DRAM, so a pass's loss at two threads can be set against what the caches allow.
@@ -21,6 +23,8 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "bench/core_round_trip.hpp"
 
 namespace {
 
@@ -99,6 +103,12 @@ double sum(const std::vector<double>& v) {
 /// The arith case per thread count, then the triad per working set and thread count: one JSON
 /// line each (with "cpu" when pinned).
 void run_cases(const std::vector<int>& threads, const std::vector<int>& kib, double min_seconds) {
+  if (pin_cpu < 0 && std::thread::hardware_concurrency() >= 2) {
+    nlohmann::json j;
+    j["test"] = "round_trip";
+    j["ns"] = av::bench::core_round_trip_ns();
+    std::printf("%s\n", j.dump().c_str());
+  }
   for (int t : threads) {
     std::vector<double> sink(static_cast<std::size_t>(t), 0.0);
     const std::vector<double> r =

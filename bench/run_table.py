@@ -268,6 +268,21 @@ def load_verdict(rows):
                 + ". Rerun on an idle machine before quoting any figure.")
 
 
+def placement_note(rows):
+    """The two CPUs' distance over the runs: a two-thread figure is its placement's."""
+    trips = [r["core_round_trip_ns"] for r in rows if r.get("core_round_trip_ns")]
+    if not trips:
+        return para("Core-to-core round trip: not recorded (a bench binary older than "
+                    "`core_round_trip_ns`, or one CPU).")
+    return para(f"Core-to-core round trip of a cache line, taken before every case "
+                f"(`core_round_trip_ns`, bench/core_round_trip.hpp): {min(trips):.0f} - "
+                f"{max(trips):.0f} ns, median {statistics.median(trips):.0f}, over "
+                f"{len(trips)} of the {len(rows)} runs. The hypervisor places the two vCPUs and "
+                "may move them while the machine runs: a two-thread figure is that placement's "
+                "(the same machine measured 420 and 140 ns an hour apart, and its two-thread "
+                "figure at N = 8192 moved from 7.3e7 to 9.3e7 with it).")
+
+
 def header(title, tree, binaries, t0, t1, load0, load1):
     """The lines every page opens with: command, commits, binaries, time span, machine, load."""
     out = [f"# {title}", "", "Made with", "", "```sh", command_line(), "```", "",
@@ -463,7 +478,8 @@ def run_matrix(a, log):
     groups = group(rows)
     vec = [r for r in prof if r["simd"] != "scalar"]
     page = header("avalanche-bench results", tree, [("", bench)], t0, t1, load0, load1)
-    page += [load_verdict(rows + [r for r in prof if r not in rows]), "", para(
+    page += [load_verdict(rows + [r for r in prof if r not in rows]), "",
+             placement_note(rows + [r for r in prof if r not in rows]), "", para(
              "Scene: the paper's protocol (dt = 0.1 t0, strain step 1e-7, avalanche tracking on), "
              f"packed by the bench, then sheared ({packing_note(ns, a)}); every case of an (N, mu) "
              f"starts from the same sheared state. Runs per case: {a.repeat}; a row's load column "
@@ -511,7 +527,7 @@ def run_ab(a, log):
     page = header(f"A/B: {bins[0][2]['name']} vs {bins[1][2]['name']}",
                   tree, [(" " + label, d) for label, _, d in bins], t0, t1, load0, load1)
     packing = packing_note(sorted({r["n"] for r in rows}), a)
-    page += [load_verdict(rows), "",
+    page += [load_verdict(rows), "", placement_note(rows), "",
              para(f"Interleaved A B A B: {a.repeat} pairs per case, each run a separate process "
                   f"with the same packing ({packing})."), "",
              "| N | mu | threads | simd | A particle-steps/s (median) | B (median) | B / A of the "

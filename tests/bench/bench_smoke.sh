@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # avalanche-bench on a tiny scene, 1 and 2 threads, with --profile and --isolate: one JSON line per
 # case, a positive rate over the asked steps, every system of the plan in the profile, the isolated
-# timings of the systems that ran, and a refused option; then avalanche-machine-bench's lines on a
-# small working set. Usage: bench_smoke.sh AVALANCHE_BENCH_BIN AVALANCHE_MACHINE_BENCH_BIN
+# timings of the systems that ran, the CPUs' round trip, and a refused option; then
+# avalanche-machine-bench's lines on a small working set.
+# Usage: bench_smoke.sh AVALANCHE_BENCH_BIN AVALANCHE_MACHINE_BENCH_BIN
 set -euo pipefail
 bin=$1
 machine=$2
@@ -22,6 +23,8 @@ for r in lines:
     assert isinstance(r["loaded"], bool), r
     # the CPUs the calling thread ran the timed steps on: some of the process's own
     assert r["cpus"] and set(r["cpus"]) <= allowed, (r["cpus"], allowed)
+    # the two CPUs' round trip taken before the case: a time when there are two, else 0
+    assert (r["core_round_trip_ns"] > 0) == (len(allowed) >= 2), r["core_round_trip_ns"]
     systems = r["systems"]
     for name in ("kick_drift_shear", "neighbor_rebuild", "contact_force", "force_accumulate"):
         assert name in systems, systems
@@ -46,12 +49,14 @@ fi
 import json, os, sys
 lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 cpus = sorted(os.sched_getaffinity(0))
-# the unpinned cases, then the one-thread cases pinned to each CPU in turn (--per-cpu)
-assert [(r["test"], r["threads"], r.get("cpu")) for r in lines] == [
+# the two CPUs' round trip (with two or more), the unpinned cases, then the one-thread cases
+# pinned to each CPU in turn (--per-cpu)
+assert [(r["test"], r.get("threads"), r.get("cpu")) for r in lines] == (
+    [("round_trip", None, None)] if len(cpus) >= 2 else []) + [
     ("arith", 1, None), ("arith", 2, None), ("triad", 1, None), ("triad", 2, None)] + [
     (t, 1, c) for c in cpus for t in ("arith", "triad")], lines
 for r in lines:
-    rate = r["gflops"] if r["test"] == "arith" else r["gbs"]
+    rate = {"arith": r.get("gflops"), "triad": r.get("gbs"), "round_trip": r.get("ns")}[r["test"]]
     assert rate > 0, r
 assert all(r["kib"] == 64 for r in lines if r["test"] == "triad"), lines
 print("machine bench: %d cases" % len(lines))
