@@ -103,10 +103,11 @@ double sum(const std::vector<double>& v) {
 /// The arith case per thread count, then the triad per working set and thread count: one JSON
 /// line each (with "cpu" when pinned).
 void run_cases(const std::vector<int>& threads, const std::vector<int>& kib, double min_seconds) {
-  if (pin_cpu < 0 && std::thread::hardware_concurrency() >= 2) {
+  // 0: the process may use one CPU only (the same affinity the function pins to), no line
+  if (const double ns = pin_cpu < 0 ? av::bench::core_round_trip_ns() : 0.0; ns > 0) {
     nlohmann::json j;
     j["test"] = "round_trip";
-    j["ns"] = av::bench::core_round_trip_ns();
+    j["ns"] = ns;
     std::printf("%s\n", j.dump().c_str());
   }
   for (int t : threads) {

@@ -279,8 +279,7 @@ def placement_note(rows):
                 f"{max(trips):.0f} ns, median {statistics.median(trips):.0f}, over "
                 f"{len(trips)} of the {len(rows)} runs. The hypervisor places the two vCPUs and "
                 "may move them while the machine runs: a two-thread figure is that placement's "
-                "(the same machine measured 420 and 140 ns an hour apart, and its two-thread "
-                "figure at N = 8192 moved from 7.3e7 to 9.3e7 with it).")
+                "(bench/ab/last-block-wait.md measured one such move).")
 
 
 def header(title, tree, binaries, t0, t1, load0, load1):

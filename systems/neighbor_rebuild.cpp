@@ -101,10 +101,9 @@ void wrap_into_box(ParticleStore& p, Box& box) {
   if (bad.k < n)
     throw BlowUp("particle " + std::to_string(bad.k) + " has a non-finite position", box.step);
   box.offset -= std::floor(box.offset / L) * L;
-  const Box& wrapped = box;
   parallel_blocks(n, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k)
-      wrapped.wrap(p.x[k], p.y[k]);
+      box.wrap(p.x[k], p.y[k]);
   });
 }
 
