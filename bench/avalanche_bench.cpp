@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/core_round_trip.hpp"
+#include "bench/cpu_speed.hpp"
 #include "engine/parallel.hpp"
 #include "engine/schedule.hpp"
 #include "kernels/dispatch.hpp"
@@ -36,6 +37,9 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// How long each speed probe around a case runs (bench/cpu_speed.hpp), seconds.
+constexpr double probe_seconds = 0.05;
 
 /// CPU seconds used by the process (all threads): with other jobs on the machine, wall time
 /// stretches while CPU time per step barely moves, so both are reported.
@@ -125,6 +129,10 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
     capture->ready.clear();
   // Before the clock: where the hypervisor has the two CPUs now (bench/core_round_trip.hpp).
   const double round_trip = av::bench::core_round_trip_ns();
+  // ... and how fast the calling thread's CPU is just before and just after (bench/cpu_speed.hpp):
+  // a tenant beside the vCPU slows it without showing in the load check below.
+  double sink = 0;
+  const double gflops_before = av::bench::cpu_gflops(probe_seconds, sink);
   const ProjectProcesses before = project_processes();
   const double busy0 = machine_busy_seconds();
   const double c0 = cpu_seconds();
@@ -137,6 +145,7 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   }
   const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
   const double cpu = cpu_seconds() - c0;
+  const double gflops_after = av::bench::cpu_gflops(probe_seconds, sink);
   const double others = std::max(0.0, machine_busy_seconds() - busy0 - cpu) / sec;
   const ProjectProcesses after = project_processes();
   const std::vector<std::string> competing = merged(after.competing, before.competing);
@@ -162,6 +171,11 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   // How far apart two threads' cores were just before the case (0: one CPU); a two-thread
   // figure is that placement's.
   j["core_round_trip_ns"] = round_trip;
+  // The calling thread's arithmetic rate just before and just after the timed steps (GFlop/s):
+  // set against the sitting's best, it says whether the CPU ran slowed by what /proc cannot see.
+  j["cpu_gflops_before"] = gflops_before;
+  j["cpu_gflops_after"] = gflops_after;
+  j["cpu_probe_checksum"] = sink;
   j["pairs_per_particle"] = static_cast<double>(w.contacts.size()) / static_cast<double>(n);
   j["strain_step"] = strain_step;
   j["skin"] = w.neighbor.skin;

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/core_round_trip.hpp"
+#include "bench/cpu_speed.hpp"
 
 namespace {
 
@@ -77,22 +78,6 @@ std::vector<double> rates(int threads, double min_seconds, std::vector<double>& 
   }
 }
 
-/// 16 independent chains x = x * m + c, `rounds` times 1024 steps each: 2 flops a step.
-double arith(std::size_t rounds) {
-  double x[16];
-  for (int q = 0; q < 16; ++q)
-    x[q] = 1.0 + 1e-3 * q;
-  const double m = 0.9999999, c = 1e-9;
-  for (std::size_t r = 0; r < rounds; ++r)
-    for (int s = 0; s < 1024; ++s)
-      for (double& v : x)
-        v = v * m + c;
-  double t = 0;
-  for (double v : x)
-    t += v;
-  return t;
-}
-
 double sum(const std::vector<double>& v) {
   double s = 0;
   for (double x : v)
@@ -112,14 +97,13 @@ void run_cases(const std::vector<int>& threads, const std::vector<int>& kib, dou
   }
   for (int t : threads) {
     std::vector<double> sink(static_cast<std::size_t>(t), 0.0);
-    const std::vector<double> r =
-        rates(t, min_seconds, sink, [](int, std::size_t rounds) { return arith(rounds); });
-    const double flops_per_round = 16.0 * 1024.0 * 2.0;
+    const std::vector<double> r = rates(
+        t, min_seconds, sink, [](int, std::size_t rounds) { return av::bench::arith(rounds); });
     nlohmann::json j;
     j["test"] = "arith";
     j["threads"] = t;
-    j["gflops"] = 1e-9 * flops_per_round * sum(r);
-    j["gflops_per_thread"] = 1e-9 * flops_per_round * sum(r) / t;
+    j["gflops"] = 1e-9 * av::bench::arith_flops_per_round * sum(r);
+    j["gflops_per_thread"] = 1e-9 * av::bench::arith_flops_per_round * sum(r) / t;
     j["checksum"] = sum(sink);
     if (pin_cpu >= 0)
       j["cpu"] = pin_cpu;

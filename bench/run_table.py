@@ -223,7 +223,10 @@ def load_cell(rows):
     bad = sum(1 for r in known if r["loaded"])
     cores = max(r["other_cpu_cores"] for r in known)
     text = f"{bad}/{len(rows)} loaded, others <= {cores:.2f} cores"
-    return f"**{text}**" if bad or len(known) < len(rows) else text
+    slow = sum(1 for r in rows if r.get("slowed"))
+    if any(r.get("slowed") is not None for r in rows):
+        text += f", {slow} slowed"
+    return f"**{text}**" if bad or slow or len(known) < len(rows) else text
 
 
 def cpus_cell(rows):
@@ -280,6 +283,72 @@ def placement_note(rows):
                 f"{len(trips)} of the {len(rows)} runs. The hypervisor places the two vCPUs and "
                 "may move them while the machine runs: a two-thread figure is that placement's "
                 "(bench/ab/last-block-wait.md measured one such move).")
+
+
+# A run is "slowed" when its CPU probe fell below this share of the sitting's best probe.
+SLOWED_SHARE = 0.9
+
+
+def probe_of(r):
+    """A run's lower CPU probe around its timed steps (GFlop/s), or None: not recorded."""
+    got = [r[f] for f in ("cpu_gflops_before", "cpu_gflops_after") if r.get(f)]
+    return min(got) if got else None
+
+
+def best_probe(rows):
+    """The highest CPU probe of the sitting's runs (GFlop/s), or None: none recorded."""
+    return max((max(r["cpu_gflops_before"], r["cpu_gflops_after"]) for r in rows
+                if probe_of(r) is not None), default=None)
+
+
+def mark_slowed(rows):
+    """Sets each run's "slowed": its CPU ran below SLOWED_SHARE of the best probe of the
+    sitting (these rows); None where the run has no probe."""
+    best = best_probe(rows)
+    for r in rows:
+        p = probe_of(r)
+        r["slowed"] = None if p is None else p < SLOWED_SHARE * best
+
+
+def probe_cell(r):
+    """A run's CPU probes, before / after, bold and marked when the run was slowed."""
+    if probe_of(r) is None:
+        return "-"
+    text = f"{r['cpu_gflops_before']:.1f} / {r['cpu_gflops_after']:.1f}"
+    return f"**{text} slowed**" if r.get("slowed") else text
+
+
+def probe_correlations(rows):
+    """Per case of four or more probed runs, the correlation of its rates with the probe: near 1,
+    the case's spread is the CPU's speed, not the code's."""
+    out = []
+    for k, g in sorted(group([r for r in rows if probe_of(r) is not None]).items(),
+                       key=lambda kv: key_order(kv[0])):
+        rates = [r["particle_steps_per_second"] for r in g]
+        probes = [probe_of(r) for r in g]
+        if len(g) >= 4 and len(set(rates)) > 1 and len(set(probes)) > 1:
+            out.append(f"N = {k[0]}, mu = {k[1]:g}, {thread_label(k[2])}, {k[3]}: "
+                       f"{statistics.correlation(probes, rates):.2f} over {len(g)} runs")
+    return (" Correlation of a case's particle-steps/s with its runs' probe: " + "; ".join(out)
+            + ".") if out else ""
+
+
+def speed_note(rows):
+    """The CPU's own speed around the runs: what a neighbouring tenant takes does not show in
+    /proc, only as a slower CPU."""
+    probes = [probe_of(r) for r in rows if probe_of(r) is not None]
+    if not probes:
+        return para("CPU speed probe: not recorded (a bench binary older than "
+                    "`cpu_gflops_before`).")
+    slow = [r for r in rows if r.get("slowed")]
+    return para(f"CPU speed probe of the calling thread just before and just after every timed "
+                f"run (`cpu_gflops_before`, `cpu_gflops_after`, bench/cpu_speed.hpp): the lower "
+                f"of the two {min(probes):.1f} - {max(probes):.1f} GFlop/s, median "
+                f"{statistics.median(probes):.1f}, over {len(probes)} of the {len(rows)} runs; "
+                f"{len(slow)} run(s) below {SLOWED_SHARE:.0%} of the sitting's best "
+                f"({best_probe(rows):.1f}): "
+                "slowed by something outside the machine, which the load check cannot see"
+                + (" (their rows say so)." if slow else ".") + probe_correlations(rows))
 
 
 def header(title, tree, binaries, t0, t1, load0, load1):
@@ -399,7 +468,10 @@ def readme_block(groups, a, t0, tree):
             "each (N, mu)'s one-thread runs ran on and what one thread gets on each CPU")
     text += (f". **{len(loaded)} results were loaded or carry no load record (marked *): not a "
              "measurement.**" if loaded else
-             ", machine idle during every case (the bench's load record):")
+             ", machine idle during every case (the bench's load record)")
+    slow = [r for g in groups.values() for r in g if r.get("slowed")]
+    text += (f"; {len(slow)} results ran on a CPU slowed from outside the machine (the speed "
+             "probe in bench/RESULTS.md):" if slow else ":")
     out = [para(text), "",
            "| N | mu | " + " | ".join(f"{thread_label(t)}, {s}" for t, s in cases) +
            " | bytes/particle |",
@@ -473,12 +545,14 @@ def run_matrix(a, log):
                          dict(profile_case=True))
     cpus = machine_cpus(a.bench, log)
     t1, load1 = now(), loadavg()
+    mark_slowed(rows + [r for r in prof if r not in rows])
 
     groups = group(rows)
     vec = [r for r in prof if r["simd"] != "scalar"]
     page = header("avalanche-bench results", tree, [("", bench)], t0, t1, load0, load1)
     page += [load_verdict(rows + [r for r in prof if r not in rows]), "",
-             placement_note(rows + [r for r in prof if r not in rows]), "", para(
+             placement_note(rows + [r for r in prof if r not in rows]), "",
+             speed_note(rows + [r for r in prof if r not in rows]), "", para(
              "Scene: the paper's protocol (dt = 0.1 t0, strain step 1e-7, avalanche tracking on), "
              f"packed by the bench, then sheared ({packing_note(ns, a)}); every case of an (N, mu) "
              f"starts from the same sheared state. Runs per case: {a.repeat}; a row's load column "
@@ -522,11 +596,12 @@ def run_ab(a, log):
                     rows += run_bench(path, n, mu, a.threads, a.simd, 1, a, a.profile, log,
                                       dict(ab=label, pair=pair))
     t1, load1 = now(), loadavg()
+    mark_slowed(rows)
 
     page = header(f"A/B: {bins[0][2]['name']} vs {bins[1][2]['name']}",
                   tree, [(" " + label, d) for label, _, d in bins], t0, t1, load0, load1)
     packing = packing_note(sorted({r["n"] for r in rows}), a)
-    page += [load_verdict(rows), "", placement_note(rows), "",
+    page += [load_verdict(rows), "", placement_note(rows), "", speed_note(rows), "",
              para(f"Interleaved A B A B: {a.repeat} pairs per case, each run a separate process "
                   f"with the same packing ({packing})."), "",
              "| N | mu | threads | simd | A particle-steps/s (median) | B (median) | B / A of the "
@@ -545,12 +620,13 @@ def run_ab(a, log):
                     f"{max(ratios):.3f}) | {load_cell(ga)} | "
                     f"{load_cell(gb)} |")
     page += ["", "Every run in order:", "",
-             "| pair | binary | N | mu | threads | simd | particle-steps/s | CPUs | other "
-             "processes, cores | competing processes | loaded |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| pair | binary | N | mu | threads | simd | particle-steps/s | CPUs | CPU probe "
+             "before / after, GFlop/s | other processes, cores | competing processes | loaded |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         page.append(f"| {r['pair']} | {r['ab']} | {r['n']} | {r['mu']:g} | {r['threads']} | "
                     f"{r['simd']} | {r['particle_steps_per_second']:.3g} | {cpus_cell([r])} | "
+                    f"{probe_cell(r)} | "
                     + (f"{r['other_cpu_cores']:.2f} | "
                        f"{processes(r['competing_processes']) or 'none'} | "
                        f"{'**yes**' if r['loaded'] else 'no'} |" if is_loaded(r) is not None

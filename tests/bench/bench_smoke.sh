@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # avalanche-bench on a tiny scene, 1 and 2 threads, with --profile and --isolate: one JSON line per
 # case, a positive rate over the asked steps, every system of the plan in the profile, the isolated
-# timings of the systems that ran, the CPUs' round trip, and a refused option; then
-# avalanche-machine-bench's lines on a small working set.
+# timings of the systems that ran, the CPUs' round trip, the CPU speed probes, and a refused
+# option; then avalanche-machine-bench's lines on a small working set.
 # Usage: bench_smoke.sh AVALANCHE_BENCH_BIN AVALANCHE_MACHINE_BENCH_BIN
 set -euo pipefail
 bin=$1
@@ -25,6 +25,8 @@ for r in lines:
     assert r["cpus"] and set(r["cpus"]) <= allowed, (r["cpus"], allowed)
     # the two CPUs' round trip taken before the case: a time when there are two, else 0
     assert (r["core_round_trip_ns"] > 0) == (len(allowed) >= 2), r["core_round_trip_ns"]
+    # the calling thread's arithmetic rate just before and just after the timed steps
+    assert r["cpu_gflops_before"] > 0 and r["cpu_gflops_after"] > 0, r
     systems = r["systems"]
     for name in ("kick_drift_shear", "neighbor_rebuild", "contact_force", "force_accumulate"):
         assert name in systems, systems
