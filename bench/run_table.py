@@ -26,6 +26,9 @@ within each pair, and the load of every run.
 Every page names the command, the commits (of this tree and of each binary's build tree), the
 time span and the load; every result carries the bench's own load record (`other_cpu_cores`,
 `competing_processes`, `loaded`), and a page with a loaded result says it is not a measurement.
+Every page also gives the two CPUs' round trip (`core_round_trip_ns`) and the CPU speed probe
+around each run (`cpu_gflops_before`, `cpu_gflops_after`): a run whose probe fell below 90% of the
+sitting's median is marked slowed, since a tenant beside the vCPU does not show in the load.
 """
 import argparse
 import datetime
@@ -285,7 +288,9 @@ def placement_note(rows):
                 "(bench/ab/last-block-wait.md measured one such move).")
 
 
-# A run is "slowed" when its CPU probe fell below this share of the sitting's best probe.
+# A run is "slowed" when its CPU probe fell below this share of the sitting's median probe. The
+# median, not the best: one lucky probe would mark every other run (at 98783fa the best of 20 runs
+# was 17.7 GFlop/s and every run fell below 90% of it).
 SLOWED_SHARE = 0.9
 
 
@@ -295,19 +300,19 @@ def probe_of(r):
     return min(got) if got else None
 
 
-def best_probe(rows):
-    """The highest CPU probe of the sitting's runs (GFlop/s), or None: none recorded."""
-    return max((max(r["cpu_gflops_before"], r["cpu_gflops_after"]) for r in rows
-                if probe_of(r) is not None), default=None)
+def median_probe(rows):
+    """The median of the sitting's runs' lower CPU probes (GFlop/s), or None: none recorded."""
+    probes = [probe_of(r) for r in rows if probe_of(r) is not None]
+    return statistics.median(probes) if probes else None
 
 
 def mark_slowed(rows):
-    """Sets each run's "slowed": its CPU ran below SLOWED_SHARE of the best probe of the
-    sitting (these rows); None where the run has no probe."""
-    best = best_probe(rows)
+    """Sets each run's "slowed": its CPU ran below SLOWED_SHARE of the sitting's (these rows')
+    median probe; None where the run has no probe."""
+    typical = median_probe(rows)
     for r in rows:
         p = probe_of(r)
-        r["slowed"] = None if p is None else p < SLOWED_SHARE * best
+        r["slowed"] = None if p is None else p < SLOWED_SHARE * typical
 
 
 def probe_cell(r):
@@ -345,9 +350,8 @@ def speed_note(rows):
                 f"run (`cpu_gflops_before`, `cpu_gflops_after`, bench/cpu_speed.hpp): the lower "
                 f"of the two {min(probes):.1f} - {max(probes):.1f} GFlop/s, median "
                 f"{statistics.median(probes):.1f}, over {len(probes)} of the {len(rows)} runs; "
-                f"{len(slow)} run(s) below {SLOWED_SHARE:.0%} of the sitting's best "
-                f"({best_probe(rows):.1f}): "
-                "slowed by something outside the machine, which the load check cannot see"
+                f"{len(slow)} run(s) below {SLOWED_SHARE:.0%} of that median: slowed by something "
+                "outside the machine, which the load check cannot see"
                 + (" (their rows say so)." if slow else ".") + probe_correlations(rows))
 
 
