@@ -172,7 +172,8 @@ void run_case(const av::sys::Plan& plan, const av::World& start, const Case& c, 
   // figure is that placement's.
   j["core_round_trip_ns"] = round_trip;
   // The calling thread's arithmetic rate just before and just after the timed steps (GFlop/s):
-  // set against the sitting's best, it says whether the CPU ran slowed by what /proc cannot see.
+  // set against the sitting's median (bench/run_table.py), it says whether the CPU ran slowed by
+  // what /proc cannot see.
   j["cpu_gflops_before"] = gflops_before;
   j["cpu_gflops_after"] = gflops_after;
   j["cpu_probe_checksum"] = sink;

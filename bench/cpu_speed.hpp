@@ -2,10 +2,9 @@
 /// \file
 /// The calling thread's arithmetic rate right now: how fast the CPU it runs on is at this moment.
 /// A virtual machine's vCPU may share its physical core with another tenant's, whose load the
-/// guest cannot see: on 2026-12-25 this rate, taken once a second on an otherwise idle machine,
-/// ranged 11.6 - 15.0 GFlop/s (19.3 on 2026-12-18 on the machine of bench/steady-2e20.md), and
-/// the same avalanche-bench command at N = 65536 ran 1.1 - 2.6e7 particle-steps/s. The load check
-/// (/proc) reports such a sitting as idle; this rate, taken around a case, shows it.
+/// guest cannot see: bench/ab/cpu-probe-same-binary.md ran one binary 16 times with /proc idle
+/// but for one run, and its rates followed this probe taken around each run. The load check
+/// reports such a sitting as idle; this rate shows it.
 #include <chrono>
 #include <cstddef>
 

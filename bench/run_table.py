@@ -300,10 +300,15 @@ def probe_of(r):
     return min(got) if got else None
 
 
+def probes(rows):
+    """The runs' lower CPU probes (GFlop/s), of those that recorded one."""
+    return [p for p in map(probe_of, rows) if p is not None]
+
+
 def median_probe(rows):
     """The median of the sitting's runs' lower CPU probes (GFlop/s), or None: none recorded."""
-    probes = [probe_of(r) for r in rows if probe_of(r) is not None]
-    return statistics.median(probes) if probes else None
+    got = probes(rows)
+    return statistics.median(got) if got else None
 
 
 def mark_slowed(rows):
@@ -330,10 +335,10 @@ def probe_correlations(rows):
     for k, g in sorted(group([r for r in rows if probe_of(r) is not None]).items(),
                        key=lambda kv: key_order(kv[0])):
         rates = [r["particle_steps_per_second"] for r in g]
-        probes = [probe_of(r) for r in g]
-        if len(g) >= 4 and len(set(rates)) > 1 and len(set(probes)) > 1:
+        speeds = probes(g)
+        if len(g) >= 4 and len(set(rates)) > 1 and len(set(speeds)) > 1:
             out.append(f"N = {k[0]}, mu = {k[1]:g}, {thread_label(k[2])}, {k[3]}: "
-                       f"{statistics.correlation(probes, rates):.2f} over {len(g)} runs")
+                       f"{statistics.correlation(speeds, rates):.2f} over {len(g)} runs")
     return (" Correlation of a case's particle-steps/s with its runs' probe: " + "; ".join(out)
             + ".") if out else ""
 
@@ -341,18 +346,19 @@ def probe_correlations(rows):
 def speed_note(rows):
     """The CPU's own speed around the runs: what a neighbouring tenant takes does not show in
     /proc, only as a slower CPU."""
-    probes = [probe_of(r) for r in rows if probe_of(r) is not None]
-    if not probes:
+    got = probes(rows)
+    if not got:
         return para("CPU speed probe: not recorded (a bench binary older than "
                     "`cpu_gflops_before`).")
     slow = [r for r in rows if r.get("slowed")]
     return para(f"CPU speed probe of the calling thread just before and just after every timed "
                 f"run (`cpu_gflops_before`, `cpu_gflops_after`, bench/cpu_speed.hpp): the lower "
-                f"of the two {min(probes):.1f} - {max(probes):.1f} GFlop/s, median "
-                f"{statistics.median(probes):.1f}, over {len(probes)} of the {len(rows)} runs; "
-                f"{len(slow)} run(s) below {SLOWED_SHARE:.0%} of that median: slowed by something "
-                "outside the machine, which the load check cannot see"
-                + (" (their rows say so)." if slow else ".") + probe_correlations(rows))
+                f"of the two {min(got):.1f} - {max(got):.1f} GFlop/s, median "
+                f"{median_probe(rows):.1f}, over {len(got)} of the {len(rows)} runs; "
+                + (f"{len(slow)} run(s) below {SLOWED_SHARE:.0%} of that median: slowed by "
+                   "something outside the machine, which the load check cannot see (their rows say "
+                   "so)." if slow else f"none below {SLOWED_SHARE:.0%} of that median.")
+                + probe_correlations(rows))
 
 
 def header(title, tree, binaries, t0, t1, load0, load1):
@@ -549,14 +555,13 @@ def run_matrix(a, log):
                          dict(profile_case=True))
     cpus = machine_cpus(a.bench, log)
     t1, load1 = now(), loadavg()
-    mark_slowed(rows + [r for r in prof if r not in rows])
+    every = rows + [r for r in prof if r not in rows]  # the matrix's runs and the profile's own
+    mark_slowed(every)
 
     groups = group(rows)
     vec = [r for r in prof if r["simd"] != "scalar"]
     page = header("avalanche-bench results", tree, [("", bench)], t0, t1, load0, load1)
-    page += [load_verdict(rows + [r for r in prof if r not in rows]), "",
-             placement_note(rows + [r for r in prof if r not in rows]), "",
-             speed_note(rows + [r for r in prof if r not in rows]), "", para(
+    page += [load_verdict(every), "", placement_note(every), "", speed_note(every), "", para(
              "Scene: the paper's protocol (dt = 0.1 t0, strain step 1e-7, avalanche tracking on), "
              f"packed by the bench, then sheared ({packing_note(ns, a)}); every case of an (N, mu) "
              f"starts from the same sheared state. Runs per case: {a.repeat}; a row's load column "
